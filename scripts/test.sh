@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Every test: Rust unit tests, lint and format checks, the TypeScript type check, Vitest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+echo "== cargo fmt --check"; cargo fmt --all -- --check
+echo "== cargo clippy"; cargo clippy --quiet --all-targets -- -D warnings
+echo "== cargo test"; cargo test --quiet
+echo "== tsc --noEmit"; npx tsc --noEmit -p tsconfig.json
+echo "== vitest"; npx vitest run

@@ -1,0 +1,142 @@
+//! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
+//! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
+
+use crate::pipeline::{estimate_cable, CableRequest, EngineSettings};
+use crate::segmentation::Frame;
+use wasm_bindgen::prelude::*;
+
+fn err(msg: impl std::fmt::Display) -> JsError {
+    JsError::new(&msg.to_string())
+}
+
+/// A decoded photo in the displayed frame.
+#[wasm_bindgen]
+pub struct DecodedPhoto {
+    width: u32,
+    height: u32,
+    orientation: u8,
+    rgb: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl DecodedPhoto {
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// The EXIF orientation that was applied (1–8).
+    #[wasm_bindgen(getter)]
+    pub fn orientation(&self) -> u8 {
+        self.orientation
+    }
+    /// Interleaved RGB bytes (moved out; call once).
+    pub fn take_rgb(&mut self) -> Vec<u8> {
+        std::mem::take(&mut self.rgb)
+    }
+}
+
+/// Decodes a JPEG, PNG or WebP file with its EXIF orientation applied.
+#[wasm_bindgen]
+pub fn decode_image(bytes: &[u8]) -> Result<DecodedPhoto, JsError> {
+    let d = crate::decode::decode(bytes).map_err(err)?;
+    Ok(DecodedPhoto { width: d.width, height: d.height, orientation: d.orientation, rgb: d.rgb })
+}
+
+/// Encodes RGB as PNG.
+#[wasm_bindgen]
+pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, JsError> {
+    crate::decode::encode_png(width, height, rgb).map_err(err)
+}
+
+/// Encodes RGB as JPEG.
+#[wasm_bindgen]
+pub fn encode_jpeg(width: u32, height: u32, rgb: &[u8], quality: u8) -> Result<Vec<u8>, JsError> {
+    crate::decode::encode_jpeg(width, height, rgb, quality).map_err(err)
+}
+
+/// The per-image state: the working-frame photo and its edge distance map, kept
+/// across cables so nothing per-image is redone per cable.
+#[wasm_bindgen]
+pub struct Engine {
+    frame: Frame,
+    settings: EngineSettings,
+}
+
+#[wasm_bindgen]
+impl Engine {
+    /// `valid` is empty when every pixel comes from the photo.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        width: u32,
+        height: u32,
+        rgb: Vec<u8>,
+        edge_dist: Vec<f32>,
+        valid: Vec<u8>,
+        x_min: u32,
+        settings_json: &str,
+    ) -> Result<Engine, JsError> {
+        let (w, h) = (width as usize, height as usize);
+        if w < 2 || h < 2 {
+            return Err(err(format!("the working image is {w}×{h} px, too small to analyse")));
+        }
+        if rgb.len() != w * h * 3 || edge_dist.len() != w * h || !(valid.is_empty() || valid.len() == w * h) {
+            return Err(err("engine input buffers do not match the image size"));
+        }
+        let settings: EngineSettings =
+            serde_json::from_str(settings_json).map_err(|e| err(format!("engine settings: {e}")))?;
+        if !(settings.px_per_d.is_finite() && settings.px_per_d > 0.0 && settings.px_per_mm > 0.0) {
+            return Err(err("engine settings: px_per_d and px_per_mm must be positive"));
+        }
+        let valid = (!valid.is_empty()).then(|| valid.iter().map(|&v| v != 0).collect());
+        let frame = Frame { width: w, height: h, rgb, edge_dist, valid, x_min: (x_min as usize).min(w - 1) };
+        Ok(Engine { frame, settings })
+    }
+
+    /// Estimates one cable; returns the `CableEstimate` as JSON.
+    pub fn estimate_cable(&self, cable_json: &str) -> Result<String, JsError> {
+        let cable: CableRequest = serde_json::from_str(cable_json).map_err(|e| err(format!("cable request: {e}")))?;
+        if !(cable.start[0].is_finite() && cable.start[1].is_finite()) {
+            return Err(err(format!("cable {}: start point is not finite", cable.id)));
+        }
+        let est = estimate_cable(&self.frame, &cable, &self.settings);
+        serde_json::to_string(&est).map_err(err)
+    }
+}
+
+/// Renders a synthetic harness photo from a JSON config; returns JSON with the PNG
+/// as base64-free byte array omitted: use `synthesize_png` for the bytes.
+#[wasm_bindgen]
+pub fn synthesize(config_json: &str) -> Result<SyntheticScene, JsError> {
+    let cfg: crate::synthetic::SceneConfig =
+        serde_json::from_str(config_json).map_err(|e| err(format!("scene config: {e}")))?;
+    let scene = crate::synthetic::render(&cfg).map_err(err)?;
+    Ok(SyntheticScene { scene })
+}
+
+#[wasm_bindgen]
+pub struct SyntheticScene {
+    scene: crate::synthetic::Scene,
+}
+
+#[wasm_bindgen]
+impl SyntheticScene {
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> u32 {
+        self.scene.width
+    }
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> u32 {
+        self.scene.height
+    }
+    pub fn rgb(&self) -> Vec<u8> {
+        self.scene.rgb.clone()
+    }
+    /// `{ "harness": …, "truth": … }` per ../shared/CONTRACT.md.
+    pub fn description_json(&self) -> Result<String, JsError> {
+        serde_json::to_string(&self.scene.description).map_err(err)
+    }
+}

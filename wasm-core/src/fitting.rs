@@ -1,0 +1,165 @@
+//! DLO shape estimation: polynomial regression y(x) of the skeleton points, the order
+//! chosen by cross-validation on a 70/30 split, maximum order 8 (Section 3.1).
+
+use crate::geometry::Point;
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+pub const MAX_ORDER: usize = 8; // Section 3.1: "maximum possible order ... eight"
+const TRAIN_SHARE: f64 = 0.7; // Section 3.1: 70 % training, 30 % testing
+
+/// A polynomial in the normalised abscissa t = (x − x_center) / x_scale ∈ [−1, 1],
+/// which keeps order 8 well conditioned.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Polynomial {
+    pub coefficients: Vec<f64>,
+    pub x_center: f64,
+    pub x_scale: f64,
+    pub order: usize,
+    /// The x range of the points it was fitted to.
+    pub x_range: [f64; 2],
+}
+
+impl Polynomial {
+    pub fn eval(&self, x: f64) -> f64 {
+        let t = (x - self.x_center) / self.x_scale;
+        self.coefficients.iter().rev().fold(0.0, |acc, &c| acc * t + c)
+    }
+
+    /// Samples the curve from `x0` to `x1` so that consecutive points are at most `max_step` apart.
+    pub fn sample(&self, x0: f64, x1: f64, max_step: f64) -> Vec<Point> {
+        let fine = (max_step / 4.0).max(1e-3);
+        let n = ((x1 - x0).abs() / fine).ceil().max(1.0) as usize;
+        let mut out = vec![Point::new(x0, self.eval(x0))];
+        let mut last = out[0];
+        for i in 1..=n {
+            let x = x0 + (x1 - x0) * i as f64 / n as f64;
+            let p = Point::new(x, self.eval(x));
+            let prev_fine_x = x0 + (x1 - x0) * (i - 1) as f64 / n as f64;
+            let prev = Point::new(prev_fine_x, self.eval(prev_fine_x));
+            // Keep a point when the next would be too far from the last kept one.
+            if p.dist(last) > max_step && prev != last {
+                out.push(prev);
+                last = prev;
+            }
+            if i == n {
+                out.push(p);
+            }
+        }
+        out
+    }
+}
+
+fn normalisation(xs: &[f64]) -> (f64, f64, [f64; 2]) {
+    let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let scale = ((hi - lo) / 2.0).max(1e-9);
+    ((hi + lo) / 2.0, scale, [lo, hi])
+}
+
+/// Least-squares fit of the given order (SVD, so rank deficiency is handled).
+pub fn fit_order(points: &[Point], order: usize) -> Option<Polynomial> {
+    if points.is_empty() {
+        return None;
+    }
+    let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
+    let (x_center, x_scale, x_range) = normalisation(&xs);
+    fit_with(points, order, x_center, x_scale, x_range)
+}
+
+fn fit_with(points: &[Point], order: usize, x_center: f64, x_scale: f64, x_range: [f64; 2]) -> Option<Polynomial> {
+    let a = DMatrix::from_fn(points.len(), order + 1, |r, c| ((points[r].x - x_center) / x_scale).powi(c as i32));
+    let b = DVector::from_iterator(points.len(), points.iter().map(|p| p.y));
+    let coef = a.svd(true, true).solve(&b, 1e-10).ok()?;
+    Some(Polynomial { coefficients: coef.iter().copied().collect(), x_center, x_scale, order, x_range })
+}
+
+/// Deterministic shuffle (SplitMix64), so the same points always pick the same order.
+fn shuffled(n: usize, seed: u64) -> Vec<usize> {
+    let mut state = seed;
+    let mut next = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let mut idx: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = (next() % (i as u64 + 1)) as usize;
+        idx.swap(i, j);
+    }
+    idx
+}
+
+/// Section 3.1: the order in 0..=8 with the lowest test error on a seeded 70/30 split,
+/// then refitted on all points. Orders the training share cannot determine are skipped.
+pub fn fit_cross_validated(points: &[Point], seed: u64) -> Option<Polynomial> {
+    if points.len() < 2 {
+        return fit_order(points, 0);
+    }
+    let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
+    let (x_center, x_scale, x_range) = normalisation(&xs);
+    let idx = shuffled(points.len(), seed);
+    let n_train = ((points.len() as f64) * TRAIN_SHARE).round().clamp(1.0, (points.len() - 1) as f64) as usize;
+    let train: Vec<Point> = idx[..n_train].iter().map(|&i| points[i]).collect();
+    let test: Vec<Point> = idx[n_train..].iter().map(|&i| points[i]).collect();
+    let mut best: Option<(f64, usize)> = None;
+    for order in 0..=MAX_ORDER.min(n_train.saturating_sub(1)) {
+        let Some(p) = fit_with(&train, order, x_center, x_scale, x_range) else {
+            continue;
+        };
+        let mse = test.iter().map(|q| (p.eval(q.x) - q.y).powi(2)).sum::<f64>() / test.len() as f64;
+        // Strictly better only: ties keep the lower order.
+        if best.is_none_or(|(b, _)| mse < b * (1.0 - 1e-9)) {
+            best = Some((mse, order));
+        }
+    }
+    let (_, order) = best?;
+    fit_with(points, order, x_center, x_scale, x_range)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(f: impl Fn(f64) -> f64, n: usize) -> Vec<Point> {
+        (0..n).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect()
+    }
+
+    #[test]
+    fn recovers_a_line_exactly() {
+        let p = fit_cross_validated(&pts(|x| 3.0 + 0.5 * x, 30), 1).unwrap();
+        assert!((p.eval(100.0) - 53.0).abs() < 1e-6);
+        assert!(p.order <= 2);
+    }
+
+    #[test]
+    fn order_eight_is_stable_on_a_wide_range() {
+        // Raw x up to 2000 would make x^8 ~ 2.6e26: normalisation keeps the fit exact.
+        let f = |x: f64| 100.0 + 40.0 * (x / 300.0).sin();
+        let points: Vec<Point> = (0..250).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect();
+        let p = fit_order(&points, 8).unwrap();
+        let err = points.iter().map(|q| (p.eval(q.x) - q.y).abs()).fold(0.0, f64::max);
+        assert!(err < 1.0, "max error {err}");
+    }
+
+    #[test]
+    fn cross_validation_prefers_a_curve_for_curved_points_and_is_deterministic() {
+        let f = |x: f64| 50.0 + 0.002 * (x - 150.0).powi(2);
+        let a = fit_cross_validated(&pts(f, 40), 7).unwrap();
+        let b = fit_cross_validated(&pts(f, 40), 7).unwrap();
+        assert_eq!(a, b);
+        assert!(a.order >= 2);
+        assert!((a.eval(150.0) - 50.0).abs() < 0.5);
+    }
+
+    #[test]
+    fn samples_are_at_most_the_step_apart() {
+        let p = fit_order(&pts(|x| 0.01 * x * x, 20), 2).unwrap();
+        let s = p.sample(0.0, 150.0, 4.0);
+        assert!(s.windows(2).all(|w| w[0].dist(w[1]) <= 4.0 + 1e-9));
+        assert_eq!(s.first().unwrap().x, 0.0);
+        assert_eq!(s.last().unwrap().x, 150.0);
+    }
+}

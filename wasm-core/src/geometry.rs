@@ -1,0 +1,57 @@
+//! Points in the working frame: x along the cables (away from the connector), y across.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+}
+
+impl Point {
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+
+    pub fn dist(self, other: Point) -> f64 {
+        (self.x - other.x).hypot(self.y - other.y)
+    }
+
+    pub fn dist2(self, other: Point) -> f64 {
+        let (dx, dy) = (self.x - other.x, self.y - other.y);
+        dx * dx + dy * dy
+    }
+}
+
+/// Arc length of a polyline.
+pub fn polyline_length(points: &[Point]) -> f64 {
+    points.windows(2).map(|w| w[0].dist(w[1])).sum()
+}
+
+/// Direction angle (radians) of the chord from `a` to `b`.
+pub fn angle(a: Point, b: Point) -> f64 {
+    (b.y - a.y).atan2(b.x - a.x)
+}
+
+/// Smallest absolute difference between two angles, in radians, in [0, π].
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    d.min(std::f64::consts::TAU - d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn angle_diff_wraps_around() {
+        assert!((angle_diff(3.1, -3.1) - (std::f64::consts::TAU - 6.2)).abs() < 1e-9);
+        assert!((angle_diff(0.5, 0.2) - 0.3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn length_of_a_right_angle() {
+        let p = [Point::new(0.0, 0.0), Point::new(3.0, 0.0), Point::new(3.0, 4.0)];
+        assert!((polyline_length(&p) - 7.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,38 @@
+//! The tunable parameters of the system, with their initial values.
+
+use serde::{Deserialize, Serialize};
+
+/// Parameters the self-critique module retunes (Section 3.4, Table 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Colour filter: maximum per-channel difference to the reference (Algorithm 1, line 11).
+    pub thr1: f64,
+    /// Colour filter: reject a pixel when another harness colour is `thr2` times closer (Algorithm 1, line 17).
+    pub thr2: f64,
+    /// Edge dilation factor: the disc radius is `thr3 · px/D / 2` (Algorithm 1, line 26; the paper leaves the formula open).
+    pub thr3: f64,
+    /// Evaluation window depth along the cable, px (Section 3.2; authors' code: 2 px/D).
+    pub ws_depth: f64,
+    /// Evaluation window half-height across the cable, px (authors' code: 1.5 px/D).
+    pub ws_half_height: f64,
+    /// Maximum consecutive windows with no segmented pixel before the DLO is taken to end (mpc_max, Section 3.2).
+    pub mpc_max: u32,
+    /// Maximum total windows with no segmented pixel before the segmentation is judged too restrictive (mp_max, Table 3).
+    pub mp_max: u32,
+}
+
+impl Params {
+    /// Initial values: thr1 = 60 and thr2 = 1.5 as in the authors' code; thr3 = 1 fills a
+    /// cable exactly from its two Canny borders; windows 2 × 1.5 px/D as in the authors' code.
+    pub fn initial(px_per_d: f64) -> Self {
+        Self {
+            thr1: 60.0,
+            thr2: 1.5,
+            thr3: 1.0,
+            ws_depth: 2.0 * px_per_d,
+            ws_half_height: 1.5 * px_per_d,
+            mpc_max: 5,
+            mp_max: 10,
+        }
+    }
+}

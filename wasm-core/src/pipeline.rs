@@ -1,0 +1,382 @@
+//! The per-cable loop of Fig. 2: segment → propagate (FWP or BWP) → fit → critique,
+//! repeated with retuned parameters until the critique accepts or six iterations pass.
+
+use crate::critique::{self, Algorithm, Critic, Observation, Problem};
+use crate::fitting::{fit_cross_validated, Polynomial};
+use crate::geometry::{polyline_length, Point};
+use crate::mask::Mask;
+use crate::params::Params;
+use crate::propagation::backward::{backward_propagation, BwpConfig};
+use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
+use crate::segmentation::{segment, Frame};
+use serde::{Deserialize, Serialize};
+
+/// BWP accepts its line when the fit passes within this distance of the start (authors' code).
+pub const BWP_START_TOLERANCE_MM: f64 = 15.0;
+/// FWP looks for its initial point within this many diameters of the theoretical one (our choice).
+pub const START_SEARCH_DIAMETERS: f64 = 3.0;
+/// Turns sharper than this between two steps are replaced by the direction point (authors' code).
+pub const MAX_TURN_DEG: f64 = 40.0;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EngineSettings {
+    pub px_per_d: f64,
+    /// Working-frame pixels per millimetre.
+    pub px_per_mm: f64,
+    pub algorithm: Algorithm,
+    pub critique: bool,
+    /// Every harness colour (Algorithm 1, c_all).
+    pub all_colors: Vec<[u8; 3]>,
+    /// Return masks, windows and skeletons per iteration.
+    #[serde(default)]
+    pub debug: bool,
+    /// Overrides of the initial parameters.
+    #[serde(default)]
+    pub initial: Option<Params>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CableRequest {
+    pub id: String,
+    pub color: [u8; 3],
+    /// Theoretical start in the working frame.
+    pub start: [f64; 2],
+    /// Arc length to analyse, working px; None for the whole image.
+    pub length_px: Option<f64>,
+    /// Cables of this colour in the harness (n).
+    pub n_same_color: usize,
+    /// Seed for the cross-validation split.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Ok,
+    Uncertain,
+    Failed,
+}
+
+/// What the app draws for one iteration (only with `debug`).
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationDebug {
+    /// Run-length encoded segmentation mask: pairs of (start index, run length).
+    pub mask_runs: Vec<[u32; 2]>,
+    pub windows: Vec<Window>,
+    pub skeleton: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationRecord {
+    pub params: Params,
+    pub success: bool,
+    pub init_ok: bool,
+    pub mp: u32,
+    pub mpc: u32,
+    pub captured: usize,
+    pub segmented: usize,
+    pub line_likelihood: f64,
+    /// BWP: distance of the chosen fit from the start, px.
+    pub start_error: Option<f64>,
+    pub problem: Option<Problem>,
+    /// The action taken after this iteration, if any.
+    pub action: Option<critique::Action>,
+    /// This iteration was worse than the one before, so its parameters were abandoned.
+    pub reverted: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub debug: Option<IterationDebug>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CableEstimate {
+    pub id: String,
+    pub status: Status,
+    /// Fitted centreline in the working frame, from the start outward.
+    pub polyline: Vec<[f64; 2]>,
+    /// Skeleton points of the returned iteration.
+    pub skeleton: Vec<[f64; 2]>,
+    pub model: Option<Polynomial>,
+    pub iterations: Vec<IterationRecord>,
+    /// Index into `iterations` of the estimate returned.
+    pub chosen_iteration: Option<usize>,
+    pub problems: Vec<Problem>,
+}
+
+/// One propagation outcome, whichever algorithm produced it.
+struct Attempt {
+    skeleton: Vec<Point>,
+    fit: Option<Polynomial>,
+    x_from: f64,
+    success: bool,
+    init_ok: bool,
+    mp: u32,
+    mpc: u32,
+    captured: usize,
+    start_error: Option<f64>,
+    windows: Vec<Window>,
+}
+
+fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
+    let theoretical = Point::new(cable.start[0], cable.start[1]);
+    let x_stop = (frame.width - 1) as f64;
+    let Some(start) = locate_start(mask, theoretical, START_SEARCH_DIAMETERS * s.px_per_d) else {
+        return Attempt {
+            skeleton: vec![],
+            fit: None,
+            x_from: theoretical.x,
+            success: false,
+            init_ok: false,
+            mp: 0,
+            mpc: 0,
+            captured: 0,
+            start_error: None,
+            windows: vec![],
+        };
+    };
+    let cfg = PropagationConfig {
+        depth: p.ws_depth,
+        half_height: p.ws_half_height,
+        mpc_max: p.mpc_max,
+        direction: 1.0,
+        x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
+        max_arc: cable.length_px.unwrap_or(f64::INFINITY),
+        max_turn_deg: MAX_TURN_DEG,
+    };
+    let r = propagate(mask, start, &cfg);
+    let fit = fit_cross_validated(&r.points, cable.seed);
+    Attempt {
+        fit,
+        x_from: start.x,
+        success: r.success,
+        init_ok: true,
+        mp: r.mp,
+        mpc: r.mpc,
+        captured: r.captured.len(),
+        start_error: None,
+        windows: r.windows,
+        skeleton: r.points,
+    }
+}
+
+fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
+    let start = Point::new(cable.start[0], cable.start[1]);
+    let x_max = (start.x + cable.length_px.unwrap_or(f64::INFINITY)).min((frame.width - 1) as f64);
+    let cfg = BwpConfig {
+        propagation: PropagationConfig {
+            depth: p.ws_depth,
+            half_height: p.ws_half_height,
+            mpc_max: p.mpc_max,
+            direction: -1.0,
+            x_stop: frame.x_min as f64,
+            max_arc: f64::INFINITY,
+            max_turn_deg: MAX_TURN_DEG,
+        },
+        x_min: frame.x_min,
+        x_max: x_max.max(0.0) as usize,
+        n_same_color: cable.n_same_color.max(1),
+        px_per_mm: s.px_per_mm,
+    };
+    let r = backward_propagation(mask, start, &cfg, cable.seed);
+    let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
+    match r.chosen {
+        Some((line, fit)) => Attempt {
+            success: r.start_error <= tolerance,
+            init_ok: true,
+            mp: line.invented.iter().filter(|&&v| v).count() as u32,
+            mpc: 0,
+            captured: r.captured,
+            start_error: Some(r.start_error),
+            windows: vec![],
+            fit: Some(fit),
+            x_from: start.x,
+            skeleton: line.points,
+        },
+        None => Attempt {
+            skeleton: vec![],
+            fit: None,
+            x_from: start.x,
+            success: false,
+            init_ok: true,
+            mp: 0,
+            mpc: 0,
+            captured: 0,
+            start_error: None,
+            windows: vec![],
+        },
+    }
+}
+
+/// Scalar quality used to decide whether an iteration made things worse (our choice):
+/// success dominates, then how far along the analysed length the skeleton reached, then
+/// the line likelihood.
+fn quality(a: &Attempt, line_lkh: f64, frame: &Frame, cable: &CableRequest) -> f64 {
+    let analysed = ((frame.width - 1) as f64 - cable.start[0]).min(cable.length_px.unwrap_or(f64::INFINITY)).max(1.0);
+    let reached = a.skeleton.last().map_or(0.0, |p| ((p.x - cable.start[0]) / analysed).clamp(0.0, 1.0));
+    let reached = if a.skeleton.is_empty() { 0.0 } else { reached };
+    (a.success as u8 as f64) * 10.0 + reached * 2.0 + line_lkh
+}
+
+fn run_length(mask: &Mask) -> Vec<[u32; 2]> {
+    let mut out: Vec<[u32; 2]> = Vec::new();
+    for (i, &v) in mask.data.iter().enumerate() {
+        if v {
+            match out.last_mut() {
+                Some(last) if last[0] + last[1] == i as u32 => last[1] += 1,
+                _ => out.push([i as u32, 1]),
+            }
+        }
+    }
+    out
+}
+
+/// The fitted curve from the start's x to the skeleton's end, cut at the analysed arc length.
+fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64) -> Vec<Point> {
+    let (Some(fit), Some(last)) = (&a.fit, a.skeleton.iter().map(|p| p.x).reduce(f64::max)) else {
+        return vec![];
+    };
+    // Half a diameter between points keeps the contract's "at most one diameter" after mapping.
+    let mut pts = fit.sample(a.x_from, last.max(a.x_from), px_per_d * 0.5);
+    if let Some(limit) = cable.length_px {
+        let mut acc = 0.0;
+        let mut cut = pts.len();
+        for i in 1..pts.len() {
+            acc += pts[i].dist(pts[i - 1]);
+            if acc > limit {
+                cut = i;
+                break;
+            }
+        }
+        pts.truncate(cut);
+    }
+    pts
+}
+
+fn to_arr(p: &[Point]) -> Vec<[f64; 2]> {
+    p.iter().map(|q| [q.x, q.y]).collect()
+}
+
+/// Estimates one cable (Fig. 2), with or without the self-critique.
+pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -> CableEstimate {
+    let mut params = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
+    let max_iter = if s.critique { critique::MAX_ITERATIONS } else { 1 };
+    let mut critic = Critic::default();
+    let mut iterations: Vec<IterationRecord> = Vec::new();
+    let mut best: Option<(f64, usize, Attempt)> = None;
+    let mut previous: Option<(f64, Params)> = None;
+    let mut accepted = false;
+
+    for it in 0..max_iter {
+        let mask = segment(frame, cable.color, &s.all_colors, params.thr1, params.thr2, params.thr3, s.px_per_d);
+        let segmented = mask.count();
+        let attempt = match s.algorithm {
+            Algorithm::Fwp => run_fwp(&mask, frame, cable, &params, s),
+            Algorithm::Bwp => run_bwp(&mask, frame, cable, &params, s),
+        };
+        let line_lkh = critique::line_likelihood(&mask, &attempt.skeleton, s.px_per_d);
+        let obs = Observation {
+            algorithm: s.algorithm,
+            success: attempt.success,
+            captured: attempt.captured,
+            segmented,
+            n_same_color: cable.n_same_color.max(1),
+            line_likelihood: line_lkh,
+            init_ok: attempt.init_ok,
+            mp: attempt.mp,
+        };
+        let problem = critique::detect(&obs, &params);
+        let q = quality(&attempt, line_lkh, frame, cable);
+        let reverted = previous.is_some_and(|(pq, _)| q < pq - 1e-9);
+        let mut record = IterationRecord {
+            params,
+            success: attempt.success,
+            init_ok: attempt.init_ok,
+            mp: attempt.mp,
+            mpc: attempt.mpc,
+            captured: attempt.captured,
+            segmented,
+            line_likelihood: line_lkh,
+            start_error: attempt.start_error,
+            problem,
+            action: None,
+            reverted,
+            debug: s.debug.then(|| IterationDebug {
+                mask_runs: run_length(&mask),
+                windows: attempt.windows.clone(),
+                skeleton: to_arr(&attempt.skeleton),
+            }),
+        };
+        let has_estimate = attempt.fit.is_some() && !attempt.skeleton.is_empty();
+        if problem.is_none() && has_estimate {
+            // The critique accepts: this iteration is the answer.
+            best = Some((q, it, attempt));
+            accepted = true;
+            iterations.push(record);
+            break;
+        }
+        if has_estimate && best.as_ref().is_none_or(|(bq, _, _)| q > *bq) {
+            best = Some((q, it, attempt));
+        }
+        if it + 1 < max_iter {
+            if let Some(problem) = problem {
+                // Return to the previous parameters when this iteration made things worse.
+                let base = if reverted { previous.map(|(_, p)| p).unwrap_or(params) } else { params };
+                let action = critic.next_action(problem);
+                record.action = Some(action);
+                if !reverted {
+                    previous = Some((q, params));
+                }
+                params = critique::apply(action, &base, s.px_per_d);
+            }
+        }
+        iterations.push(record);
+    }
+
+    let problems = {
+        let mut v: Vec<Problem> = Vec::new();
+        for p in iterations.iter().filter_map(|r| r.problem) {
+            if !v.contains(&p) {
+                v.push(p);
+            }
+        }
+        v
+    };
+    match best {
+        Some((_, it, a)) => {
+            let polyline = output_polyline(&a, cable, s.px_per_d);
+            let status = if polyline.len() < 2 {
+                Status::Failed
+            } else if accepted {
+                Status::Ok
+            } else {
+                Status::Uncertain
+            };
+            CableEstimate {
+                id: cable.id.clone(),
+                status,
+                polyline: if status == Status::Failed { vec![] } else { to_arr(&polyline) },
+                skeleton: to_arr(&a.skeleton),
+                model: a.fit,
+                iterations,
+                chosen_iteration: Some(it),
+                problems,
+            }
+        }
+        None => CableEstimate {
+            id: cable.id.clone(),
+            status: Status::Failed,
+            polyline: vec![],
+            skeleton: vec![],
+            model: None,
+            iterations,
+            chosen_iteration: None,
+            problems,
+        },
+    }
+}
+
+/// Total length of an estimate, working px.
+pub fn estimate_length(e: &CableEstimate) -> f64 {
+    let pts: Vec<Point> = e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect();
+    polyline_length(&pts)
+}

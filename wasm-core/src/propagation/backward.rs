@@ -1,0 +1,193 @@
+//! Backward DLO propagation (BWP, Section 3.3, Algorithm 2): potential lines grown
+//! from every uncaptured segmented pixel towards the connector, repeated lines
+//! removed, segments joined, the n strongest kept and the cable picked by its start.
+
+use crate::fitting::{fit_cross_validated, Polynomial};
+use crate::geometry::Point;
+use crate::joining::{join_lines, Line, MergedLine};
+use crate::mask::Mask;
+use crate::propagation::forward::{propagate, PropagationConfig, StopReason};
+
+pub const MIN_SHARE: f64 = 0.05; // Algorithm 2, line 8: lines capturing > 5 % / n of the pixels
+pub const REPEATED_SHARE: f64 = 0.8; // Algorithm 2, line 16: ≥ 80 % shared pixels
+pub const SEED_STEP: usize = 2; // authors' code: seeds every second pixel
+
+#[derive(Debug, Clone)]
+pub struct BwpConfig {
+    /// Propagation settings; `direction` must be −1 and `x_stop` the connector column.
+    pub propagation: PropagationConfig,
+    /// Seeds are taken in x ∈ [x_min, x_max].
+    pub x_min: usize,
+    pub x_max: usize,
+    /// Number of cables of this colour (n).
+    pub n_same_color: usize,
+    pub px_per_mm: f64,
+}
+
+/// Algorithm 2, `GETPOTENTIALLINES`. Lines are returned in forward order.
+/// A potential line counts as a success when it made at least one step: a segment
+/// that ends at an occlusion is what joining is for (our reading of line 8).
+pub fn potential_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<Line> {
+    let binp = mask.count().max(1) as f64;
+    let mut cp = vec![false; mask.width * mask.height];
+    let mut out = Vec::new();
+    let x_max = cfg.x_max.min(mask.width.saturating_sub(1));
+    // Scanning from the far end is the paper's mirrored image read from x = 0.
+    for x in (cfg.x_min..=x_max).rev().step_by(SEED_STEP) {
+        for y in (0..mask.height).step_by(SEED_STEP) {
+            let i = mask.idx(x, y);
+            if !mask.data[i] || cp[i] {
+                continue;
+            }
+            cp[i] = true;
+            let prop = propagate(mask, Point::new(x as f64, y as f64), &cfg.propagation);
+            for &c in &prop.captured {
+                cp[c as usize] = true;
+            }
+            let success = prop.points.len() >= 2 && prop.stop != Some(StopReason::Stalled) || prop.success;
+            if success && prop.captured.len() as f64 / binp > MIN_SHARE / cfg.n_same_color as f64 {
+                let mut points = prop.points;
+                let mut invented = prop.invented;
+                points.reverse();
+                invented.reverse();
+                out.push(Line { points, invented, captured: prop.captured });
+            }
+        }
+    }
+    out
+}
+
+fn shared(a: &[u32], b: &[u32]) -> usize {
+    let (mut i, mut j, mut n) = (0, 0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                n += 1;
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Algorithm 2, `REMOVEREPEATEDLINES`: largest first; a line sharing ≥ 80 % of its
+/// captured pixels with a kept line is dropped.
+pub fn remove_repeated_lines(mut lines: Vec<Line>) -> Vec<Line> {
+    lines.sort_by_key(|l| std::cmp::Reverse(l.captured.len()));
+    let mut kept: Vec<Line> = Vec::new();
+    for l in lines {
+        let n = l.captured.len().max(1) as f64;
+        if kept.iter().all(|k| (shared(&l.captured, &k.captured) as f64) / n < REPEATED_SHARE) {
+            kept.push(l);
+        }
+    }
+    kept
+}
+
+#[derive(Debug, Clone)]
+pub struct BwpResult {
+    /// The chosen line, if any, with its fit.
+    pub chosen: Option<(MergedLine, Polynomial)>,
+    /// Distance between the chosen fit at the start's x and the start, px.
+    pub start_error: f64,
+    /// All merged lines (for display).
+    pub merged: Vec<MergedLine>,
+    /// Pixels captured by the chosen line.
+    pub captured: usize,
+}
+
+/// Algorithm 2, `MAIN`: the n merged lines with most captured pixels, and of those the
+/// one whose fit passes closest to the theoretical start at its x.
+pub fn backward_propagation(mask: &Mask, start: Point, cfg: &BwpConfig, seed: u64) -> BwpResult {
+    let lines = remove_repeated_lines(potential_lines(mask, cfg));
+    let mut merged = join_lines(&lines, cfg.px_per_mm);
+    merged.sort_by_key(|m| std::cmp::Reverse(m.captured_count));
+    let mut best: Option<(f64, usize, Polynomial)> = None;
+    for (k, m) in merged.iter().enumerate().take(cfg.n_same_color) {
+        let Some(fit) = fit_cross_validated(&m.points, seed) else {
+            continue;
+        };
+        let err = (fit.eval(start.x) - start.y).abs();
+        if best.as_ref().is_none_or(|(e, _, _)| err < *e) {
+            best = Some((err, k, fit));
+        }
+    }
+    match best {
+        Some((err, k, fit)) => {
+            let chosen = merged[k].clone();
+            BwpResult { captured: chosen.captured_count, chosen: Some((chosen, fit)), start_error: err, merged }
+        }
+        None => BwpResult { chosen: None, start_error: f64::INFINITY, merged, captured: 0 },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::propagation::forward::tests::{cfg, draw};
+
+    fn bwp_cfg(w: usize, n: usize) -> BwpConfig {
+        let mut p = cfg(w);
+        p.direction = -1.0;
+        p.x_stop = 0.0;
+        BwpConfig { propagation: p, x_min: 0, x_max: w - 1, n_same_color: n, px_per_mm: 3.0 }
+    }
+
+    #[test]
+    fn finds_a_cable_whose_start_is_occluded() {
+        let f = |x: f64| 40.0 + 0.1 * x;
+        let mut m = Mask::new(300, 100);
+        draw(&mut m, 40, 300, 4.0, f); // first 40 px hidden
+        let r = backward_propagation(&m, Point::new(0.0, 40.0), &bwp_cfg(300, 1), 1);
+        let (line, fit) = r.chosen.unwrap();
+        assert!(r.start_error < 4.0, "start error {}", r.start_error); // within one diameter
+        assert!(line.points.first().unwrap().x <= 50.0);
+        assert!((fit.eval(150.0) - f(150.0)).abs() < 2.0);
+    }
+
+    #[test]
+    fn joins_across_an_occlusion() {
+        let f = |x: f64| 50.0 - 0.05 * x;
+        let mut m = Mask::new(300, 100);
+        draw(&mut m, 0, 120, 4.0, f);
+        draw(&mut m, 160, 300, 4.0, f);
+        let mut c = bwp_cfg(300, 1);
+        c.propagation.mpc_max = 2; // too few to bridge 40 px: joining must do it
+        let r = backward_propagation(&m, Point::new(0.0, 50.0), &c, 1);
+        let (line, _) = r.chosen.unwrap();
+        assert_eq!(line.members.len(), 2);
+        assert!(line.points.last().unwrap().x >= 290.0);
+    }
+
+    #[test]
+    fn tells_two_cables_of_one_colour_apart_by_their_start() {
+        let fa = |x: f64| 30.0 + 0.15 * x;
+        let fb = |x: f64| 70.0 - 0.1 * x;
+        let mut m = Mask::new(300, 120);
+        draw(&mut m, 0, 300, 4.0, fa);
+        draw(&mut m, 0, 300, 4.0, fb);
+        for (start, f) in [(Point::new(0.0, 30.0), &fa as &dyn Fn(f64) -> f64), (Point::new(0.0, 70.0), &fb)] {
+            let r = backward_propagation(&m, start, &bwp_cfg(300, 2), 1);
+            let (_, fit) = r.chosen.unwrap();
+            for x in [20.0, 100.0, 250.0] {
+                assert!((fit.eval(x) - f(x)).abs() < 3.0, "x {x}: {} vs {}", fit.eval(x), f(x));
+            }
+        }
+    }
+
+    #[test]
+    fn drops_a_line_that_repeats_another() {
+        let a = Line {
+            points: vec![Point::new(0.0, 0.0), Point::new(8.0, 0.0)],
+            invented: vec![false; 2],
+            captured: (0..100).collect(),
+        };
+        let b = Line { captured: (10..95).collect(), ..a.clone() };
+        let c = Line { captured: (50..200).collect(), ..a.clone() };
+        let kept = remove_repeated_lines(vec![b, a, c]);
+        assert_eq!(kept.iter().map(|l| l.captured.len()).collect::<Vec<_>>(), vec![150, 100]);
+    }
+}

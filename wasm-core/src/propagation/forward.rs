@@ -1,0 +1,402 @@
+//! Forward DLO propagation (FWP, Section 3.2): from a start point, evaluation windows
+//! step along the cable, each choosing the segmented border pixel closest to the
+//! direction point. BWP reuses it with `direction = -1` (the paper mirrors the image;
+//! stepping towards −x is the same thing without the copy).
+
+use crate::geometry::{angle_diff, Point};
+use crate::mask::Mask;
+use serde::Serialize;
+
+/// Why a propagation stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// Reached the image border or the end of the analysed region.
+    ImageEnd,
+    /// Reached the requested arc length (`length_mm`).
+    Length,
+    /// More than `mpc_max` consecutive windows without a segmented pixel (Section 3.2).
+    Misses,
+    /// The chosen point did not advance (a loop); the authors' code stops here too.
+    Stalled,
+}
+
+/// One evaluation window, for display: `[x0, y0, x1, y1]` in working-frame pixels.
+pub type Window = [f64; 4];
+
+#[derive(Debug, Clone)]
+pub struct PropagationConfig {
+    /// Window depth along the propagation direction, px.
+    pub depth: f64,
+    /// Window half-height across it, px.
+    pub half_height: f64,
+    pub mpc_max: u32,
+    /// +1 propagates towards +x (FWP), −1 towards −x (BWP, Section 3.3).
+    pub direction: f64,
+    /// x at which the analysed region ends (image end or connector column).
+    pub x_stop: f64,
+    /// Maximum arc length to follow, px (`length_mm`).
+    pub max_arc: f64,
+    /// A turn larger than this between steps is replaced by the direction point (authors' code: 40°).
+    pub max_turn_deg: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Propagation {
+    /// Skeleton points from the start outward.
+    pub points: Vec<Point>,
+    /// Per point: true when it was invented through an occlusion (Fig. 3(c)).
+    pub invented: Vec<bool>,
+    pub windows: Vec<Window>,
+    /// Linear indices of the segmented pixels captured by the windows, sorted, unique.
+    pub captured: Vec<u32>,
+    /// Total windows with no segmented pixel (mp).
+    pub mp: u32,
+    /// Longest run of consecutive windows with no segmented pixel (mpc).
+    pub mpc: u32,
+    pub stop: Option<StopReason>,
+    /// Reached the end of the analysed region, or 70 % of its length (authors' code).
+    pub success: bool,
+}
+
+/// FWP's initial point: the segmented pixel closest to the theoretical one, within
+/// `radius` px (Section 3.2: "to correct misalignments").
+pub fn locate_start(mask: &Mask, theoretical: Point, radius: f64) -> Option<Point> {
+    let (cx, cy) = (theoretical.x.round() as i64, theoretical.y.round() as i64);
+    let r = radius.ceil() as i64;
+    let mut best: Option<(f64, Point)> = None;
+    for y in cy - r..=cy + r {
+        for x in cx - r..=cx + r {
+            if !mask.get(x, y) {
+                continue;
+            }
+            let p = Point::new(x as f64, y as f64);
+            let d = p.dist2(theoretical);
+            if d <= radius * radius && best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, p));
+            }
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+/// Segmented pixels on the window border: the far edge, and the side edges over the
+/// second half of the depth (authors' code). Returns integer pixel positions.
+fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> Vec<(i64, i64)> {
+    let mut out = Vec::new();
+    let far = p.0 + dir * depth;
+    for dy in -hh..=hh {
+        if mask.get(far, p.1 + dy) {
+            out.push((far, p.1 + dy));
+        }
+    }
+    for k in (depth + 1) / 2..depth {
+        let x = p.0 + dir * k;
+        for y in [p.1 - hh, p.1 + hh] {
+            if mask.get(x, y) {
+                out.push((x, y));
+            }
+        }
+    }
+    out
+}
+
+/// Fallback when the border is empty: segmented pixels strictly inside the window.
+fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> Vec<(i64, i64)> {
+    let mut out = Vec::new();
+    for k in 1..depth {
+        let x = p.0 + dir * k;
+        for dy in -(hh - 1)..hh {
+            if mask.get(x, p.1 + dy) {
+                out.push((x, p.1 + dy));
+            }
+        }
+    }
+    out
+}
+
+/// Segmented pixels on the straight segment from `a` to `b` (first-step score).
+fn segment_support(mask: &Mask, a: (i64, i64), b: (i64, i64)) -> usize {
+    let n = (b.0 - a.0).abs().max((b.1 - a.1).abs());
+    (1..=n)
+        .filter(|&i| {
+            let t = i as f64 / n as f64;
+            let x = a.0 as f64 + t * (b.0 - a.0) as f64;
+            let y = a.1 as f64 + t * (b.1 - a.1) as f64;
+            mask.get(x.round() as i64, y.round() as i64)
+        })
+        .count()
+}
+
+/// Direction point: where the ray from `p` along `d` leaves the window (Section 3.2).
+fn direction_point(p: Point, d: (f64, f64), depth: f64, hh: f64) -> Point {
+    let tx = if d.0.abs() > 1e-9 { depth / d.0.abs() } else { f64::INFINITY };
+    let ty = if d.1.abs() > 1e-9 { hh / d.1.abs() } else { f64::INFINITY };
+    let t = tx.min(ty);
+    Point::new(p.x + t * d.0, p.y + t * d.1)
+}
+
+/// Unit direction of travel from the last points, clamped to ±75° of the propagation
+/// axis: the model is y(x), so a cable cannot turn back (our choice; the paper is silent).
+fn travel_direction(points: &[Point], dir: f64) -> (f64, f64) {
+    let n = points.len();
+    let last = points[n - 1];
+    // Baseline over up to three steps: one step of a few pixels quantises the angle coarsely.
+    let from = points[n.saturating_sub(4)];
+    let (mut dx, mut dy) = (last.x - from.x, last.y - from.y);
+    if dx * dir <= 0.0 && dy == 0.0 {
+        dx = dir;
+    }
+    let max = 75f64.to_radians();
+    let mut a = dy.atan2(dx * dir);
+    a = a.clamp(-max, max);
+    dx = dir * a.cos();
+    dy = a.sin();
+    (dx, dy)
+}
+
+/// Runs FWP from `start` (already a segmented pixel) on `mask`.
+pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagation {
+    let dir = cfg.direction.signum() as i64;
+    let depth = cfg.depth.round().max(2.0) as i64;
+    let hh = cfg.half_height.round().max(1.0) as i64;
+    let mut out = Propagation { points: vec![start], invented: vec![false], ..Default::default() };
+    let mut captured: Vec<u32> = Vec::new();
+    let mut run = 0u32;
+    let mut arc = 0.0;
+
+    loop {
+        let p = *out.points.last().expect("start point");
+        let pi = (p.x.round() as i64, p.y.round() as i64);
+        let ahead = cfg.direction * (cfg.x_stop - p.x);
+        if ahead < 1.0 || pi.1 <= 0 || pi.1 >= mask.height as i64 - 1 {
+            out.stop = Some(StopReason::ImageEnd);
+            break;
+        }
+        if arc >= cfg.max_arc {
+            out.stop = Some(StopReason::Length);
+            break;
+        }
+        let first_step = out.points.len() == 1;
+        // First step: direction unknown, so a window twice as deep and high is searched
+        // and the candidate with most support on the straight segment wins (authors' code).
+        let (step_depth, step_hh) = if first_step { (2 * depth, 2 * hh) } else { (depth, hh) };
+        let d = if first_step { (cfg.direction, 0.0) } else { travel_direction(&out.points, cfg.direction) };
+        let dp = direction_point(p, d, step_depth as f64, step_hh as f64);
+
+        let mut cands = border_candidates(mask, pi, step_depth, step_hh, dir);
+        if cands.is_empty() {
+            cands = inside_candidates(mask, pi, step_depth, step_hh, dir);
+        }
+        let mut invented = false;
+        let mut next = if cands.is_empty() {
+            // Fig. 3(c): no segmented pixel, so the direction point stands in.
+            out.mp += 1;
+            run += 1;
+            out.mpc = out.mpc.max(run);
+            if run > cfg.mpc_max {
+                out.stop = Some(StopReason::Misses);
+                break;
+            }
+            invented = true;
+            dp
+        } else {
+            run = 0;
+            let best = if first_step {
+                *cands
+                    .iter()
+                    .max_by(|a, b| {
+                        let sa = segment_support(mask, pi, **a);
+                        let sb = segment_support(mask, pi, **b);
+                        sa.cmp(&sb).then_with(|| (b.1 - pi.1).abs().cmp(&(a.1 - pi.1).abs()))
+                    })
+                    .expect("non-empty")
+            } else {
+                *cands
+                    .iter()
+                    .min_by(|a, b| {
+                        let da = Point::new(a.0 as f64, a.1 as f64).dist2(dp);
+                        let db = Point::new(b.0 as f64, b.1 as f64).dist2(dp);
+                        da.total_cmp(&db)
+                    })
+                    .expect("non-empty")
+            };
+            Point::new(best.0 as f64, best.1 as f64)
+        };
+        if !first_step && !invented {
+            let turn = angle_diff((next.y - p.y).atan2(next.x - p.x), d.1.atan2(d.0));
+            if turn > cfg.max_turn_deg.to_radians() {
+                next = dp; // Authors' code: a sharp turn is replaced by the direction point.
+            }
+        }
+        if cfg.direction * (next.x - p.x) < 0.5 {
+            out.stop = Some(StopReason::Stalled);
+            break;
+        }
+        // Captured pixels: the window's columns between the two points.
+        let (x_lo, x_hi) = if dir > 0 { (pi.0 + 1, next.x.round() as i64) } else { (next.x.round() as i64, pi.0 - 1) };
+        for x in x_lo..=x_hi {
+            for y in pi.1 - hh..=pi.1 + hh {
+                if mask.get(x, y) {
+                    captured.push(mask.idx(x as usize, y as usize) as u32);
+                }
+            }
+        }
+        out.windows.push(window_rect(p, step_depth as f64, step_hh as f64, cfg.direction));
+        arc += p.dist(next);
+        out.points.push(next);
+        out.invented.push(invented);
+    }
+
+    // Points invented after the last evidence are an extrapolation, not the cable.
+    while out.points.len() > 1 && *out.invented.last().expect("non-empty") {
+        out.points.pop();
+        out.invented.pop();
+        out.windows.pop();
+    }
+    captured.sort_unstable();
+    captured.dedup();
+    out.captured = captured;
+    let reached = cfg.direction * (out.points.last().expect("start").x - start.x);
+    let analysed = cfg.direction * (cfg.x_stop - start.x);
+    out.success = matches!(out.stop, Some(StopReason::ImageEnd | StopReason::Length)) || reached >= 0.7 * analysed;
+    out
+}
+
+fn window_rect(p: Point, depth: f64, hh: f64, direction: f64) -> Window {
+    let x1 = p.x + direction * depth;
+    [p.x.min(x1), p.y - hh, p.x.max(x1), p.y + hh]
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// Draws a cable of width `w` px along y = f(x) for x in [x0, x1].
+    pub fn draw(mask: &mut Mask, x0: usize, x1: usize, w: f64, f: impl Fn(f64) -> f64) {
+        for x in x0..x1.min(mask.width) {
+            let yc = f(x as f64);
+            for y in 0..mask.height {
+                if (y as f64 - yc).abs() <= w / 2.0 {
+                    mask.set(x, y, true);
+                }
+            }
+        }
+    }
+
+    pub fn cfg(w: usize) -> PropagationConfig {
+        PropagationConfig {
+            depth: 8.0,
+            half_height: 6.0,
+            mpc_max: 5,
+            direction: 1.0,
+            x_stop: (w - 1) as f64,
+            max_arc: f64::INFINITY,
+            max_turn_deg: 40.0,
+        }
+    }
+
+    fn max_err(points: &[Point], f: impl Fn(f64) -> f64) -> f64 {
+        points.iter().map(|p| (p.y - f(p.x)).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn follows_a_straight_cable_to_the_image_end() {
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 0, 200, 4.0, |_| 30.0);
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(200));
+        assert!(r.success);
+        assert_eq!(r.stop, Some(StopReason::ImageEnd));
+        assert!(r.points.last().unwrap().x >= 190.0);
+        assert!(max_err(&r.points, |_| 30.0) <= 2.0);
+        assert_eq!(r.mp, 0);
+    }
+
+    #[test]
+    fn follows_a_curved_cable_within_a_pixel_or_two() {
+        let f = |x: f64| 60.0 + 25.0 * (x / 40.0).sin();
+        let mut m = Mask::new(300, 120);
+        draw(&mut m, 0, 300, 4.0, f);
+        let r = propagate(&m, Point::new(1.0, f(1.0).round()), &cfg(300));
+        assert!(r.success);
+        assert!(max_err(&r.points, f) <= 2.5, "err {}", max_err(&r.points, f));
+    }
+
+    #[test]
+    fn invents_points_through_a_short_gap_and_counts_the_misses() {
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 0, 90, 4.0, |_| 30.0);
+        draw(&mut m, 110, 200, 4.0, |_| 30.0);
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(200));
+        assert!(r.success);
+        assert!(r.mp >= 1 && r.mpc >= 1);
+        assert!(r.invented.iter().any(|&v| v));
+        assert!(max_err(&r.points, |_| 30.0) <= 2.0);
+    }
+
+    #[test]
+    fn stops_after_too_many_consecutive_misses_and_drops_invented_tail() {
+        let mut m = Mask::new(300, 60);
+        draw(&mut m, 0, 100, 4.0, |_| 30.0);
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(300));
+        assert_eq!(r.stop, Some(StopReason::Misses));
+        assert!(!r.success);
+        let last = r.points.last().unwrap();
+        assert!(last.x <= 100.0 && last.x >= 90.0, "last {last:?}");
+        assert!(!r.invented.last().unwrap());
+    }
+
+    #[test]
+    fn stops_at_the_requested_length() {
+        let mut m = Mask::new(300, 60);
+        draw(&mut m, 0, 300, 4.0, |_| 30.0);
+        let mut c = cfg(300);
+        c.max_arc = 100.0;
+        let r = propagate(&m, Point::new(2.0, 30.0), &c);
+        assert_eq!(r.stop, Some(StopReason::Length));
+        let x = r.points.last().unwrap().x;
+        assert!((100.0..=120.0).contains(&x), "x {x}");
+    }
+
+    #[test]
+    fn keeps_to_its_cable_when_another_runs_one_diameter_away() {
+        // Two cables 4 px wide with centres 8 px apart (one diameter of gap), one converging.
+        let mut m = Mask::new(240, 80);
+        draw(&mut m, 0, 240, 4.0, |_| 30.0);
+        draw(&mut m, 0, 240, 4.0, |x| 38.0 + 0.02 * x);
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(240));
+        assert!(r.success);
+        assert!(max_err(&r.points, |_| 30.0) <= 2.0);
+    }
+
+    #[test]
+    fn goes_straight_through_a_crossing() {
+        let mut m = Mask::new(240, 120);
+        draw(&mut m, 0, 240, 4.0, |x| 30.0 + 0.25 * x); // ours, 14° down
+        draw(&mut m, 0, 240, 4.0, |x| 90.0 - 0.25 * x); // crosses at x = 120
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(240));
+        assert!(r.success);
+        assert!(max_err(&r.points, |x| 30.0 + 0.25 * x) <= 3.0);
+    }
+
+    #[test]
+    fn backward_propagation_runs_towards_minus_x() {
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 20, 200, 4.0, |_| 30.0);
+        let mut c = cfg(200);
+        c.direction = -1.0;
+        c.x_stop = 20.0;
+        let r = propagate(&m, Point::new(198.0, 30.0), &c);
+        assert!(r.success);
+        assert!(r.points.last().unwrap().x <= 30.0);
+    }
+
+    #[test]
+    fn locate_start_snaps_to_the_nearest_segmented_pixel() {
+        let mut m = Mask::new(50, 50);
+        draw(&mut m, 10, 50, 4.0, |_| 20.0);
+        let p = locate_start(&m, Point::new(8.0, 25.0), 8.0).unwrap();
+        assert_eq!((p.x, p.y), (10.0, 22.0));
+        assert!(locate_start(&m, Point::new(8.0, 45.0), 8.0).is_none());
+    }
+}

@@ -1,0 +1,629 @@
+//! Synthetic harness photos with exact ground truth (no counterpart in the paper,
+//! which judged results by eye). Cables are shaded cylinders leaving a light plastic
+//! connector, with colour drift, smooth random bends, a real over/under order at
+//! crossings, soft shadows, and optional clutter, occluders, lighting, blur, noise.
+
+use crate::geometry::Point;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Background {
+    #[default]
+    Homogeneous,
+    /// Rotated colour blocks with a fabric texture (like a printed mat).
+    Blocks,
+    /// Marbled paint: two colours swirled together, with spots.
+    Marbled,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SceneConfig {
+    pub seed: u64,
+    pub width: u32,
+    pub height: u32,
+    pub n_cables: usize,
+    /// Native scale of the photo.
+    pub px_per_mm: f64,
+    pub cable_diameter_mm: f64,
+    /// Free space between neighbouring cables at the connector.
+    pub gap_mm: f64,
+    pub background: Background,
+    /// Draw colours from a small palette so several cables share one.
+    pub repeated_colors: bool,
+    /// Strokes of the harness colours scattered over the background.
+    pub clutter: usize,
+    /// Bundles of cables that run touching for long stretches.
+    pub adjacent: bool,
+    /// How much the cables bend and so cross (0 = straight).
+    pub bend: f64,
+    /// An object over the first millimetres of some cables.
+    pub occluded_starts: bool,
+    /// Brightness falls by this share across the photo.
+    pub lighting_gradient: f64,
+    pub blur_sigma: f64,
+    pub noise_sigma: f64,
+    /// Direction the cables leave in, degrees (0 = connector on the left, cables going right).
+    pub exit_angle_deg: f64,
+    pub length_mm: f64,
+}
+
+impl Default for SceneConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            width: 1280,
+            height: 900,
+            n_cables: 10,
+            px_per_mm: 8.4,
+            cable_diameter_mm: 1.32,
+            gap_mm: 1.0,
+            background: Background::Homogeneous,
+            repeated_colors: true,
+            clutter: 0,
+            adjacent: false,
+            bend: 1.0,
+            occluded_starts: false,
+            lighting_gradient: 0.15,
+            blur_sigma: 0.7,
+            noise_sigma: 3.0,
+            exit_angle_deg: 0.0,
+            length_mm: 550.0,
+        }
+    }
+}
+
+#[derive(Debug)]
+pub struct Scene {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+    /// `{ "harness": spec, "truth": truth }` per the contract.
+    pub description: serde_json::Value,
+}
+
+/// SplitMix64: small, fast, and the same on every platform.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed ^ 0x5DEE_CE66_D1CE_4E5B)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-12);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// Insulation colours and their names (what an operator would call them).
+const PALETTE: [(&str, [f64; 3]); 11] = [
+    ("black", [48.0, 42.0, 44.0]),
+    ("red", [190.0, 40.0, 45.0]),
+    ("blue", [40.0, 90.0, 165.0]),
+    ("green", [45.0, 120.0, 50.0]),
+    ("yellow", [215.0, 180.0, 40.0]),
+    ("white", [225.0, 222.0, 215.0]),
+    ("orange", [225.0, 110.0, 30.0]),
+    ("brown", [110.0, 65.0, 40.0]),
+    ("violet", [120.0, 60.0, 150.0]),
+    ("grey", [130.0, 130.0, 135.0]),
+    ("pink", [230.0, 120.0, 160.0]),
+];
+
+struct CablePath {
+    /// Canonical frame: u along the exit direction from the connector edge, v across.
+    points: Vec<Point>,
+    color: [f64; 3],
+    label: &'static str,
+    z_phase: f64,
+    z_freq: f64,
+}
+
+/// Smooth heading noise: a few sinusoids in arc length.
+fn heading_fn(rng: &mut Rng, bend: f64) -> impl Fn(f64) -> f64 {
+    let terms: Vec<(f64, f64, f64)> = (0..3)
+        .map(|k| {
+            let wavelength = rng.range(40.0, 160.0) / (k as f64 + 1.0);
+            (rng.range(-0.35, 0.35) * bend / (k as f64 + 1.0), std::f64::consts::TAU / wavelength, rng.range(0.0, 6.3))
+        })
+        .collect();
+    let base = rng.range(-0.12, 0.12) * bend;
+    move |s_mm: f64| base + terms.iter().map(|(a, w, p)| a * (w * s_mm + p).sin()).sum::<f64>()
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Colour of a cylinder at signed normalised distance `u` ∈ [−1, 1] from its axis.
+fn cylinder_shade(base: [f64; 3], u: f64, drift: f64) -> [f64; 3] {
+    let nz = (1.0 - u * u).max(0.0).sqrt();
+    let (lx, lz) = (-0.45f64, 0.89f64); // light from one side and above
+    let diffuse = (u * lx + nz * lz).max(0.0);
+    let (hx, hz) = {
+        let (x, z) = (lx, lz + 1.0);
+        let n = (x * x + z * z).sqrt();
+        (x / n, z / n)
+    };
+    let spec = (u * hx + nz * hz).max(0.0).powi(40);
+    let shade = 0.3 + 0.8 * diffuse;
+    base.map(|c| (c * shade * drift + 110.0 * spec).clamp(0.0, 255.0))
+}
+
+fn background_color(
+    cfg: &SceneConfig,
+    x: f64,
+    y: f64,
+    blocks: &[(f64, f64, f64, [f64; 3])],
+    marble: &[f64; 6],
+) -> [f64; 3] {
+    match cfg.background {
+        Background::Homogeneous => [206.0, 204.0, 198.0],
+        Background::Marbled => {
+            let [f1, f2, f3, p1, p2, p3] = *marble;
+            let t = 0.5 + 0.5 * (x * f1 + 2.5 * (y * f2 + p1).sin() + 1.5 * ((x + y) * f3 + p2).sin() + p3).sin();
+            let a = [120.0, 200.0, 215.0];
+            let b = [220.0, 160.0, 205.0];
+            let vein = smoothstep(0.04, 0.0, (t - 0.5).abs()) * 0.35;
+            let c: [f64; 3] = std::array::from_fn(|k| a[k] * t + b[k] * (1.0 - t));
+            c.map(|v| v * (1.0 - vein))
+        }
+        Background::Blocks => {
+            // Stripes of colour along two rotated directions, like the paper's mat.
+            let mut c = [60.0, 55.0, 55.0];
+            for &(ang, period, offset, col) in blocks {
+                let s = x * ang.cos() + y * ang.sin() + offset;
+                if (s / period).rem_euclid(1.0) < 0.45 {
+                    c = col;
+                }
+            }
+            let texture = 1.0 + 0.04 * ((x * 1.7).sin() * (y * 1.9).sin());
+            c.map(|v| v * texture)
+        }
+    }
+}
+
+/// Renders a scene. Errors name the offending setting.
+pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
+    if !(2..=24).contains(&cfg.n_cables) {
+        return Err(format!("n_cables must be 2–24, got {}", cfg.n_cables));
+    }
+    if cfg.width < 64 || cfg.height < 64 || u64::from(cfg.width) * u64::from(cfg.height) > 40_000_000 {
+        return Err("width and height must be at least 64 and at most 40 megapixels in all".into());
+    }
+    if !(cfg.px_per_mm > 0.5 && cfg.cable_diameter_mm > 0.1) {
+        return Err("px_per_mm and cable_diameter_mm must be positive".into());
+    }
+    let mut rng = Rng::new(cfg.seed);
+    let (w, h) = (cfg.width as usize, cfg.height as usize);
+    let ppm = cfg.px_per_mm;
+    let d_mm = cfg.cable_diameter_mm;
+    let pitch_mm = d_mm + cfg.gap_mm;
+    let width_mm = pitch_mm * (cfg.n_cables + 1) as f64;
+    let n_dir = {
+        let a = cfg.exit_angle_deg.to_radians();
+        (a.cos(), a.sin())
+    };
+    let v_dir = (-n_dir.1, n_dir.0);
+    // Connector midpoint: back from the image centre along the exit direction, so the cables cross the photo.
+    let half_extent = 0.5 * ((w as f64 * n_dir.0).abs() + (h as f64 * n_dir.1).abs());
+    let mid = Point::new(
+        w as f64 / 2.0 - n_dir.0 * (half_extent - 8.0 * ppm),
+        h as f64 / 2.0 - n_dir.1 * (half_extent - 8.0 * ppm),
+    );
+    let to_image = |u_mm: f64, v_mm: f64| {
+        Point::new(mid.x + (u_mm * n_dir.0 + v_mm * v_dir.0) * ppm, mid.y + (u_mm * n_dir.1 + v_mm * v_dir.1) * ppm)
+    };
+
+    // Colours: a small palette when repeats are wanted, else as many distinct ones as possible.
+    let palette_size = if cfg.repeated_colors { (cfg.n_cables / 2).clamp(3, 6) } else { PALETTE.len() };
+    let mut order: Vec<usize> = (0..PALETTE.len()).collect();
+    for i in (1..order.len()).rev() {
+        order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    let max_len_mm = (w.max(h) as f64 / ppm * 1.6).min(cfg.length_mm);
+    let step_mm = 0.1;
+    let mut paths: Vec<CablePath> = Vec::new();
+    let mut leader: Option<(Vec<Point>, usize)> = None;
+    for i in 0..cfg.n_cables {
+        let (label, color) = PALETTE[order[i % palette_size]];
+        let v0 = width_mm / 2.0 - (i + 1) as f64 * pitch_mm; // contract: i/(n+1) from first_corner
+        let mut pts = Vec::new();
+        let follow = cfg.adjacent && i % 3 != 0 && leader.is_some();
+        if follow {
+            // A bundle: follow the leader, sliding from the connector pitch to touching.
+            let (lp, li) = leader.as_ref().expect("leader");
+            let k = (i - li) as f64;
+            for (j, p) in lp.iter().enumerate() {
+                let s = j as f64 * step_mm;
+                let t = smoothstep(0.0, 25.0, s);
+                let off = k * (pitch_mm * (1.0 - t) + d_mm * 1.02 * t);
+                // Offset along the leader's normal.
+                let q = lp[(j + 1).min(lp.len() - 1)];
+                let pp = lp[j.saturating_sub(1)];
+                let (tx, ty) = (q.x - pp.x, q.y - pp.y);
+                let n = (tx * tx + ty * ty).sqrt().max(1e-9);
+                pts.push(Point::new(p.x + ty / n * off, p.y - tx / n * off));
+            }
+        } else {
+            let heading = heading_fn(&mut rng, cfg.bend);
+            let (mut u, mut v) = (0.0, v0);
+            let n = (max_len_mm / step_mm) as usize;
+            for j in 0..=n {
+                pts.push(Point::new(u, v));
+                let s = j as f64 * step_mm;
+                // Leave the connector straight, then bend; bounded so y(x) stays a function.
+                let a = (heading(s) * smoothstep(0.0, 8.0, s)).clamp(-1.1, 1.1);
+                u += step_mm * a.cos();
+                v -= step_mm * a.sin();
+            }
+            if cfg.adjacent && i % 3 == 0 {
+                leader = Some((pts.clone(), i));
+            }
+        }
+        paths.push(CablePath {
+            points: pts,
+            color,
+            label,
+            z_phase: rng.range(0.0, 6.3),
+            z_freq: rng.range(0.01, 0.04),
+        });
+    }
+
+    // Background and layers.
+    let blocks: Vec<(f64, f64, f64, [f64; 3])> = (0..5)
+        .map(|_| {
+            let c = PALETTE[(rng.next_u64() % PALETTE.len() as u64) as usize].1;
+            let c = c.map(|v| (v * 0.85 + 20.0).min(250.0));
+            (rng.range(0.0, 3.1), rng.range(180.0, 420.0), rng.range(0.0, 400.0), c)
+        })
+        .collect();
+    let marble = [
+        rng.range(0.004, 0.01),
+        rng.range(0.005, 0.012),
+        rng.range(0.002, 0.006),
+        rng.range(0.0, 6.0),
+        rng.range(0.0, 6.0),
+        rng.range(0.0, 6.0),
+    ];
+    let mut bg: Vec<[f64; 3]> = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            bg.push(background_color(cfg, x as f64, y as f64, &blocks, &marble));
+        }
+    }
+    let r_px = d_mm * ppm / 2.0;
+    // Per pixel: top layer colour, its coverage and z; the composite beneath; shadow.
+    let mut top: Vec<Option<([f64; 3], f64, f64)>> = vec![None; w * h];
+    let mut under = bg.clone();
+    let mut shadow = vec![0.0f64; w * h];
+    let mut stamp =
+        |pts: &[Point], color: [f64; 3], z_of: &dyn Fn(f64) -> f64, drift_phase: f64, rgen: &mut Rng, shadows: bool| {
+            let mut best: std::collections::HashMap<usize, (f64, f64)> = std::collections::HashMap::new();
+            let step_px = 0.3;
+            let mut s_px = 0.0;
+            let mut last: Option<Point> = None;
+            let _ = rgen;
+            for seg in pts.windows(2) {
+                let (a, b) = (seg[0], seg[1]);
+                let len = a.dist(b);
+                let k = (len / step_px).ceil().max(1.0) as usize;
+                let (tx, ty) = ((b.x - a.x) / len.max(1e-9), (b.y - a.y) / len.max(1e-9));
+                for j in 0..k {
+                    let t = j as f64 / k as f64;
+                    let p = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+                    if let Some(l) = last {
+                        s_px += p.dist(l);
+                    }
+                    last = Some(p);
+                    let reach = r_px * 1.8 + 2.0;
+                    let (x0, x1) =
+                        ((p.x - reach).floor().max(0.0) as usize, ((p.x + reach).ceil() as usize).min(w - 1));
+                    let (y0, y1) =
+                        ((p.y - reach).floor().max(0.0) as usize, ((p.y + reach).ceil() as usize).min(h - 1));
+                    if p.x + reach < 0.0 || p.y + reach < 0.0 || x0 >= w || y0 >= h {
+                        continue;
+                    }
+                    for y in y0..=y1 {
+                        for x in x0..=x1 {
+                            let (dx, dy) = (x as f64 - p.x, y as f64 - p.y);
+                            let along = dx * tx + dy * ty;
+                            if along.abs() > step_px {
+                                continue;
+                            }
+                            let signed = dx * ty - dy * tx;
+                            let i = y * w + x;
+                            if signed.abs() <= r_px + 1.0 {
+                                let e = best.entry(i).or_insert((f64::INFINITY, s_px));
+                                if signed.abs() < e.0.abs() {
+                                    *e = (signed, s_px);
+                                }
+                            }
+                            if shadows {
+                                let sd = ((dx - 0.35 * r_px).powi(2) + (dy - 0.5 * r_px).powi(2)).sqrt();
+                                let st = smoothstep(r_px * 1.7, r_px * 0.5, sd);
+                                if st > shadow[i] {
+                                    shadow[i] = st;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            for (i, (signed, s)) in best {
+                let alpha = (r_px - signed.abs() + 0.5).clamp(0.0, 1.0);
+                if alpha <= 0.0 {
+                    continue;
+                }
+                let drift = 1.0 + 0.06 * (s / (9.0 * ppm) + drift_phase).sin();
+                let c = cylinder_shade(color, (signed / r_px).clamp(-1.0, 1.0), drift);
+                let z = z_of(s);
+                match top[i] {
+                    None => top[i] = Some((c, alpha, z)),
+                    Some((tc, ta, tz)) if z > tz => {
+                        under[i] = std::array::from_fn(|k| under[i][k] * (1.0 - ta) + tc[k] * ta);
+                        top[i] = Some((c, alpha, z));
+                    }
+                    Some(_) => under[i] = std::array::from_fn(|k| under[i][k] * (1.0 - alpha) + c[k] * alpha),
+                }
+            }
+        };
+
+    // Clutter: strokes of the harness's own colours lying on the background, under the cables.
+    for _ in 0..cfg.clutter {
+        let c = paths[(rng.next_u64() % paths.len() as u64) as usize].color;
+        let (mut x, mut y) = (rng.range(0.0, w as f64), rng.range(0.0, h as f64));
+        let mut a = rng.range(0.0, 6.3);
+        let len = rng.range(10.0, 40.0) * ppm;
+        let pts: Vec<Point> = (0..(len / 2.0) as usize)
+            .map(|_| {
+                let p = Point::new(x, y);
+                a += rng.range(-0.08, 0.08);
+                x += 2.0 * a.cos();
+                y += 2.0 * a.sin();
+                p
+            })
+            .collect();
+        stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, &mut Rng::new(0), true);
+    }
+    let mut truth_cables = Vec::new();
+    let mut spec_cables = Vec::new();
+    let img_paths: Vec<Vec<Point>> =
+        paths.iter().map(|p| p.points.iter().map(|q| to_image(q.x, q.y)).collect()).collect();
+    for (i, p) in paths.iter().enumerate() {
+        let (ph, fr) = (p.z_phase, p.z_freq);
+        stamp(
+            &img_paths[i],
+            p.color,
+            &move |s: f64| (s * fr / ppm * 10.0 + ph).sin() + i as f64 * 1e-3,
+            ph,
+            &mut Rng::new(i as u64),
+            true,
+        );
+    }
+    // Connector: a light plastic block behind the edge, with a dark slot per cable.
+    let depth_mm = 6.0;
+    let mut connector = vec![None; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let (dx, dy) = (x as f64 - mid.x, y as f64 - mid.y);
+            let u = (dx * n_dir.0 + dy * n_dir.1) / ppm;
+            let v = (dx * v_dir.0 + dy * v_dir.1) / ppm;
+            if (-depth_mm..0.0).contains(&u) && v.abs() <= width_mm / 2.0 + 0.8 {
+                let slot = ((v - width_mm / 2.0) / pitch_mm).rem_euclid(1.0);
+                let near_slot = (slot.min(1.0 - slot) * pitch_mm) < d_mm * 0.6 && u > -1.2;
+                let shade = 0.92 + 0.08 * (u / depth_mm + 1.0);
+                connector[y * w + x] =
+                    Some(if near_slot { [150.0, 140.0, 128.0] } else { [232.0 * shade, 226.0 * shade, 212.0 * shade] });
+            }
+        }
+    }
+    // Occluders: a grey clamp over the first few millimetres of a run of cables.
+    let mut occluder = vec![false; w * h];
+    if cfg.occluded_starts {
+        let first = (rng.next_u64() % (cfg.n_cables as u64 / 2).max(1)) as usize;
+        let count = (cfg.n_cables / 2).max(2);
+        let v_hi = width_mm / 2.0 - (first as f64 + 0.5) * pitch_mm;
+        let v_lo = v_hi - count as f64 * pitch_mm;
+        let u_hi = rng.range(2.5, 4.0);
+        for y in 0..h {
+            for x in 0..w {
+                let (dx, dy) = (x as f64 - mid.x, y as f64 - mid.y);
+                let u = (dx * n_dir.0 + dy * n_dir.1) / ppm;
+                let v = (dx * v_dir.0 + dy * v_dir.1) / ppm;
+                occluder[y * w + x] = (0.0..u_hi).contains(&u) && (v_lo..v_hi).contains(&v);
+            }
+        }
+    }
+
+    // Compose, light, blur, add noise.
+    let gdir = rng.range(0.0, 6.3);
+    let mut img: Vec<[f64; 3]> = (0..w * h)
+        .map(|i| {
+            let base = if let Some(c) = connector[i] {
+                c
+            } else if occluder[i] {
+                [95.0, 98.0, 104.0]
+            } else {
+                let ub = if top[i].is_none() { bg[i].map(|v| v * (1.0 - 0.35 * shadow[i])) } else { under[i] };
+                match top[i] {
+                    Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
+                    None => ub,
+                }
+            };
+            let (x, y) = ((i % w) as f64 / w as f64 - 0.5, (i / w) as f64 / h as f64 - 0.5);
+            let light = 1.0 - cfg.lighting_gradient * (0.5 + x * gdir.cos() + y * gdir.sin());
+            base.map(|v| v * light)
+        })
+        .collect();
+    if cfg.blur_sigma > 0.05 {
+        img = gaussian_blur(&img, w, h, cfg.blur_sigma);
+    }
+    let mut rgb = Vec::with_capacity(w * h * 3);
+    for c in &img {
+        for &v in c {
+            rgb.push((v + cfg.noise_sigma * rng.normal()).round().clamp(0.0, 255.0) as u8);
+        }
+    }
+
+    // Reference colours: the median of what an operator's click would sample near the start.
+    for (i, p) in paths.iter().enumerate() {
+        let pts = &img_paths[i];
+        let mut samples: Vec<[u8; 3]> = Vec::new();
+        for q in pts.iter().skip((6.0 / step_mm) as usize).step_by(5).take(200) {
+            let (x, y) = (q.x.round() as i64, q.y.round() as i64);
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
+                let k = y as usize * w + x as usize;
+                if top[k].is_some_and(|(c, _, _)| c == cylinder_shade(p.color, 0.0, 1.0) || true)
+                    && !occluder[k]
+                    && connector[k].is_none()
+                {
+                    samples.push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
+                }
+            }
+        }
+        let median = |ch: usize| {
+            let mut v: Vec<u8> = samples.iter().map(|s| s[ch]).collect();
+            v.sort_unstable();
+            v.get(v.len() / 2).copied().unwrap_or(0)
+        };
+        let color = [median(0), median(1), median(2)];
+        let id = format!("c{}", i + 1);
+        spec_cables.push(json!({ "id": id, "label": p.label, "color_rgb": color, "length_mm": cfg.length_mm }));
+        // Truth: from the start until the cable leaves the photo or reaches length_mm.
+        let mut poly = Vec::new();
+        let mut len_px = 0.0;
+        for (j, q) in pts.iter().enumerate().step_by(2) {
+            if q.x < 0.0 || q.y < 0.0 || q.x > (w - 1) as f64 || q.y > (h - 1) as f64 {
+                break;
+            }
+            if j > 0 {
+                len_px += q.dist(pts[j - 2]);
+            }
+            if len_px > cfg.length_mm * ppm {
+                break;
+            }
+            poly.push([q.x, q.y]);
+        }
+        truth_cables.push(json!({ "id": id, "label": p.label, "polyline": poly, "length_px": len_px }));
+    }
+    let first = to_image(0.0, width_mm / 2.0);
+    let second = to_image(0.0, -width_mm / 2.0);
+    let harness = json!({
+        "version": 1,
+        "image": format!("synthetic-{}.png", cfg.seed),
+        "connector": { "first_corner": [first.x, first.y], "second_corner": [second.x, second.y], "width_mm": width_mm },
+        "cable_diameter_mm": d_mm,
+        "cables": spec_cables,
+    });
+    let truth = json!({
+        "version": 1,
+        "image": format!("synthetic-{}.png", cfg.seed),
+        "image_size": [w, h],
+        "mm_per_px": 1.0 / ppm,
+        "D_px": d_mm * ppm,
+        "annotation": "synthetic: exact centrelines from the generator",
+        "scene": cfg,
+        "cables": truth_cables,
+    });
+    Ok(Scene { width: cfg.width, height: cfg.height, rgb, description: json!({ "harness": harness, "truth": truth }) })
+}
+
+fn gaussian_blur(img: &[[f64; 3]], w: usize, h: usize, sigma: f64) -> Vec<[f64; 3]> {
+    let r = (sigma * 3.0).ceil() as i64;
+    let k: Vec<f64> = (-r..=r).map(|i| (-(i * i) as f64 / (2.0 * sigma * sigma)).exp()).collect();
+    let sum: f64 = k.iter().sum();
+    let k: Vec<f64> = k.iter().map(|v| v / sum).collect();
+    let pass = |src: &[[f64; 3]], horizontal: bool| -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let mut acc = [0.0; 3];
+                for (j, kv) in k.iter().enumerate() {
+                    let o = j as i64 - r;
+                    let (sx, sy) = if horizontal {
+                        ((x as i64 + o).clamp(0, w as i64 - 1) as usize, y)
+                    } else {
+                        (x, (y as i64 + o).clamp(0, h as i64 - 1) as usize)
+                    };
+                    let s = src[sy * w + sx];
+                    for c in 0..3 {
+                        acc[c] += kv * s[c];
+                    }
+                }
+                out[y * w + x] = acc;
+            }
+        }
+        out
+    };
+    pass(&pass(img, true), false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deterministic_and_truth_starts_at_the_contract_start_points() {
+        let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+        let a = render(&cfg).unwrap();
+        let b = render(&cfg).unwrap();
+        assert_eq!(a.rgb, b.rgb);
+        let h = &a.description["harness"];
+        let t = &a.description["truth"];
+        let f: Vec<f64> = serde_json::from_value(h["connector"]["first_corner"].clone()).unwrap();
+        let s: Vec<f64> = serde_json::from_value(h["connector"]["second_corner"].clone()).unwrap();
+        for i in 0..4 {
+            let frac = (i + 1) as f64 / 5.0;
+            let expect = [f[0] + frac * (s[0] - f[0]), f[1] + frac * (s[1] - f[1])];
+            let start: Vec<f64> = serde_json::from_value(t["cables"][i]["polyline"][0].clone()).unwrap();
+            assert!(
+                (start[0] - expect[0]).abs() < 0.5 && (start[1] - expect[1]).abs() < 0.5,
+                "{start:?} vs {expect:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_cable_pixel_has_roughly_the_reference_colour() {
+        let cfg = SceneConfig {
+            width: 400,
+            height: 300,
+            px_per_mm: 5.0,
+            n_cables: 3,
+            repeated_colors: false,
+            ..Default::default()
+        };
+        let sc = render(&cfg).unwrap();
+        let t = &sc.description["truth"]["cables"][1]["polyline"][60];
+        let (x, y) = (t[0].as_f64().unwrap().round() as usize, t[1].as_f64().unwrap().round() as usize);
+        let c = &sc.description["harness"]["cables"][1]["color_rgb"];
+        for k in 0..3 {
+            let px = sc.rgb[3 * (y * 400 + x) + k] as f64;
+            assert!((px - c[k].as_f64().unwrap()).abs() < 60.0);
+        }
+    }
+
+    #[test]
+    fn rejects_absurd_configs() {
+        assert!(render(&SceneConfig { n_cables: 1, ..Default::default() }).unwrap_err().contains("n_cables"));
+        assert!(render(&SceneConfig { width: 10, ..Default::default() }).is_err());
+    }
+}
