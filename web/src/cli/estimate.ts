@@ -1,0 +1,188 @@
+// Command line: estimate one photo, or every photo of a folder with its *.harness.json.
+//   npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
+//        [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d N] [--score X.truth.json] [--overlay X.png]
+//   npm run estimate -- --batch DIR [--out-dir DIR] [...]
+// Bad input prints one line naming the problem and exits non-zero; never a trace.
+
+import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { basename, dirname, join } from 'node:path';
+import { parseArgs } from 'node:util';
+import type { HarnessSpec, ResultFile } from '../contract/types.ts';
+import { scoreResult, type ImageScore } from '../contract/scoring.ts';
+import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
+import { decodePhoto, estimateHarness, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { loadEngine } from '../engine/node.ts';
+import { contrasting, drawPolyline } from '../engine/raster.ts';
+import { mmPerPx } from '../engine/preprocess.ts';
+
+export class UsageError extends Error {}
+
+const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
+         [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
+       npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
+
+function readText(path: string, what: string): string {
+  if (!existsSync(path)) throw new UsageError(`${what} not found: ${path}`);
+  if (statSync(path).isDirectory()) throw new UsageError(`${what} is a folder, not a file: ${path}`);
+  return readFileSync(path, 'utf8');
+}
+
+function readSpec(path: string): HarnessSpec {
+  const spec = validateHarnessSpec(parseJson(readText(path, 'spec'), basename(path)));
+  return spec;
+}
+
+function options(values: Record<string, unknown>): EstimateOptions {
+  const algorithm = (values.algorithm as string | undefined) ?? 'bwp';
+  if (algorithm !== 'fwp' && algorithm !== 'bwp') throw new UsageError(`--algorithm must be fwp or bwp, got "${algorithm}"`);
+  const raw = (values['px-per-d'] as string | undefined) ?? '4';
+  const pxPerD = Number(raw);
+  if (!Number.isFinite(pxPerD) || raw.trim() === '') throw new UsageError(`--px-per-d must be a number, got "${raw}"`);
+  if (values.critique && values['no-critique']) throw new UsageError('give --critique or --no-critique, not both');
+  return { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
+}
+
+function summaryLine(result: ResultFile, score?: ImageScore): string {
+  const ok = result.cables.filter((c) => c.status === 'ok').length;
+  const unc = result.cables.filter((c) => c.status === 'uncertain').length;
+  const failed = result.cables.filter((c) => c.status === 'failed').length;
+  let s = `${result.cables.length} cables: ${ok} ok, ${unc} uncertain, ${failed} failed in ${result.elapsed_ms.toFixed(1)} ms`;
+  if (score) s += `; correct ${score.correct}/${score.scored} (${(100 * score.accuracy).toFixed(0)} %), mean error ${score.mean_error_d.toFixed(2)} D`;
+  return s;
+}
+
+export interface RunOne {
+  result: ResultFile;
+  score?: ImageScore;
+}
+
+export function runOne(deps: EngineDeps, specPath: string, imagePath: string, opts: EstimateOptions, truthPath?: string, overlayPath?: string): RunOne {
+  const spec = readSpec(specPath);
+  if (!existsSync(imagePath)) throw new UsageError(`image not found: ${imagePath}`);
+  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath)));
+  const { result } = estimateHarness(deps, photo, spec, opts);
+  if (spec.image === undefined) result.image = basename(imagePath);
+  let score: ImageScore | undefined;
+  if (truthPath) {
+    const truth = validateTruth(parseJson(readText(truthPath, 'truth'), basename(truthPath)));
+    score = scoreResult(result, truth, spec.cable_diameter_mm / mmPerPx(spec));
+  }
+  if (overlayPath) {
+    const rgb = new Uint8Array(photo.rgb);
+    const r = Math.max(1.5, spec.cable_diameter_mm / mmPerPx(spec) / 5);
+    for (const c of result.cables) {
+      const col = spec.cables.find((s) => s.id === c.id)!.color_rgb;
+      drawPolyline(rgb, photo.width, photo.height, c.polyline, contrasting(col), r + 1.5);
+      drawPolyline(rgb, photo.width, photo.height, c.polyline, col, r);
+    }
+    writeFileSync(overlayPath, deps.core.encode_png(photo.width, photo.height, rgb));
+  }
+  return score ? { result, score } : { result };
+}
+
+function writeResult(path: string, result: ResultFile) {
+  mkdirSync(dirname(path), { recursive: true });
+  writeFileSync(path, JSON.stringify(result, null, 1) + '\n');
+}
+
+/** Every `*.harness.json` in `dir` whose image exists beside it. */
+export function findJobs(dir: string): { spec: string; image: string; truth?: string; name: string }[] {
+  if (!existsSync(dir) || !statSync(dir).isDirectory()) throw new UsageError(`--batch needs a folder, got ${dir}`);
+  const files = readdirSync(dir);
+  const jobs = [];
+  for (const f of files.filter((f) => f.endsWith('.harness.json')).sort()) {
+    const name = f.slice(0, -'.harness.json'.length);
+    let image = files.find((g) => g !== f && g.startsWith(name + '.') && /\.(jpe?g|png|webp)$/i.test(g));
+    try {
+      const declared = (JSON.parse(readFileSync(join(dir, f), 'utf8')) as { image?: unknown }).image;
+      if (typeof declared === 'string' && existsSync(join(dir, declared))) image = declared;
+    } catch {
+      /* reported when the spec is read */
+    }
+    const truth = files.includes(`${name}.truth.json`) ? join(dir, `${name}.truth.json`) : undefined;
+    jobs.push({ spec: join(dir, f), image: image ? join(dir, image) : join(dir, `${name}.(jpg|png|webp)`), name, ...(truth ? { truth } : {}) });
+  }
+  return jobs;
+}
+
+export async function main(argv: string[], log: (s: string) => void = console.log, logErr: (s: string) => void = console.error): Promise<number> {
+  let values: Record<string, unknown>;
+  try {
+    ({ values } = parseArgs({
+      args: argv,
+      options: {
+        spec: { type: 'string' },
+        image: { type: 'string' },
+        out: { type: 'string' },
+        batch: { type: 'string' },
+        'out-dir': { type: 'string' },
+        algorithm: { type: 'string' },
+        critique: { type: 'boolean' },
+        'no-critique': { type: 'boolean' },
+        'px-per-d': { type: 'string' },
+        score: { type: 'string' },
+        overlay: { type: 'string' },
+        help: { type: 'boolean', short: 'h' },
+      },
+      strict: true,
+    }));
+  } catch (e) {
+    logErr(`error: ${(e as Error).message}\n${USAGE}`);
+    return 2;
+  }
+  if (values.help) {
+    log(USAGE);
+    return 0;
+  }
+  try {
+    const opts = options(values);
+    if (values.batch) {
+      const dir = values.batch as string;
+      const jobs = findJobs(dir);
+      if (jobs.length === 0) throw new UsageError(`no *.harness.json in ${dir}`);
+      const outDir = (values['out-dir'] as string | undefined) ?? dir;
+      const deps = await loadEngine();
+      let failed = 0;
+      let correct = 0;
+      let scored = 0;
+      const t0 = performance.now();
+      for (const [i, job] of jobs.entries()) {
+        const prefix = `[${i + 1}/${jobs.length}] ${job.name}:`;
+        try {
+          const r = runOne(deps, job.spec, job.image, opts, job.truth);
+          writeResult(join(outDir, `${job.name}.result.json`), r.result);
+          if (r.score) {
+            correct += r.score.correct;
+            scored += r.score.scored;
+          }
+          log(`${prefix} ${summaryLine(r.result, r.score)}`);
+        } catch (e) {
+          failed++;
+          log(`${prefix} error: ${(e as Error).message}`);
+        }
+      }
+      const acc = scored ? `; ${correct}/${scored} cables correct` : '';
+      log(`done: ${jobs.length - failed}/${jobs.length} images estimated in ${((performance.now() - t0) / 1000).toFixed(1)} s${acc}`);
+      return failed ? 1 : 0;
+    }
+    if (!values.spec || !values.image || !values.out) throw new UsageError(`--spec, --image and --out are required\n${USAGE}`);
+    const deps = await loadEngine();
+    const r = runOne(deps, values.spec as string, values.image as string, opts, values.score as string | undefined, values.overlay as string | undefined);
+    writeResult(values.out as string, r.result);
+    for (const c of r.result.cables) {
+      const s = r.score?.cables.find((k) => k.id === c.id);
+      const sc = s ? `  coverage ${(100 * s.coverage).toFixed(0)} %, precision ${(100 * s.precision).toFixed(0)} %${s.correct ? ', correct' : ''}` : '';
+      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}`);
+    }
+    for (const n of r.result.notices ?? []) log(`notice: ${n}`);
+    log(`${values.out}: ${summaryLine(r.result, r.score)}`);
+    return 0;
+  } catch (e) {
+    logErr(`error: ${(e as Error).message}`);
+    return e instanceof UsageError ? 2 : 1;
+  }
+}
+
+if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
+  main(process.argv.slice(2)).then((code) => process.exit(code));
+}

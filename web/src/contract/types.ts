@@ -1,0 +1,127 @@
+// The file contract (../shared/CONTRACT.md, copied to docs/CONTRACT.md): harness spec,
+// result, ground truth. Coordinates are displayed-frame pixels, x right, y down.
+// Fields may be added, never renamed or dropped.
+
+export type Vec2 = [number, number];
+export type Rgb = [number, number, number];
+
+export interface ConnectorSpec {
+  first_corner: Vec2;
+  second_corner: Vec2;
+  /** Real distance between the corners, mm (gives mm per pixel). */
+  width_mm: number;
+}
+
+export interface CableSpec {
+  id: string;
+  label?: string;
+  color_rgb: Rgb;
+  /** Arc length to analyse from the start point, mm. */
+  length_mm?: number;
+  /** A clicked start point, pixels. */
+  start_px?: Vec2;
+  /** Distance of the start from first_corner along the connector edge, mm. */
+  offset_mm?: number;
+}
+
+export interface HarnessSpec {
+  version: 1;
+  image?: string;
+  connector: ConnectorSpec;
+  /** Smallest cable diameter D, mm. */
+  cable_diameter_mm: number;
+  /** Listed from first_corner to second_corner. */
+  cables: CableSpec[];
+  exclude?: string[];
+  /** Cables leave on the right of first→second on screen unless this is "left". */
+  exit_side?: 'right' | 'left';
+}
+
+export type CableStatus = 'ok' | 'uncertain' | 'failed';
+
+export interface CableResult {
+  id: string;
+  status: CableStatus;
+  /** Centreline from the connector outward, original pixels, points ≤ D apart. */
+  polyline: Vec2[];
+  iterations: number;
+  problems: string[];
+  // Additions (allowed by the contract):
+  label?: string;
+  /** Why the cable failed, when it did. */
+  error?: string;
+  /** The fitted polynomial y(x) in the working frame; `frame` maps it to pixels. */
+  model?: FittedModel | null;
+  /** Per-iteration parameters, problem found and action taken. */
+  history?: IterationSummary[];
+}
+
+export interface FittedModel {
+  coefficients: number[];
+  x_center: number;
+  x_scale: number;
+  order: number;
+  x_range: Vec2;
+}
+
+export interface IterationSummary {
+  params: EngineParams;
+  success: boolean;
+  init_ok: boolean;
+  mp: number;
+  mpc: number;
+  captured: number;
+  segmented: number;
+  line_likelihood: number;
+  start_error: number | null;
+  problem: 'P1' | 'P2' | 'P3' | null;
+  action: string | null;
+  reverted: boolean;
+}
+
+export interface EngineParams {
+  thr1: number;
+  thr2: number;
+  thr3: number;
+  ws_depth: number;
+  ws_half_height: number;
+  mpc_max: number;
+  mp_max: number;
+}
+
+/** The affine map from original pixels to the working frame (p_w = A·p + b). */
+export interface WorkingFrameInfo {
+  matrix: [number, number, number, number, number, number];
+  size: Vec2;
+  px_per_d: number;
+}
+
+export interface ResultFile {
+  version: 1;
+  image_size: Vec2;
+  mm_per_px: number;
+  cables: CableResult[];
+  elapsed_ms: number;
+  // Additions:
+  image?: string;
+  algorithm?: 'fwp' | 'bwp';
+  critique?: boolean;
+  px_per_d?: number;
+  frame?: WorkingFrameInfo;
+  timings_ms?: Record<string, number>;
+  notices?: string[];
+}
+
+export interface TruthCable {
+  id: string;
+  polyline: Vec2[];
+  skip?: boolean;
+  label?: string;
+}
+
+export interface TruthFile {
+  version: 1;
+  image_size?: Vec2;
+  mm_per_px?: number;
+  cables: TruthCable[];
+}

@@ -1,0 +1,164 @@
+// Validation of contract files: every failure names the field and why, so a person
+// can fix the file. Unknown extra fields are kept (the contract may grow).
+
+import type { CableSpec, HarnessSpec, ResultFile, TruthFile, Vec2 } from './types.ts';
+
+export class ContractError extends Error {
+  constructor(
+    readonly field: string,
+    readonly reason: string,
+  ) {
+    super(`${field}: ${reason}`);
+    this.name = 'ContractError';
+  }
+}
+
+type Obj = Record<string, unknown>;
+
+function isObj(x: unknown): x is Obj {
+  return typeof x === 'object' && x !== null && !Array.isArray(x);
+}
+
+function describe(x: unknown): string {
+  if (x === undefined) return 'missing';
+  if (x === null) return 'null';
+  if (Array.isArray(x)) return `an array of ${x.length}`;
+  if (typeof x === 'string') return `"${x.length > 40 ? x.slice(0, 40) + '…' : x}"`;
+  return typeof x === 'object' ? 'an object' : String(x);
+}
+
+function num(x: unknown, field: string, opts: { min?: number; max?: number; positive?: boolean } = {}): number {
+  if (typeof x !== 'number' || !Number.isFinite(x)) throw new ContractError(field, `must be a finite number, got ${describe(x)}`);
+  if (opts.positive && !(x > 0)) throw new ContractError(field, `must be greater than 0, got ${x}`);
+  if (opts.min !== undefined && x < opts.min) throw new ContractError(field, `must be at least ${opts.min}, got ${x}`);
+  if (opts.max !== undefined && x > opts.max) throw new ContractError(field, `must be at most ${opts.max}, got ${x}`);
+  return x;
+}
+
+function vec2(x: unknown, field: string): Vec2 {
+  if (!Array.isArray(x) || x.length !== 2) throw new ContractError(field, `must be [x, y], got ${describe(x)}`);
+  return [num(x[0], `${field}[0]`), num(x[1], `${field}[1]`)];
+}
+
+function str(x: unknown, field: string): string {
+  if (typeof x !== 'string' || x.length === 0) throw new ContractError(field, `must be a non-empty string, got ${describe(x)}`);
+  return x;
+}
+
+function version(x: unknown, field = 'version'): 1 {
+  if (x !== 1) throw new ContractError(field, `must be 1, got ${describe(x)}`);
+  return 1;
+}
+
+function cable(x: unknown, i: number): CableSpec {
+  const f = `cables[${i}]`;
+  if (!isObj(x)) throw new ContractError(f, `must be an object, got ${describe(x)}`);
+  const id = str(x.id, `${f}.id`);
+  const c = x.color_rgb;
+  if (!Array.isArray(c) || c.length !== 3) throw new ContractError(`${f}.color_rgb`, `must be [r, g, b], got ${describe(c)}`);
+  c.forEach((v, k) => {
+    if (typeof v !== 'number' || !Number.isInteger(v) || v < 0 || v > 255)
+      throw new ContractError(`${f}.color_rgb[${k}]`, `must be an integer 0–255, got ${describe(v)}`);
+  });
+  const out: CableSpec = { ...x, id, color_rgb: [c[0], c[1], c[2]] as CableSpec['color_rgb'] };
+  if (x.label !== undefined && typeof x.label !== 'string') throw new ContractError(`${f}.label`, `must be a string, got ${describe(x.label)}`);
+  if (x.length_mm !== undefined) out.length_mm = num(x.length_mm, `${f}.length_mm`, { positive: true });
+  if (x.start_px !== undefined) out.start_px = vec2(x.start_px, `${f}.start_px`);
+  if (x.offset_mm !== undefined) out.offset_mm = num(x.offset_mm, `${f}.offset_mm`, { min: 0 });
+  return out;
+}
+
+/** Checks a parsed `*.harness.json`; throws ContractError naming the first bad field. */
+export function validateHarnessSpec(x: unknown): HarnessSpec {
+  if (!isObj(x)) throw new ContractError('spec', `must be a JSON object, got ${describe(x)}`);
+  version(x.version);
+  const con = x.connector;
+  if (!isObj(con)) throw new ContractError('connector', `must be an object, got ${describe(con)}`);
+  const first = vec2(con.first_corner, 'connector.first_corner');
+  const second = vec2(con.second_corner, 'connector.second_corner');
+  if (Math.hypot(first[0] - second[0], first[1] - second[1]) < 2)
+    throw new ContractError('connector', 'first_corner and second_corner are the same point; click both ends of the connector edge');
+  const width = num(con.width_mm, 'connector.width_mm', { positive: true });
+  const d = num(x.cable_diameter_mm, 'cable_diameter_mm', { positive: true });
+  if (d > width) throw new ContractError('cable_diameter_mm', `${d} mm is wider than the connector (${width} mm)`);
+  if (!Array.isArray(x.cables) || x.cables.length === 0) throw new ContractError('cables', 'must list at least one cable');
+  const cables = x.cables.map(cable);
+  const seen = new Set<string>();
+  cables.forEach((c, i) => {
+    if (seen.has(c.id)) throw new ContractError(`cables[${i}].id`, `"${c.id}" is used twice`);
+    seen.add(c.id);
+    if (c.offset_mm !== undefined && c.offset_mm > width)
+      throw new ContractError(`cables[${i}].offset_mm`, `${c.offset_mm} mm is beyond the connector width (${width} mm)`);
+  });
+  let exclude: string[] | undefined;
+  if (x.exclude !== undefined) {
+    if (!Array.isArray(x.exclude)) throw new ContractError('exclude', `must be a list of cable ids, got ${describe(x.exclude)}`);
+    exclude = x.exclude.map((e, i) => {
+      const id = str(e, `exclude[${i}]`);
+      if (!seen.has(id)) throw new ContractError(`exclude[${i}]`, `"${id}" is not a cable id`);
+      return id;
+    });
+  }
+  if (x.exit_side !== undefined && x.exit_side !== 'left' && x.exit_side !== 'right')
+    throw new ContractError('exit_side', `must be "left" or "right", got ${describe(x.exit_side)}`);
+  if (x.image !== undefined && typeof x.image !== 'string') throw new ContractError('image', `must be a file name, got ${describe(x.image)}`);
+  const out: HarnessSpec = { ...x, version: 1, connector: { ...con, first_corner: first, second_corner: second, width_mm: width }, cable_diameter_mm: d, cables } as HarnessSpec;
+  if (exclude) out.exclude = exclude;
+  return out;
+}
+
+/** Image-dependent checks: the clicks must lie on the photo. */
+export function checkSpecAgainstImage(spec: HarnessSpec, width: number, height: number): void {
+  const inside = (p: Vec2) => p[0] >= 0 && p[1] >= 0 && p[0] <= width - 1 && p[1] <= height - 1;
+  const where = (p: Vec2) => `(${p[0]}, ${p[1]}) is outside the ${width}×${height} photo`;
+  if (!inside(spec.connector.first_corner)) throw new ContractError('connector.first_corner', where(spec.connector.first_corner));
+  if (!inside(spec.connector.second_corner)) throw new ContractError('connector.second_corner', where(spec.connector.second_corner));
+  spec.cables.forEach((c, i) => {
+    if (c.start_px && !inside(c.start_px)) throw new ContractError(`cables[${i}].start_px`, where(c.start_px));
+  });
+}
+
+function polyline(x: unknown, field: string): Vec2[] {
+  if (!Array.isArray(x)) throw new ContractError(field, `must be a list of [x, y], got ${describe(x)}`);
+  return x.map((p, i) => vec2(p, `${field}[${i}]`));
+}
+
+export function validateTruth(x: unknown): TruthFile {
+  if (!isObj(x)) throw new ContractError('truth', `must be a JSON object, got ${describe(x)}`);
+  version(x.version);
+  if (!Array.isArray(x.cables)) throw new ContractError('cables', 'must be a list');
+  const cables = x.cables.map((c, i) => {
+    if (!isObj(c)) throw new ContractError(`cables[${i}]`, 'must be an object');
+    return { ...c, id: str(c.id, `cables[${i}].id`), polyline: polyline(c.polyline, `cables[${i}].polyline`), skip: c.skip === true };
+  });
+  return { ...x, version: 1, cables } as TruthFile;
+}
+
+export function validateResult(x: unknown): ResultFile {
+  if (!isObj(x)) throw new ContractError('result', `must be a JSON object, got ${describe(x)}`);
+  version(x.version);
+  vec2(x.image_size, 'image_size');
+  num(x.mm_per_px, 'mm_per_px', { positive: true });
+  num(x.elapsed_ms, 'elapsed_ms', { min: 0 });
+  if (!Array.isArray(x.cables)) throw new ContractError('cables', 'must be a list');
+  x.cables.forEach((c, i) => {
+    if (!isObj(c)) throw new ContractError(`cables[${i}]`, 'must be an object');
+    str(c.id, `cables[${i}].id`);
+    if (c.status !== 'ok' && c.status !== 'uncertain' && c.status !== 'failed')
+      throw new ContractError(`cables[${i}].status`, `must be ok, uncertain or failed, got ${describe(c.status)}`);
+    const pl = polyline(c.polyline, `cables[${i}].polyline`);
+    if (c.status === 'failed' && pl.length > 0) throw new ContractError(`cables[${i}].polyline`, 'must be empty when the status is failed');
+    num(c.iterations, `cables[${i}].iterations`, { min: 0 });
+    if (!Array.isArray(c.problems)) throw new ContractError(`cables[${i}].problems`, 'must be a list');
+  });
+  return x as unknown as ResultFile;
+}
+
+/** Parses JSON text, naming the file in the error. */
+export function parseJson(text: string, what: string): unknown {
+  try {
+    return JSON.parse(text);
+  } catch (e) {
+    throw new ContractError(what, `is not valid JSON (${(e as Error).message})`);
+  }
+}

@@ -1,0 +1,216 @@
+// The engine driver: the one code path from a photo and a harness spec to a result,
+// shared by the command line and the browser worker. It decodes (in WASM), plans the
+// working frame, runs the per-image opencv.js work once, then calls the Rust core
+// cable by cable and maps every output back to original pixels.
+
+import type { CableResult, CableSpec, FittedModel, HarnessSpec, IterationSummary, ResultFile, Vec2 } from '../contract/types.ts';
+import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
+import { DEFAULT_CANNY, prepareFrame, type CannySettings, type OpenCv } from './cvops.ts';
+import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, startPoints, type FramePlan } from './preprocess.ts';
+
+/** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
+export interface CoreModule {
+  encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
+  decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; take_rgb(): Uint8Array; free(): void };
+  Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => {
+    estimate_cable(cable: string): string;
+    free(): void;
+  };
+}
+
+export interface EngineDeps {
+  core: CoreModule;
+  cv: OpenCv;
+}
+
+export interface Photo {
+  width: number;
+  height: number;
+  /** Interleaved RGB in the displayed frame (EXIF orientation applied). */
+  rgb: Uint8Array;
+  orientation: number;
+}
+
+export type Algorithm = 'fwp' | 'bwp';
+
+export interface EstimateOptions {
+  algorithm: Algorithm;
+  critique: boolean;
+  pxPerD: number;
+  /** Return masks, windows and skeletons per iteration for display. */
+  debug?: boolean;
+  canny?: CannySettings;
+  /** Overrides of the initial parameters (thr1, thr2, thr3, …). */
+  params?: Partial<IterationSummary['params']>;
+  onProgress?: (p: { done: number; total: number; id: string }) => void;
+  /** Checked between cables; true stops the run with CancelledError. */
+  shouldCancel?: () => boolean;
+}
+
+export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
+
+export class CancelledError extends Error {
+  constructor() {
+    super('estimation cancelled');
+    this.name = 'CancelledError';
+  }
+}
+
+/** Photos above this many pixels are refused before decoding work is done on them. */
+export const MAX_PIXELS = 50_000_000;
+
+/** Decodes JPEG, PNG or WebP bytes (EXIF orientation applied) in the WASM core. */
+export function decodePhoto(core: CoreModule, bytes: Uint8Array): Photo {
+  let decoded;
+  try {
+    decoded = core.decode_image(bytes);
+  } catch (e) {
+    throw new Error(`cannot decode the image: ${(e as Error).message}`);
+  }
+  const photo = { width: decoded.width, height: decoded.height, orientation: decoded.orientation, rgb: decoded.take_rgb() };
+  decoded.free();
+  return photo;
+}
+
+export interface IterationDebug {
+  mask_runs: [number, number][];
+  windows: [number, number, number, number][];
+  skeleton: Vec2[];
+}
+
+export interface CableDebug {
+  id: string;
+  iterations: IterationDebug[];
+  /** Skeleton of the returned iteration, original pixels. */
+  skeleton_px: Vec2[];
+}
+
+export interface EstimateOutput {
+  result: ResultFile;
+  /** Only with `debug`: everything in working-frame pixels; `plan.toWorking` maps original → working. */
+  debug?: { plan: FramePlan; cables: CableDebug[]; edges: Uint8Array };
+}
+
+interface CoreEstimate {
+  id: string;
+  status: 'ok' | 'uncertain' | 'failed';
+  polyline: Vec2[];
+  skeleton: Vec2[];
+  model: FittedModel | null;
+  iterations: (IterationSummary & { debug?: IterationDebug })[];
+  chosen_iteration: number | null;
+  problems: string[];
+}
+
+function sameColor(a: CableSpec, b: CableSpec): boolean {
+  return a.color_rgb.every((v, i) => v === b.color_rgb[i]);
+}
+
+/** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
+export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpec, options: EstimateOptions): EstimateOutput {
+  const t0 = performance.now();
+  const { pxPerD } = options;
+  if (!(Number.isFinite(pxPerD) && pxPerD >= PX_PER_D_MIN && pxPerD <= PX_PER_D_MAX))
+    throw new ContractError('px_per_d', `must be between ${PX_PER_D_MIN} and ${PX_PER_D_MAX}, got ${pxPerD}`);
+  if (options.algorithm !== 'fwp' && options.algorithm !== 'bwp')
+    throw new ContractError('algorithm', `must be fwp or bwp, got ${String(options.algorithm)}`);
+  checkSpecAgainstImage(spec, photo.width, photo.height);
+  const mmpp = mmPerPx(spec);
+  const plan = planFrame(spec, photo.width, photo.height, pxPerD);
+  const notices: string[] = [];
+  if (plan.dPx < pxPerD)
+    notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
+
+  const tPre = performance.now();
+  const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
+  const preprocessMs = performance.now() - tPre;
+
+  const colors: [number, number, number][] = [];
+  for (const c of spec.cables) if (!colors.some((k) => k.every((v, i) => v === c.color_rgb[i]))) colors.push(c.color_rgb);
+  const settings = {
+    px_per_d: pxPerD,
+    px_per_mm: plan.pxPerMm,
+    algorithm: options.algorithm,
+    critique: options.critique,
+    all_colors: colors,
+    debug: options.debug === true,
+    initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
+  };
+  const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
+  const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
+  const toOriginal = invertAffine(plan.toWorking);
+  const starts = startPoints(spec);
+  const excluded = new Set(spec.exclude ?? []);
+  const targets = spec.cables.filter((c) => !excluded.has(c.id));
+  const cables: CableResult[] = [];
+  const debugCables: CableDebug[] = [];
+  const tCables = performance.now();
+  try {
+    targets.forEach((c, k) => {
+      if (options.shouldCancel?.()) throw new CancelledError();
+      const start = applyAffine(plan.toWorking, starts.get(c.id)!);
+      const request = {
+        id: c.id,
+        color: c.color_rgb,
+        start,
+        length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
+        n_same_color: spec.cables.filter((o) => sameColor(o, c)).length,
+        seed: k + 1,
+      };
+      let est: CoreEstimate;
+      try {
+        est = JSON.parse(engine.estimate_cable(JSON.stringify(request))) as CoreEstimate;
+      } catch (e) {
+        cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: (e as Error).message });
+        options.onProgress?.({ done: k + 1, total: targets.length, id: c.id });
+        return;
+      }
+      const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+      cables.push({
+        id: c.id,
+        label: c.label,
+        status: est.status,
+        polyline: est.status === 'failed' ? [] : polyline.map(round3),
+        iterations: est.iterations.length,
+        problems: est.problems,
+        model: est.model,
+        history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
+      });
+      if (options.debug)
+        debugCables.push({
+          id: c.id,
+          iterations: est.iterations.map((i) => i.debug!).filter(Boolean),
+          skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))),
+        });
+      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id });
+    });
+  } finally {
+    engine.free();
+  }
+  const cablesMs = performance.now() - tCables;
+  const result: ResultFile = {
+    version: 1,
+    image_size: [photo.width, photo.height],
+    mm_per_px: mmpp,
+    cables,
+    elapsed_ms: round3v(performance.now() - t0),
+    ...(spec.image ? { image: spec.image } : {}),
+    algorithm: options.algorithm,
+    critique: options.critique,
+    px_per_d: pxPerD,
+    frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
+    timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
+    notices,
+  };
+  const out: EstimateOutput = { result };
+  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
+  return out;
+}
+
+/** The core's initial parameters (wasm-core/src/params.rs), for partial overrides. */
+export function defaultParams(pxPerD: number): IterationSummary['params'] {
+  return { thr1: 60, thr2: 1.5, thr3: 1, ws_depth: 2 * pxPerD, ws_half_height: 1.5 * pxPerD, mpc_max: 5, mp_max: 10 };
+}
+
+const round3v = (v: number) => Math.round(v * 1000) / 1000;
+const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];

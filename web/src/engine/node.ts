@@ -1,0 +1,48 @@
+// Loading the engine in Node (command line, tests, benchmarks): the same WASM file and
+// the same opencv.js the browser loads, read from local files.
+
+import { readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+import type { OpenCv } from './cvops.ts';
+import type { CoreModule, EngineDeps } from './driver.ts';
+
+const here = fileURLToPath(new URL('.', import.meta.url));
+
+let cached: Promise<EngineDeps> | undefined;
+
+/** opencv.js is a thenable that resolves once `onRuntimeInitialized` has fired; it is
+ *  wrapped so that awaiting it does not recurse into its own `then`. */
+export function loadOpenCv(): Promise<OpenCv> {
+  const require = createRequire(import.meta.url);
+  const mod = require('@techstark/opencv-js') as OpenCv & { then?: (cb: (cv: OpenCv) => void) => void; onRuntimeInitialized?: () => void };
+  return new Promise((resolve) => {
+    const done = (cv: OpenCv) => {
+      const ready = cv as OpenCv & { then?: unknown };
+      delete ready.then;
+      resolve(ready);
+    };
+    if (typeof mod.then === 'function') mod.then(done);
+    else if ((mod as unknown as { Mat?: unknown }).Mat) done(mod);
+    else mod.onRuntimeInitialized = () => done(mod);
+  });
+}
+
+export async function loadCore(): Promise<CoreModule> {
+  const pkg = `${here}../wasm/pkg/`;
+  let bytes: Buffer;
+  try {
+    bytes = readFileSync(`${pkg}dlo_core_bg.wasm`);
+  } catch {
+    throw new Error('the WASM core is not built: run `npm run setup` first');
+  }
+  const glue = (await import(/* @vite-ignore */ `${pkg}dlo_core.js`)) as CoreModule & { initSync(o: { module: BufferSource }): unknown };
+  glue.initSync({ module: new Uint8Array(bytes) });
+  return glue;
+}
+
+/** The engine's dependencies, loaded once per process. */
+export function loadEngine(): Promise<EngineDeps> {
+  cached ??= Promise.all([loadCore(), loadOpenCv()]).then(([core, cv]) => ({ core, cv }));
+  return cached;
+}
