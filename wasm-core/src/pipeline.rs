@@ -8,7 +8,7 @@ use crate::mask::Mask;
 use crate::params::Params;
 use crate::propagation::backward::{backward_propagation, BwpConfig};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
-use crate::segmentation::{segment, Frame};
+use crate::segmentation::{same_color, segment, Frame};
 use serde::{Deserialize, Serialize};
 
 /// BWP accepts its line when the fit passes within this distance of the start (authors' code).
@@ -25,7 +25,8 @@ pub struct EngineSettings {
     pub px_per_mm: f64,
     pub algorithm: Algorithm,
     pub critique: bool,
-    /// Every harness colour (Algorithm 1, c_all).
+    /// The reference colour of every cable in the harness, excluded ones too (Algorithm 1, c_all;
+    /// also gives n, the number of cables of each colour).
     pub all_colors: Vec<[u8; 3]>,
     /// Return masks, windows and skeletons per iteration.
     #[serde(default)]
@@ -43,8 +44,6 @@ pub struct CableRequest {
     pub start: [f64; 2],
     /// Arc length to analyse, working px; None for the whole image.
     pub length_px: Option<f64>,
-    /// Cables of this colour in the harness (n).
-    pub n_same_color: usize,
     /// Seed for the cross-validation split.
     #[serde(default)]
     pub seed: u64,
@@ -65,6 +64,8 @@ pub struct IterationDebug {
     pub mask_runs: Vec<[u32; 2]>,
     pub windows: Vec<Window>,
     pub skeleton: Vec<[f64; 2]>,
+    /// BWP: every merged line before the final choice (Fig. 10(e)).
+    pub lines: Vec<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -115,6 +116,7 @@ struct Attempt {
     captured: usize,
     start_error: Option<f64>,
     windows: Vec<Window>,
+    lines: Vec<Vec<Point>>,
 }
 
 fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
@@ -132,6 +134,7 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
             captured: 0,
             start_error: None,
             windows: vec![],
+            lines: vec![],
         };
     };
     let cfg = PropagationConfig {
@@ -142,6 +145,7 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
         max_arc: cable.length_px.unwrap_or(f64::INFINITY),
         max_turn_deg: MAX_TURN_DEG,
+        cable_width: s.px_per_d,
     };
     let r = propagate(mask, start, &cfg);
     let fit = fit_cross_validated(&r.points, cable.seed);
@@ -155,6 +159,7 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         captured: r.captured.len(),
         start_error: None,
         windows: r.windows,
+        lines: vec![],
         skeleton: r.points,
     }
 }
@@ -171,14 +176,16 @@ fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
             x_stop: frame.x_min as f64,
             max_arc: f64::INFINITY,
             max_turn_deg: MAX_TURN_DEG,
+            cable_width: s.px_per_d,
         },
         x_min: frame.x_min,
         x_max: x_max.max(0.0) as usize,
-        n_same_color: cable.n_same_color.max(1),
+        n_same_color: cables_of_color(cable.color, &s.all_colors),
         px_per_mm: s.px_per_mm,
     };
     let r = backward_propagation(mask, start, &cfg, cable.seed);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
+    let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
         Some((line, fit)) => Attempt {
             success: r.start_error <= tolerance,
@@ -188,6 +195,7 @@ fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
             captured: r.captured,
             start_error: Some(r.start_error),
             windows: vec![],
+            lines,
             fit: Some(fit),
             x_from: start.x,
             skeleton: line.points,
@@ -203,6 +211,7 @@ fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
             captured: 0,
             start_error: None,
             windows: vec![],
+            lines,
         },
     }
 }
@@ -256,8 +265,14 @@ fn to_arr(p: &[Point]) -> Vec<[f64; 2]> {
     p.iter().map(|q| [q.x, q.y]).collect()
 }
 
+/// Cables of `color` in the harness (n in Algorithm 2 and Table 3).
+fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
+    all.iter().filter(|&&c| same_color(c, color)).count().max(1)
+}
+
 /// Estimates one cable (Fig. 2), with or without the self-critique.
 pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -> CableEstimate {
+    let n_same_color = cables_of_color(cable.color, &s.all_colors);
     let mut params = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
     let max_iter = if s.critique { critique::MAX_ITERATIONS } else { 1 };
     let mut critic = Critic::default();
@@ -279,7 +294,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -
             success: attempt.success,
             captured: attempt.captured,
             segmented,
-            n_same_color: cable.n_same_color.max(1),
+            n_same_color,
             line_likelihood: line_lkh,
             init_ok: attempt.init_ok,
             mp: attempt.mp,
@@ -304,6 +319,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -
                 mask_runs: run_length(&mask),
                 windows: attempt.windows.clone(),
                 skeleton: to_arr(&attempt.skeleton),
+                lines: attempt.lines.iter().map(|l| to_arr(l)).collect(),
             }),
         };
         let has_estimate = attempt.fit.is_some() && !attempt.skeleton.is_empty();

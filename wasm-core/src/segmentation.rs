@@ -19,6 +19,15 @@ pub struct Frame {
     pub x_min: usize,
 }
 
+/// Colours closer than this (RGB distance) are one harness colour: two picks on two
+/// blue cables never give identical values (our choice; the paper assumes a colour table).
+pub const SAME_COLOR_TOLERANCE: f64 = 25.0;
+
+/// Whether two reference colours name the same cable colour.
+pub fn same_color(a: [u8; 3], b: [u8; 3]) -> bool {
+    rgb_dif(a.map(f64::from), b.map(f64::from)) < SAME_COLOR_TOLERANCE
+}
+
 /// Algorithm 1, `rgbDif`: Euclidean distance in RGB.
 #[inline]
 fn rgb_dif(p: [f64; 3], c: [f64; 3]) -> f64 {
@@ -31,7 +40,7 @@ pub fn color_filter(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1:
     let c = color.map(f64::from);
     let others: Vec<[f64; 3]> = all_colors
         .iter()
-        .filter(|&&o| o != color) // Algorithm 1, line 15: c2 ≠ c
+        .filter(|&&o| !same_color(o, color)) // Algorithm 1, line 15: c2 ≠ c
         .map(|o| o.map(f64::from))
         .collect();
     let mut out = Mask::new(frame.width, frame.height);
@@ -109,6 +118,15 @@ mod tests {
         let orange = [200, 60, 40];
         assert!(!color_filter(&f, red, &[red, orange], 60.0, 1.5).data[0]);
         assert!(color_filter(&f, red, &[red, orange], 60.0, 2.5).data[0]);
+    }
+
+    #[test]
+    fn near_identical_picks_are_one_colour() {
+        assert!(same_color([84, 155, 89], [83, 154, 90]));
+        assert!(!same_color([84, 155, 89], [48, 99, 157]));
+        // A second pick of the same colour does not reject the cable's own pixels.
+        let f = frame_of(1, 1, |_, _| [84, 150, 90], vec![0.0]);
+        assert!(color_filter(&f, [84, 155, 89], &[[84, 155, 89], [83, 152, 91]], 60.0, 1.5).data[0]);
     }
 
     #[test]

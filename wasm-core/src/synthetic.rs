@@ -222,12 +222,34 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         (a.cos(), a.sin())
     };
     let v_dir = (-n_dir.1, n_dir.0);
-    // Connector midpoint: back from the image centre along the exit direction, so the cables cross the photo.
-    let half_extent = 0.5 * ((w as f64 * n_dir.0).abs() + (h as f64 * n_dir.1).abs());
-    let mid = Point::new(
-        w as f64 / 2.0 - n_dir.0 * (half_extent - 8.0 * ppm),
-        h as f64 / 2.0 - n_dir.1 * (half_extent - 8.0 * ppm),
-    );
+    // Connector midpoint: as far back from the image centre (against the exit direction)
+    // as keeps the whole connector block inside the photo, so the cables cross the photo.
+    let depth_mm = 6.0;
+    let connector_inside = |t: f64| {
+        let m = Point::new(w as f64 / 2.0 - n_dir.0 * t, h as f64 / 2.0 - n_dir.1 * t);
+        [
+            (-depth_mm - 1.0, -width_mm / 2.0 - 2.0),
+            (-depth_mm - 1.0, width_mm / 2.0 + 2.0),
+            (2.0, -width_mm / 2.0 - 2.0),
+            (2.0, width_mm / 2.0 + 2.0),
+        ]
+        .iter()
+        .all(|&(u, v)| {
+            let x = m.x + (u * n_dir.0 + v * v_dir.0) * ppm;
+            let y = m.y + (u * n_dir.1 + v * v_dir.1) * ppm;
+            x >= 0.0 && y >= 0.0 && x <= (w - 1) as f64 && y <= (h - 1) as f64
+        })
+    };
+    let (mut lo, mut hi) = (0.0, (w + h) as f64);
+    for _ in 0..40 {
+        let t = (lo + hi) / 2.0;
+        if connector_inside(t) {
+            lo = t;
+        } else {
+            hi = t;
+        }
+    }
+    let mid = Point::new(w as f64 / 2.0 - n_dir.0 * lo, h as f64 / 2.0 - n_dir.1 * lo);
     let to_image = |u_mm: f64, v_mm: f64| {
         Point::new(mid.x + (u_mm * n_dir.0 + v_mm * v_dir.0) * ppm, mid.y + (u_mm * n_dir.1 + v_mm * v_dir.1) * ppm)
     };
@@ -283,7 +305,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             color,
             label,
             z_phase: rng.range(0.0, 6.3),
-            z_freq: rng.range(0.01, 0.04),
+            z_freq: rng.range(0.02, 0.06),
         });
     }
 
@@ -412,14 +434,13 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         stamp(
             &img_paths[i],
             p.color,
-            &move |s: f64| (s * fr / ppm * 10.0 + ph).sin() + i as f64 * 1e-3,
+            &move |s: f64| (s * fr / ppm + ph).sin() + i as f64 * 1e-3,
             ph,
             &mut Rng::new(i as u64),
             true,
         );
     }
     // Connector: a light plastic block behind the edge, with a dark slot per cable.
-    let depth_mm = 6.0;
     let mut connector = vec![None; w * h];
     for y in 0..h {
         for x in 0..w {
@@ -483,28 +504,31 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         }
     }
 
-    // Reference colours: the median of what an operator's click would sample near the start.
+    // Reference colours: the median of what an operator's clicks would sample on the
+    // cables of each colour, one value per colour as in a harness colour table.
+    let mut samples: std::collections::HashMap<&str, Vec<[u8; 3]>> = std::collections::HashMap::new();
     for (i, p) in paths.iter().enumerate() {
-        let pts = &img_paths[i];
-        let mut samples: Vec<[u8; 3]> = Vec::new();
-        for q in pts.iter().skip((6.0 / step_mm) as usize).step_by(5).take(200) {
+        for q in img_paths[i].iter().skip((6.0 / step_mm) as usize).step_by(5).take(200) {
             let (x, y) = (q.x.round() as i64, q.y.round() as i64);
             if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
                 let k = y as usize * w + x as usize;
-                if top[k].is_some_and(|(c, _, _)| c == cylinder_shade(p.color, 0.0, 1.0) || true)
-                    && !occluder[k]
-                    && connector[k].is_none()
-                {
-                    samples.push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
+                if !occluder[k] && connector[k].is_none() {
+                    samples.entry(p.label).or_default().push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
                 }
             }
         }
-        let median = |ch: usize| {
-            let mut v: Vec<u8> = samples.iter().map(|s| s[ch]).collect();
+    }
+    let reference = |label: &str| -> [u8; 3] {
+        let s = samples.get(label).map(Vec::as_slice).unwrap_or(&[]);
+        std::array::from_fn(|ch| {
+            let mut v: Vec<u8> = s.iter().map(|c| c[ch]).collect();
             v.sort_unstable();
             v.get(v.len() / 2).copied().unwrap_or(0)
-        };
-        let color = [median(0), median(1), median(2)];
+        })
+    };
+    for (i, p) in paths.iter().enumerate() {
+        let pts = &img_paths[i];
+        let color = reference(p.label);
         let id = format!("c{}", i + 1);
         spec_cables.push(json!({ "id": id, "label": p.label, "color_rgb": color, "length_mm": cfg.length_mm }));
         // Truth: from the start until the cable leaves the photo or reaches length_mm.
@@ -612,13 +636,19 @@ mod tests {
             ..Default::default()
         };
         let sc = render(&cfg).unwrap();
-        let t = &sc.description["truth"]["cables"][1]["polyline"][60];
-        let (x, y) = (t[0].as_f64().unwrap().round() as usize, t[1].as_f64().unwrap().round() as usize);
-        let c = &sc.description["harness"]["cables"][1]["color_rgb"];
-        for k in 0..3 {
-            let px = sc.rgb[3 * (y * 400 + x) + k] as f64;
-            assert!((px - c[k].as_f64().unwrap()).abs() < 60.0);
-        }
+        // Along the cable (crossings aside) the pixels are near the reference colour.
+        let c: Vec<f64> = serde_json::from_value(sc.description["harness"]["cables"][1]["color_rgb"].clone()).unwrap();
+        let poly: Vec<[f64; 2]> =
+            serde_json::from_value(sc.description["truth"]["cables"][1]["polyline"].clone()).unwrap();
+        let mut diffs: Vec<f64> = poly
+            .iter()
+            .map(|p| {
+                let i = 3 * (p[1].round() as usize * 400 + p[0].round() as usize);
+                (0..3).map(|k| (sc.rgb[i + k] as f64 - c[k]).abs()).fold(0.0, f64::max)
+            })
+            .collect();
+        diffs.sort_by(f64::total_cmp);
+        assert!(diffs[diffs.len() / 2] < 40.0, "median channel difference {}", diffs[diffs.len() / 2]);
     }
 
     #[test]

@@ -39,6 +39,8 @@ pub struct PropagationConfig {
     pub max_arc: f64,
     /// A turn larger than this between steps is replaced by the direction point (authors' code: 40°).
     pub max_turn_deg: f64,
+    /// Cable diameter in px (px/D).
+    pub cable_width: f64,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -80,50 +82,73 @@ pub fn locate_start(mask: &Mask, theoretical: Point, radius: f64) -> Option<Poin
     best.map(|(_, p)| p)
 }
 
-/// Segmented pixels on the window border: the far edge, and the side edges over the
-/// second half of the depth (authors' code). Returns integer pixel positions.
-fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> Vec<(i64, i64)> {
-    let mut out = Vec::new();
-    let far = p.0 + dir * depth;
-    for dy in -hh..=hh {
-        if mask.get(far, p.1 + dy) {
-            out.push((far, p.1 + dy));
+/// Midpoints of the runs of consecutive segmented pixels along a line of pixels.
+/// A run is one crossing of a cable, so its midpoint is a point on the cable's axis
+/// (the paper takes single border pixels; runs are our refinement, used by default).
+/// A run wider than 1.5 diameters is more than one cable (touching or crossing): its
+/// pixels are all candidates, so the direction point decides.
+fn run_midpoints(pixels: impl Iterator<Item = ((i64, i64), bool)>, max_run: f64, out: &mut Vec<Point>) {
+    let emit = |a: (i64, i64), b: (i64, i64), out: &mut Vec<Point>| {
+        let len = (b.0 - a.0).abs().max((b.1 - a.1).abs()) as f64 + 1.0;
+        if len > max_run {
+            let n = len as i64 - 1;
+            let (sx, sy) = ((b.0 - a.0).signum(), (b.1 - a.1).signum());
+            out.extend((0..=n).map(|k| Point::new((a.0 + sx * k) as f64, (a.1 + sy * k) as f64)));
+        } else {
+            out.push(Point::new((a.0 + b.0) as f64 / 2.0, (a.1 + b.1) as f64 / 2.0));
+        }
+    };
+    let mut run: Option<((i64, i64), (i64, i64))> = None;
+    for (p, on) in pixels {
+        match (on, run) {
+            (true, None) => run = Some((p, p)),
+            (true, Some((a, _))) => run = Some((a, p)),
+            (false, Some((a, b))) => {
+                emit(a, b, out);
+                run = None;
+            }
+            (false, None) => {}
         }
     }
-    for k in (depth + 1) / 2..depth {
-        let x = p.0 + dir * k;
-        for y in [p.1 - hh, p.1 + hh] {
-            if mask.get(x, y) {
-                out.push((x, y));
-            }
-        }
+    if let Some((a, b)) = run {
+        emit(a, b, out);
+    }
+}
+
+/// Candidates on the window border: the far edge, and the side edges over the second
+/// half of the depth (authors' code).
+fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64) -> Vec<Point> {
+    let mut out = Vec::new();
+    let far = p.0 + dir * depth;
+    run_midpoints((-hh..=hh).map(|dy| ((far, p.1 + dy), mask.get(far, p.1 + dy))), max_run, &mut out);
+    for y in [p.1 - hh, p.1 + hh] {
+        // The far corner belongs to the far edge already.
+        run_midpoints(
+            ((depth + 1) / 2..depth).map(|k| ((p.0 + dir * k, y), mask.get(p.0 + dir * k, y))),
+            max_run,
+            &mut out,
+        );
     }
     out
 }
 
-/// Fallback when the border is empty: segmented pixels strictly inside the window.
-fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> Vec<(i64, i64)> {
+/// Fallback when the border is empty: candidates strictly inside the window, column by column.
+fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64) -> Vec<Point> {
     let mut out = Vec::new();
     for k in 1..depth {
         let x = p.0 + dir * k;
-        for dy in -(hh - 1)..hh {
-            if mask.get(x, p.1 + dy) {
-                out.push((x, p.1 + dy));
-            }
-        }
+        run_midpoints((-(hh - 1)..hh).map(|dy| ((x, p.1 + dy), mask.get(x, p.1 + dy))), max_run, &mut out);
     }
     out
 }
 
 /// Segmented pixels on the straight segment from `a` to `b` (first-step score).
-fn segment_support(mask: &Mask, a: (i64, i64), b: (i64, i64)) -> usize {
-    let n = (b.0 - a.0).abs().max((b.1 - a.1).abs());
+fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
+    let n = (b.x - a.x).abs().max((b.y - a.y).abs()).ceil().max(1.0) as usize;
     (1..=n)
         .filter(|&i| {
             let t = i as f64 / n as f64;
-            let x = a.0 as f64 + t * (b.0 - a.0) as f64;
-            let y = a.1 as f64 + t * (b.1 - a.1) as f64;
-            mask.get(x.round() as i64, y.round() as i64)
+            mask.get((a.x + t * (b.x - a.x)).round() as i64, (a.y + t * (b.y - a.y)).round() as i64)
         })
         .count()
 }
@@ -184,9 +209,10 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         let d = if first_step { (cfg.direction, 0.0) } else { travel_direction(&out.points, cfg.direction) };
         let dp = direction_point(p, d, step_depth as f64, step_hh as f64);
 
-        let mut cands = border_candidates(mask, pi, step_depth, step_hh, dir);
+        let max_run = 1.5 * cfg.cable_width;
+        let mut cands = border_candidates(mask, pi, step_depth, step_hh, dir, max_run);
         if cands.is_empty() {
-            cands = inside_candidates(mask, pi, step_depth, step_hh, dir);
+            cands = inside_candidates(mask, pi, step_depth, step_hh, dir, max_run);
         }
         let mut invented = false;
         let mut next = if cands.is_empty() {
@@ -202,26 +228,17 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
             dp
         } else {
             run = 0;
-            let best = if first_step {
+            if first_step {
+                let support = |c: &Point| segment_support(mask, p, *c);
                 *cands
                     .iter()
                     .max_by(|a, b| {
-                        let sa = segment_support(mask, pi, **a);
-                        let sb = segment_support(mask, pi, **b);
-                        sa.cmp(&sb).then_with(|| (b.1 - pi.1).abs().cmp(&(a.1 - pi.1).abs()))
+                        support(a).cmp(&support(b)).then_with(|| (b.y - p.y).abs().total_cmp(&(a.y - p.y).abs()))
                     })
                     .expect("non-empty")
             } else {
-                *cands
-                    .iter()
-                    .min_by(|a, b| {
-                        let da = Point::new(a.0 as f64, a.1 as f64).dist2(dp);
-                        let db = Point::new(b.0 as f64, b.1 as f64).dist2(dp);
-                        da.total_cmp(&db)
-                    })
-                    .expect("non-empty")
-            };
-            Point::new(best.0 as f64, best.1 as f64)
+                *cands.iter().min_by(|a, b| a.dist2(dp).total_cmp(&b.dist2(dp))).expect("non-empty")
+            }
         };
         if !first_step && !invented {
             let turn = angle_diff((next.y - p.y).atan2(next.x - p.x), d.1.atan2(d.0));
@@ -293,6 +310,7 @@ pub(crate) mod tests {
             x_stop: (w - 1) as f64,
             max_arc: f64::INFINITY,
             max_turn_deg: 40.0,
+            cable_width: 4.0,
         }
     }
 

@@ -3,7 +3,7 @@
 // working frame, runs the per-image opencv.js work once, then calls the Rust core
 // cable by cable and maps every output back to original pixels.
 
-import type { CableResult, CableSpec, FittedModel, HarnessSpec, IterationSummary, ResultFile, Vec2 } from '../contract/types.ts';
+import type { CableResult, FittedModel, HarnessSpec, IterationSummary, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { DEFAULT_CANNY, prepareFrame, type CannySettings, type OpenCv } from './cvops.ts';
 import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, startPoints, type FramePlan } from './preprocess.ts';
@@ -102,10 +102,6 @@ interface CoreEstimate {
   problems: string[];
 }
 
-function sameColor(a: CableSpec, b: CableSpec): boolean {
-  return a.color_rgb.every((v, i) => v === b.color_rgb[i]);
-}
-
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
 export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpec, options: EstimateOptions): EstimateOutput {
   const t0 = performance.now();
@@ -125,14 +121,12 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 
-  const colors: [number, number, number][] = [];
-  for (const c of spec.cables) if (!colors.some((k) => k.every((v, i) => v === c.color_rgb[i]))) colors.push(c.color_rgb);
   const settings = {
     px_per_d: pxPerD,
     px_per_mm: plan.pxPerMm,
     algorithm: options.algorithm,
     critique: options.critique,
-    all_colors: colors,
+    all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
   };
@@ -154,7 +148,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         color: c.color_rgb,
         start,
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
-        n_same_color: spec.cables.filter((o) => sameColor(o, c)).length,
         seed: k + 1,
       };
       let est: CoreEstimate;

@@ -15,9 +15,14 @@ let cached: Promise<EngineDeps> | undefined;
  *  wrapped so that awaiting it does not recurse into its own `then`. */
 export function loadOpenCv(): Promise<OpenCv> {
   const require = createRequire(import.meta.url);
+  // opencv.js installs process-wide handlers that rethrow (and print its whole source);
+  // the command line reports its own errors, so they are removed again.
+  const before = { u: process.listeners('uncaughtException'), r: process.listeners('unhandledRejection') };
   const mod = require('@techstark/opencv-js') as OpenCv & { then?: (cb: (cv: OpenCv) => void) => void; onRuntimeInitialized?: () => void };
   return new Promise((resolve) => {
     const done = (cv: OpenCv) => {
+      for (const l of process.listeners('uncaughtException')) if (!before.u.includes(l)) process.removeListener('uncaughtException', l);
+      for (const l of process.listeners('unhandledRejection')) if (!before.r.includes(l)) process.removeListener('unhandledRejection', l);
       const ready = cv as OpenCv & { then?: unknown };
       delete ready.then;
       resolve(ready);

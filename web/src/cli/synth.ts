@@ -1,0 +1,74 @@
+// Synthetic harness photos with exact ground truth, rendered by the WASM core.
+//   npm run synth -- --out DIR [--seed N] [--config '{"background":"marbled",...}'] [--name NAME] [--jpeg Q]
+// Writes NAME.png (or .jpg), NAME.harness.json and NAME.truth.json per the contract.
+
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { loadCore } from '../engine/node.ts';
+
+export interface SceneFiles {
+  name: string;
+  image: string;
+  harness: string;
+  truth: string;
+}
+
+interface SynthCore {
+  synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
+  encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array;
+  encode_jpeg(w: number, h: number, rgb: Uint8Array, q: number): Uint8Array;
+}
+
+/** Renders one scene into `dir`; `jpeg` gives a JPEG of that quality instead of a PNG. */
+export async function writeScene(dir: string, name: string, config: Record<string, unknown>, jpeg?: number): Promise<SceneFiles> {
+  const core = (await loadCore()) as unknown as SynthCore;
+  const scene = core.synthesize(JSON.stringify(config));
+  const rgb = scene.rgb();
+  const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
+  const file = jpeg ? `${name}.jpg` : `${name}.png`;
+  const bytes = jpeg ? core.encode_jpeg(scene.width, scene.height, rgb, jpeg) : core.encode_png(scene.width, scene.height, rgb);
+  scene.free();
+  desc.harness.image = file;
+  desc.truth.image = file;
+  mkdirSync(dir, { recursive: true });
+  const files = { name, image: join(dir, file), harness: join(dir, `${name}.harness.json`), truth: join(dir, `${name}.truth.json`) };
+  writeFileSync(files.image, bytes);
+  writeFileSync(files.harness, JSON.stringify(desc.harness, null, 1) + '\n');
+  writeFileSync(files.truth, JSON.stringify(desc.truth) + '\n');
+  return files;
+}
+
+async function main(argv: string[]): Promise<number> {
+  const { values } = parseArgs({
+    args: argv,
+    options: { out: { type: 'string' }, seed: { type: 'string' }, config: { type: 'string' }, name: { type: 'string' }, jpeg: { type: 'string' } },
+  });
+  if (!values.out) {
+    console.error('error: --out DIR is required');
+    return 2;
+  }
+  let config: Record<string, unknown> = {};
+  if (values.config) {
+    try {
+      config = JSON.parse(values.config) as Record<string, unknown>;
+    } catch (e) {
+      console.error(`error: --config is not JSON: ${(e as Error).message}`);
+      return 2;
+    }
+  }
+  const seed = Number(values.seed ?? config.seed ?? 1);
+  const name = values.name ?? `synthetic-${seed}`;
+  try {
+    const f = await writeScene(values.out, name, { ...config, seed }, values.jpeg ? Number(values.jpeg) : undefined);
+    console.log(`${f.image}, ${f.harness}, ${f.truth}`);
+    return 0;
+  } catch (e) {
+    console.error(`error: ${(e as Error).message}`);
+    return 1;
+  }
+}
+
+if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
+  main(process.argv.slice(2)).then((c) => process.exit(c));
+}
