@@ -48,6 +48,8 @@ pub struct SceneConfig {
     /// Direction the cables leave in, degrees (0 = connector on the left, cables going right).
     pub exit_angle_deg: f64,
     pub length_mm: f64,
+    /// Colour names to draw from (see `PALETTE`); empty for all.
+    pub colors: Vec<String>,
 }
 
 impl Default for SceneConfig {
@@ -71,6 +73,7 @@ impl Default for SceneConfig {
             noise_sigma: 3.0,
             exit_angle_deg: 0.0,
             length_mm: 550.0,
+            colors: Vec::new(),
         }
     }
 }
@@ -255,8 +258,17 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     };
 
     // Colours: a small palette when repeats are wanted, else as many distinct ones as possible.
-    let palette_size = if cfg.repeated_colors { (cfg.n_cables / 2).clamp(3, 6) } else { PALETTE.len() };
-    let mut order: Vec<usize> = (0..PALETTE.len()).collect();
+    let mut order: Vec<usize> = Vec::new();
+    for name in &cfg.colors {
+        match PALETTE.iter().position(|(n, _)| n == name) {
+            Some(i) => order.push(i),
+            None => return Err(format!("unknown colour \"{name}\"; known: {}", PALETTE.map(|(n, _)| n).join(", "))),
+        }
+    }
+    if order.is_empty() {
+        order = (0..PALETTE.len()).collect();
+    }
+    let palette_size = if cfg.repeated_colors { (cfg.n_cables / 2).clamp(3, 6).min(order.len()) } else { order.len() };
     for i in (1..order.len()).rev() {
         order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }

@@ -19,6 +19,7 @@ export class UsageError extends Error {}
 
 const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
+         [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readText(path: string, what: string): string {
@@ -39,7 +40,28 @@ function options(values: Record<string, unknown>): EstimateOptions {
   const pxPerD = Number(raw);
   if (!Number.isFinite(pxPerD) || raw.trim() === '') throw new UsageError(`--px-per-d must be a number, got "${raw}"`);
   if (values.critique && values['no-critique']) throw new UsageError('give --critique or --no-critique, not both');
-  return { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
+  const opts: EstimateOptions = { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
+  if (values.canny !== undefined) {
+    const [low, high] = String(values.canny).split(',').map(Number);
+    if (!(Number.isFinite(low) && Number.isFinite(high) && low! > 0 && high! >= low!)) throw new UsageError(`--canny must be LOW,HIGH with 0 < LOW ≤ HIGH, got "${String(values.canny)}"`);
+    opts.canny = { low: low!, high: high! };
+  }
+  if (values.params !== undefined) {
+    let p: unknown;
+    try {
+      p = JSON.parse(String(values.params));
+    } catch {
+      throw new UsageError(`--params must be JSON such as '{"thr1": 70}', got "${String(values.params)}"`);
+    }
+    const known = ['thr1', 'thr2', 'thr3', 'ws_depth', 'ws_half_height', 'mpc_max', 'mp_max'];
+    if (typeof p !== 'object' || p === null || Array.isArray(p)) throw new UsageError('--params must be a JSON object');
+    for (const [k, v] of Object.entries(p)) {
+      if (!known.includes(k)) throw new UsageError(`--params: unknown parameter "${k}" (known: ${known.join(', ')})`);
+      if (typeof v !== 'number' || !(v > 0)) throw new UsageError(`--params: ${k} must be a positive number`);
+    }
+    opts.params = p as EstimateOptions['params'];
+  }
+  return opts;
 }
 
 function summaryLine(result: ResultFile, score?: ImageScore): string {
@@ -120,6 +142,8 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
         critique: { type: 'boolean' },
         'no-critique': { type: 'boolean' },
         'px-per-d': { type: 'string' },
+        canny: { type: 'string' },
+        params: { type: 'string' },
         score: { type: 'string' },
         overlay: { type: 'string' },
         help: { type: 'boolean', short: 'h' },

@@ -43,7 +43,7 @@ export interface CannySettings {
 }
 
 /** Canny thresholds (the paper does not give them); L2 gradient, 3×3 Sobel. */
-export const DEFAULT_CANNY: CannySettings = { low: 30, high: 90 };
+export const DEFAULT_CANNY: CannySettings = { low: 20, high: 60 };
 
 export interface PreparedFrame {
   width: number;

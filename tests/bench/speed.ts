@@ -1,0 +1,64 @@
+// Speed benchmark (not a test): every configuration at px/D 2, 3, 4 on each photo,
+// median of repeated runs, per stage; decoding is excluded (done once per photo).
+//   npm run bench:speed [-- --runs N --out bench-out/speed.json]
+
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
+import { decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
+import { loadEngine } from '../../web/src/engine/node.ts';
+
+const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' } } });
+const runs = Number(values.runs ?? 7);
+const root = join(import.meta.dirname, '..', '..');
+const real = join(root, '..', 'shared', 'data', 'real');
+const photos: { name: string; spec: string; image: string }[] = [{ name: 'demo (synthetic)', spec: join(root, 'public/samples/demo.harness.json'), image: join(root, 'public/samples/demo.png') }];
+for (const n of ['wh1_pinkblue', 'wh1_multicolor'])
+  if (existsSync(join(real, `${n}.jpeg`))) photos.push({ name: n, spec: join(real, `${n}.harness.json`), image: join(real, `${n}.jpeg`) });
+  else console.log(`(skipping ${n}: ${real} is not there)`);
+
+const configs: { label: string; algorithm: Algorithm; critique: boolean }[] = [
+  { label: 'FWP', algorithm: 'fwp', critique: false },
+  { label: 'FWP-C', algorithm: 'fwp', critique: true },
+  { label: 'BWP', algorithm: 'bwp', critique: false },
+  { label: 'BWP-C', algorithm: 'bwp', critique: true },
+];
+const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
+
+const deps = await loadEngine();
+const rows: Record<string, unknown>[] = [];
+console.log(`median of ${runs} runs, ms per harness (decoding excluded); Node ${process.version}`);
+console.log(`${'photo'.padEnd(18)} ${'config'.padEnd(6)} px/D  cables  total   preprocess  cables   ratio`);
+for (const p of photos) {
+  const spec = validateHarnessSpec(JSON.parse(readFileSync(p.spec, 'utf8')));
+  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(p.image)));
+  const n = spec.cables.length - (spec.exclude?.length ?? 0);
+  const group: Record<string, unknown>[] = [];
+  for (const pxPerD of [2, 3, 4])
+    for (const c of configs) {
+      const total: number[] = [];
+      const pre: number[] = [];
+      const cab: number[] = [];
+      estimateHarness(deps, photo, spec, { ...c, pxPerD }); // warm-up
+      for (let i = 0; i < runs; i++) {
+        const r = estimateHarness(deps, photo, spec, { ...c, pxPerD }).result;
+        total.push(r.elapsed_ms);
+        pre.push(r.timings_ms!.preprocess!);
+        cab.push(r.timings_ms!.cables!);
+      }
+      group.push({ photo: p.name, config: c.label, px_per_d: pxPerD, cables: n, total_ms: median(total), preprocess_ms: median(pre), cables_ms: median(cab) });
+    }
+  const fastest = Math.min(...group.map((g) => g.total_ms as number));
+  for (const g of group) {
+    g.ratio = (g.total_ms as number) / fastest;
+    console.log(
+      `${String(g.photo).padEnd(18)} ${String(g.config).padEnd(6)} ${String(g.px_per_d).padStart(4)}  ${String(g.cables).padStart(6)}  ${(g.total_ms as number).toFixed(1).padStart(6)}  ${(g.preprocess_ms as number).toFixed(1).padStart(10)}  ${(g.cables_ms as number).toFixed(1).padStart(6)}  ${(g.ratio as number).toFixed(1).padStart(6)}`,
+    );
+  }
+  rows.push(...group);
+}
+const out = values.out ?? join(root, 'bench-out', 'speed.json');
+mkdirSync(dirname(out), { recursive: true });
+writeFileSync(out, JSON.stringify({ runs, node: process.version, rows }, null, 1));
+console.log(`wrote ${out}`);

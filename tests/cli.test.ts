@@ -1,0 +1,139 @@
+// The command line: one photo, a batch, and every kind of bad input getting one clear line.
+
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, writeFileSync, copyFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { main } from '../web/src/cli/estimate.ts';
+import { validateResult } from '../web/src/contract/validate.ts';
+import { renderScene } from './helpers/scenes.ts';
+
+let dir: string;
+let spec: Record<string, any>;
+
+async function run(args: string[]): Promise<{ code: number; out: string[]; err: string[] }> {
+  const out: string[] = [];
+  const err: string[] = [];
+  const code = await main(args, (s) => out.push(s), (s) => err.push(s));
+  return { code, out, err };
+}
+
+function writeSpec(name: string, mutate: (s: any) => void): string {
+  const s = structuredClone(spec);
+  mutate(s);
+  const p = join(dir, name);
+  writeFileSync(p, JSON.stringify(s));
+  return p;
+}
+
+beforeAll(async () => {
+  dir = mkdtempSync(join(tmpdir(), 'dlo-cli-'));
+  const sc = await renderScene({ seed: 5, n_cables: 4, repeated_colors: false, colors: ['red', 'blue', 'green', 'yellow'] });
+  writeFileSync(join(dir, 'scene.png'), sc.png);
+  spec = { ...sc.spec, image: 'scene.png' };
+  writeFileSync(join(dir, 'scene.harness.json'), JSON.stringify(spec));
+  writeFileSync(join(dir, 'scene.truth.json'), JSON.stringify(sc.truth));
+});
+
+describe('estimate one photo', () => {
+  it('writes a contract result and prints one line per cable and a summary', async () => {
+    const out = join(dir, 'one.result.json');
+    const r = await run(['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', out, '--algorithm', 'fwp', '--score', join(dir, 'scene.truth.json')]);
+    expect(r.err).toEqual([]);
+    expect(r.code).toBe(0);
+    const res = validateResult(JSON.parse(readFileSync(out, 'utf8')));
+    expect(res.cables).toHaveLength(4);
+    expect(res.algorithm).toBe('fwp');
+    expect(res.critique).toBe(true);
+    expect(r.out.filter((l) => /^\s+c\d/.test(l))).toHaveLength(4);
+    expect(r.out.at(-1)).toMatch(/4 cables: .* correct [34]\/4/);
+  });
+
+  it('honours --no-critique and --px-per-d', async () => {
+    const out = join(dir, 'nc.result.json');
+    const r = await run(['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', out, '--no-critique', '--px-per-d', '3']);
+    expect(r.code).toBe(0);
+    const res = JSON.parse(readFileSync(out, 'utf8'));
+    expect(res.critique).toBe(false);
+    expect(res.px_per_d).toBe(3);
+    for (const c of res.cables) expect(c.iterations).toBe(1);
+  });
+});
+
+describe('bad input: one line naming the problem, non-zero exit, no trace', () => {
+  const image = () => join(dir, 'scene.png');
+  const cases: [string, () => string[], RegExp][] = [
+    ['missing image', () => ['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'nope.png'), '--out', join(dir, 'x.json')], /image not found: .*nope\.png/],
+    ['corrupt image', () => {
+      const p = join(dir, 'corrupt.png');
+      writeFileSync(p, readFileSync(image()).subarray(0, 2000));
+      return ['--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')];
+    }, /cannot decode the image: corrupt/],
+    ['not an image', () => {
+      const p = join(dir, 'text.png');
+      writeFileSync(p, 'hello');
+      return ['--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')];
+    }, /not an image this app reads/],
+    ['missing spec', () => ['--spec', join(dir, 'none.json'), '--image', image(), '--out', join(dir, 'x.json')], /spec not found/],
+    ['spec not JSON', () => {
+      const p = join(dir, 'bad.harness.json');
+      writeFileSync(p, '{ nope');
+      return ['--spec', p, '--image', image(), '--out', join(dir, 'x.json')];
+    }, /bad\.harness\.json: is not valid JSON/],
+    ['corner outside the photo', () => ['--spec', writeSpec('out.json', (s) => (s.connector.first_corner = [5000, 10])), '--image', image(), '--out', join(dir, 'x.json')], /connector\.first_corner: \(5000, 10\) is outside the 640×480 photo/],
+    ['zero connector width', () => ['--spec', writeSpec('w0.json', (s) => (s.connector.width_mm = 0)), '--image', image(), '--out', join(dir, 'x.json')], /connector\.width_mm: must be greater than 0/],
+    ['no cables', () => ['--spec', writeSpec('nc.json', (s) => (s.cables = [])), '--image', image(), '--out', join(dir, 'x.json')], /cables: must list at least one cable/],
+    ['colour out of range', () => ['--spec', writeSpec('col.json', (s) => (s.cables[2].color_rgb = [0, 256, 0])), '--image', image(), '--out', join(dir, 'x.json')], /cables\[2\]\.color_rgb\[1\]: must be an integer 0–255, got 256/],
+    ['px/D out of range', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--px-per-d', '12'], /px_per_d: must be between 2 and 8, got 12/],
+    ['px/D not a number', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--px-per-d', 'four'], /--px-per-d must be a number/],
+    ['unknown algorithm', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--algorithm', 'cnn'], /--algorithm must be fwp or bwp/],
+    ['unknown option', () => ['--spce', 'x'], /Unknown option '--spce'/],
+    ['missing arguments', () => ['--spec', join(dir, 'scene.harness.json')], /--spec, --image and --out are required/],
+  ];
+  it.each(cases)('%s', async (_name, args, message) => {
+    const r = await run(args());
+    expect(r.code).not.toBe(0);
+    expect(r.err[0]).toMatch(/^error: /);
+    expect(r.err.join('\n')).toMatch(message);
+    expect(r.err.join('\n')).not.toMatch(/\n\s+at /); // no stack trace
+  });
+
+  it('a real process exits 1 with one line on a corrupt image (no opencv.js source dump)', () => {
+    const p = join(dir, 'corrupt2.jpg');
+    writeFileSync(p, Buffer.from([0xff, 0xd8, 0xff, 0xe0, 1, 2, 3]));
+    const r = spawnSync('npx', ['tsx', 'web/src/cli/estimate.ts', '--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')], { encoding: 'utf8' });
+    expect(r.status).toBe(1);
+    expect(r.stderr.trim().split('\n')).toHaveLength(1);
+    expect(r.stderr).toMatch(/^error: cannot decode the image/);
+  });
+});
+
+describe('batch', () => {
+  it('runs every spec in a folder, prints progress per image and a summary, and keeps going after a failure', async () => {
+    const b = mkdtempSync(join(tmpdir(), 'dlo-batch-'));
+    for (const n of ['a', 'b']) {
+      copyFileSync(join(dir, 'scene.png'), join(b, `${n}.png`));
+      writeFileSync(join(b, `${n}.harness.json`), JSON.stringify({ ...spec, image: `${n}.png` }));
+      copyFileSync(join(dir, 'scene.truth.json'), join(b, `${n}.truth.json`));
+    }
+    writeFileSync(join(b, 'c.png'), 'broken');
+    writeFileSync(join(b, 'c.harness.json'), JSON.stringify({ ...spec, image: 'c.png' }));
+    const outDir = join(b, 'out');
+    const r = await run(['--batch', b, '--out-dir', outDir, '--algorithm', 'fwp']);
+    expect(r.out[0]).toMatch(/^\[1\/3\] a: 4 cables: .*correct/);
+    expect(r.out[1]).toMatch(/^\[2\/3\] b: /);
+    expect(r.out[2]).toMatch(/^\[3\/3\] c: error: cannot decode the image/);
+    expect(r.out[3]).toMatch(/^done: 2\/3 images estimated in .* s; \d+\/8 cables correct/);
+    expect(r.code).toBe(1);
+    expect(existsSync(join(outDir, 'a.result.json'))).toBe(true);
+    expect(existsSync(join(outDir, 'c.result.json'))).toBe(false);
+  });
+
+  it('refuses a folder without specs', async () => {
+    const r = await run(['--batch', mkdtempSync(join(tmpdir(), 'dlo-empty-'))]);
+    expect(r.code).toBe(2);
+    expect(r.err[0]).toMatch(/no \*\.harness\.json in/);
+  });
+});
+

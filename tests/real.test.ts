@@ -1,0 +1,40 @@
+// End to end on the two shared real photos, scored against their ground truth per the
+// contract. The folder is not ours to redistribute: when it is absent the test skips.
+
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { runOne } from '../web/src/cli/estimate.ts';
+import type { EngineDeps } from '../web/src/engine/driver.ts';
+import { loadEngine } from '../web/src/engine/node.ts';
+
+const REAL = join(import.meta.dirname, '..', '..', 'shared', 'data', 'real');
+const PHOTOS = ['wh1_pinkblue', 'wh1_multicolor'];
+const present = PHOTOS.every((p) => existsSync(join(REAL, `${p}.jpeg`)) && existsSync(join(REAL, `${p}.truth.json`)));
+if (!present) console.warn(`skipping the real-photo tests: ${REAL} with ${PHOTOS.join(', ')} is not there`);
+
+// Floors: cables correct out of 20 at 4 px/D, as measured (raise them as the engine improves).
+// For scale, the authors' code scored the same way: FWP 9, FWP-C 14, BWP 13, BWP-C 11.
+const FLOORS = [
+  { algorithm: 'fwp', critique: false, floor: 10 },
+  { algorithm: 'fwp', critique: true, floor: 13 },
+  { algorithm: 'bwp', critique: false, floor: 14 },
+  { algorithm: 'bwp', critique: true, floor: 14 },
+] as const;
+
+describe.skipIf(!present)('shared real photos', () => {
+  let deps: EngineDeps;
+  beforeAll(async () => {
+    deps = await loadEngine();
+  });
+
+  it.each(FLOORS)('$algorithm critique=$critique: at least $floor of 20 cables correct', ({ algorithm, critique, floor }) => {
+    let correct = 0;
+    for (const p of PHOTOS) {
+      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4 }, join(REAL, `${p}.truth.json`));
+      expect(r.result.image_size).toEqual(p === 'wh1_pinkblue' ? [1600, 1017] : [1280, 922]); // EXIF orientation 8 applied
+      correct += r.score!.correct;
+    }
+    expect(correct).toBeGreaterThanOrEqual(floor);
+  });
+});
