@@ -36,3 +36,22 @@ impl Params {
         }
     }
 }
+
+/// Changes beyond the paper, each off by default so the paper's method stays reproducible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Refinements {
+    /// Window candidates are the midpoints of runs of segmented pixels (one per cable
+    /// crossing the border) instead of every border pixel.
+    pub run_candidates: bool,
+    /// Prefer candidates connected to the current point through segmented pixels inside
+    /// the window; unconnected ones only when none is (occlusions).
+    pub connected_candidates: bool,
+}
+
+impl Refinements {
+    /// Every refinement on.
+    pub fn all() -> Self {
+        Self { run_candidates: true, connected_candidates: true }
+    }
+}

@@ -5,7 +5,7 @@ use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{fit_cross_validated, Polynomial};
 use crate::geometry::{polyline_length, Point};
 use crate::mask::Mask;
-use crate::params::Params;
+use crate::params::{Params, Refinements};
 use crate::propagation::backward::{backward_propagation, BwpConfig};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
 use crate::segmentation::{same_color, segment, Frame};
@@ -34,6 +34,9 @@ pub struct EngineSettings {
     /// Overrides of the initial parameters.
     #[serde(default)]
     pub initial: Option<Params>,
+    /// Changes beyond the paper (all off: the paper's method).
+    #[serde(default)]
+    pub refinements: Refinements,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -146,6 +149,7 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         max_arc: cable.length_px.unwrap_or(f64::INFINITY),
         max_turn_deg: MAX_TURN_DEG,
         cable_width: s.px_per_d,
+        refinements: s.refinements,
     };
     let r = propagate(mask, start, &cfg);
     let fit = fit_cross_validated(&r.points, cable.seed);
@@ -177,6 +181,7 @@ fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
             max_arc: f64::INFINITY,
             max_turn_deg: MAX_TURN_DEG,
             cable_width: s.px_per_d,
+            refinements: s.refinements,
         },
         x_min: frame.x_min,
         x_max: x_max.max(0.0) as usize,

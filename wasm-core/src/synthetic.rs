@@ -138,8 +138,8 @@ struct CablePath {
     z_freq: f64,
 }
 
-/// Smooth heading noise: a few sinusoids in arc length.
-fn heading_fn(rng: &mut Rng, bend: f64) -> impl Fn(f64) -> f64 {
+/// Smooth noise: a few sinusoids in the distance from the connector, amplitude ~1.
+fn wander_fn(rng: &mut Rng, bend: f64) -> impl Fn(f64) -> f64 {
     let terms: Vec<(f64, f64, f64)> = (0..3)
         .map(|k| {
             let wavelength = rng.range(40.0, 160.0) / (k as f64 + 1.0);
@@ -274,6 +274,11 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     }
     let max_len_mm = (w.max(h) as f64 / ppm * 1.6).min(cfg.length_mm);
     let step_mm = 0.1;
+    let fan = rng.range(0.3, 1.6) * cfg.bend.min(1.5);
+    let sway = {
+        let (a, l, ph) = (rng.range(-8.0, 8.0) * cfg.bend, rng.range(80.0, 200.0), rng.range(0.0, 6.3));
+        move |u: f64| a * (std::f64::consts::TAU * u / l + ph).sin() * smoothstep(0.0, 30.0, u)
+    };
     let mut paths: Vec<CablePath> = Vec::new();
     let mut leader: Option<(Vec<Point>, usize)> = None;
     for i in 0..cfg.n_cables {
@@ -297,16 +302,26 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
                 pts.push(Point::new(p.x + ty / n * off, p.y - tx / n * off));
             }
         } else {
-            let heading = heading_fn(&mut rng, cfg.bend);
-            let (mut u, mut v) = (0.0, v0);
+            // Lanes: the bundle fans out from the connector and sways as a whole; each
+            // cable wanders about its lane, so neighbours cross now and then, as in a
+            // real harness (cables lying on top of each other for long are rare).
+            let wander = wander_fn(&mut rng, 1.0);
             let n = (max_len_mm / step_mm) as usize;
+            let mut prev: Option<Point> = None;
             for j in 0..=n {
-                pts.push(Point::new(u, v));
-                let s = j as f64 * step_mm;
-                // Leave the connector straight, then bend; bounded so y(x) stays a function.
-                let a = (heading(s) * smoothstep(0.0, 8.0, s)).clamp(-1.1, 1.1);
-                u += step_mm * a.cos();
-                v -= step_mm * a.sin();
+                let u = j as f64 * step_mm;
+                let lane = v0 * (1.0 + fan * u / 100.0) + sway(u);
+                let own = wander(u) * 3.0 * pitch_mm * cfg.bend * smoothstep(0.0, 12.0, u);
+                let q = Point::new(u, lane + own);
+                // Keep the slope bounded so y(x) stays a function of x.
+                let q = match prev {
+                    Some(pp) if (q.y - pp.y).abs() > 1.5 * step_mm => {
+                        Point::new(u, pp.y + 1.5 * step_mm * (q.y - pp.y).signum())
+                    }
+                    _ => q,
+                };
+                pts.push(q);
+                prev = Some(q);
             }
             if cfg.adjacent && i % 3 == 0 {
                 leader = Some((pts.clone(), i));
@@ -317,7 +332,8 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             color,
             label,
             z_phase: rng.range(0.0, 6.3),
-            z_freq: rng.range(0.02, 0.06),
+            // One slow swing over the photo: the layer order changes only between far-apart crossings.
+            z_freq: std::f64::consts::TAU / rng.range(300.0, 600.0),
         });
     }
 
@@ -441,12 +457,18 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     let mut spec_cables = Vec::new();
     let img_paths: Vec<Vec<Point>> =
         paths.iter().map(|p| p.points.iter().map(|q| to_image(q.x, q.y)).collect()).collect();
+    // A layer order for the bundle, shuffled.
+    let mut rank: Vec<f64> = (0..paths.len()).map(|i| i as f64).collect();
+    for i in (1..rank.len()).rev() {
+        rank.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    let rank = &rank;
     for (i, p) in paths.iter().enumerate() {
         let (ph, fr) = (p.z_phase, p.z_freq);
         stamp(
             &img_paths[i],
             p.color,
-            &move |s: f64| (s * fr / ppm + ph).sin() + i as f64 * 1e-3,
+            &move |s: f64| rank[i] + 1.5 * (s * fr / ppm + ph).sin(),
             ph,
             &mut Rng::new(i as u64),
             true,

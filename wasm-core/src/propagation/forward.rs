@@ -5,6 +5,7 @@
 
 use crate::geometry::{angle_diff, Point};
 use crate::mask::Mask;
+use crate::params::Refinements;
 use serde::Serialize;
 
 /// Why a propagation stopped.
@@ -41,6 +42,7 @@ pub struct PropagationConfig {
     pub max_turn_deg: f64,
     /// Cable diameter in px (px/D).
     pub cable_width: f64,
+    pub refinements: Refinements,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -142,6 +144,51 @@ fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, 
     out
 }
 
+/// Segmented pixels of the window reachable from the current point (8-connected).
+struct WindowReach {
+    seen: Vec<bool>,
+    width: i64,
+}
+
+impl WindowReach {
+    fn contains(&self, c: &Point, p: (i64, i64), hh: i64, dir: i64) -> bool {
+        let k = dir * (c.x.round() as i64 - p.0);
+        let r = c.y.round() as i64 - p.1 + hh;
+        k >= 0 && k < self.width && r >= 0 && r <= 2 * hh && self.seen[(r * self.width + k) as usize]
+    }
+}
+
+fn connected_in_window(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> WindowReach {
+    let width = depth + 1;
+    let mut seen = vec![false; (width * (2 * hh + 1)) as usize];
+    let mut stack: Vec<(i64, i64)> = Vec::new();
+    // Start from the current point, or the segmented pixels of its column next to it.
+    for dy in [0, -1, 1, -2, 2] {
+        if mask.get(p.0, p.1 + dy) {
+            stack.push((0, dy));
+        }
+    }
+    while let Some((k, dy)) = stack.pop() {
+        let i = ((dy + hh) * width + k) as usize;
+        if seen[i] {
+            continue;
+        }
+        seen[i] = true;
+        for (a, b) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+            let (nk, ndy) = (k + a, dy + b);
+            if nk >= 0
+                && nk < width
+                && ndy.abs() <= hh
+                && !seen[((ndy + hh) * width + nk) as usize]
+                && mask.get(p.0 + dir * nk, p.1 + ndy)
+            {
+                stack.push((nk, ndy));
+            }
+        }
+    }
+    WindowReach { seen, width }
+}
+
 /// Segmented pixels on the straight segment from `a` to `b` (first-step score).
 fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
     let n = (b.x - a.x).abs().max((b.y - a.y).abs()).ceil().max(1.0) as usize;
@@ -209,10 +256,18 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         let d = if first_step { (cfg.direction, 0.0) } else { travel_direction(&out.points, cfg.direction) };
         let dp = direction_point(p, d, step_depth as f64, step_hh as f64);
 
-        let max_run = 1.5 * cfg.cable_width;
+        // Without the run refinement every run is split into its pixels (the paper's candidates).
+        let max_run = if cfg.refinements.run_candidates { 1.5 * cfg.cable_width } else { 0.0 };
         let mut cands = border_candidates(mask, pi, step_depth, step_hh, dir, max_run);
         if cands.is_empty() {
             cands = inside_candidates(mask, pi, step_depth, step_hh, dir, max_run);
+        }
+        if cfg.refinements.connected_candidates && !cands.is_empty() {
+            let reach = connected_in_window(mask, pi, step_depth, step_hh, dir);
+            let connected: Vec<Point> = cands.iter().copied().filter(|c| reach.contains(c, pi, step_hh, dir)).collect();
+            if !connected.is_empty() {
+                cands = connected;
+            }
         }
         let mut invented = false;
         let mut next = if cands.is_empty() {
@@ -311,6 +366,7 @@ pub(crate) mod tests {
             max_arc: f64::INFINITY,
             max_turn_deg: 40.0,
             cable_width: 4.0,
+            refinements: Refinements::default(),
         }
     }
 

@@ -10,7 +10,7 @@ import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { decodePhoto, estimateHarness, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { ALL_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { mmPerPx } from '../engine/preprocess.ts';
@@ -20,6 +20,7 @@ export class UsageError extends Error {}
 const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
          [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
+         [--enhanced | --refine run_candidates,connected_candidates]   (changes beyond the paper)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readText(path: string, what: string): string {
@@ -41,6 +42,15 @@ function options(values: Record<string, unknown>): EstimateOptions {
   if (!Number.isFinite(pxPerD) || raw.trim() === '') throw new UsageError(`--px-per-d must be a number, got "${raw}"`);
   if (values.critique && values['no-critique']) throw new UsageError('give --critique or --no-critique, not both');
   const opts: EstimateOptions = { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
+  if (values.enhanced) opts.refinements = { ...ALL_REFINEMENTS };
+  if (values.refine !== undefined) {
+    const known = Object.keys(ALL_REFINEMENTS);
+    opts.refinements = {};
+    for (const r of String(values.refine).split(',').filter(Boolean)) {
+      if (!known.includes(r)) throw new UsageError(`--refine: unknown refinement "${r}" (known: ${known.join(', ')})`);
+      (opts.refinements as Record<string, boolean>)[r] = true;
+    }
+  }
   if (values.canny !== undefined) {
     const [low, high] = String(values.canny).split(',').map(Number);
     if (!(Number.isFinite(low) && Number.isFinite(high) && low! > 0 && high! >= low!)) throw new UsageError(`--canny must be LOW,HIGH with 0 < LOW ≤ HIGH, got "${String(values.canny)}"`);
@@ -143,6 +153,8 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
         'no-critique': { type: 'boolean' },
         'px-per-d': { type: 'string' },
         canny: { type: 'string' },
+        enhanced: { type: 'boolean' },
+        refine: { type: 'string' },
         params: { type: 'string' },
         score: { type: 'string' },
         overlay: { type: 'string' },

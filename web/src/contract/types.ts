@@ -107,6 +107,8 @@ export interface ResultFile {
   algorithm?: 'fwp' | 'bwp';
   critique?: boolean;
   px_per_d?: number;
+  /** Which changes beyond the paper were on. */
+  refinements?: Record<string, boolean>;
   frame?: WorkingFrameInfo;
   timings_ms?: Record<string, number>;
   notices?: string[];

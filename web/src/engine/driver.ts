@@ -42,10 +42,20 @@ export interface EstimateOptions {
   canny?: CannySettings;
   /** Overrides of the initial parameters (thr1, thr2, thr3, …). */
   params?: Partial<IterationSummary['params']>;
+  /** Changes beyond the paper (default: none, the paper's method). */
+  refinements?: Partial<Refinements>;
   onProgress?: (p: { done: number; total: number; id: string }) => void;
   /** Checked between cables; true stops the run with CancelledError. */
   shouldCancel?: () => boolean;
 }
+
+/** Switches for the changes beyond the paper (wasm-core/src/params.rs, `Refinements`). */
+export interface Refinements {
+  run_candidates: boolean;
+  connected_candidates: boolean;
+}
+
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true };
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
@@ -129,6 +139,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
+    refinements: { run_candidates: false, connected_candidates: false, ...options.refinements },
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
@@ -191,6 +202,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     algorithm: options.algorithm,
     critique: options.critique,
     px_per_d: pxPerD,
+    refinements: settings.refinements,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
     timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
     notices,
