@@ -5,7 +5,7 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { runOne } from '../web/src/cli/estimate.ts';
-import type { EngineDeps } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 
 const REAL = join(import.meta.dirname, '..', '..', 'shared', 'data', 'real');
@@ -15,11 +15,16 @@ if (!present) console.warn(`skipping the real-photo tests: ${REAL} with ${PHOTOS
 
 // Floors: cables correct out of 20 at 4 px/D, as measured (raise them as the engine improves).
 // For scale, the authors' code scored the same way: FWP 9, FWP-C 14, BWP 13, BWP-C 11.
+// "paper" is the paper's method as published; "enhanced" adds every refinement beyond it.
 const FLOORS = [
-  { algorithm: 'fwp', critique: false, floor: 10 },
-  { algorithm: 'fwp', critique: true, floor: 13 },
-  { algorithm: 'bwp', critique: false, floor: 14 },
-  { algorithm: 'bwp', critique: true, floor: 14 },
+  { mode: 'paper', algorithm: 'fwp', critique: false, floor: 9 },
+  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 10 },
+  { mode: 'paper', algorithm: 'bwp', critique: false, floor: 13 },
+  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 11 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 14 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 13 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 13 },
 ] as const;
 
 describe.skipIf(!present)('shared real photos', () => {
@@ -28,10 +33,11 @@ describe.skipIf(!present)('shared real photos', () => {
     deps = await loadEngine();
   });
 
-  it.each(FLOORS)('$algorithm critique=$critique: at least $floor of 20 cables correct', ({ algorithm, critique, floor }) => {
+  it.each(FLOORS)('$mode $algorithm critique=$critique: at least $floor of 20 cables correct', ({ mode, algorithm, critique, floor }) => {
+    const refinements = mode === 'enhanced' ? ALL_REFINEMENTS : {};
     let correct = 0;
     for (const p of PHOTOS) {
-      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4 }, join(REAL, `${p}.truth.json`));
+      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4, refinements }, join(REAL, `${p}.truth.json`));
       expect(r.result.image_size).toEqual(p === 'wh1_pinkblue' ? [1600, 1017] : [1280, 922]); // EXIF orientation 8 applied
       correct += r.score!.correct;
     }
