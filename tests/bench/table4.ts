@@ -1,0 +1,147 @@
+// Table 4 reproduced and measured: accuracy ± standard error and time for FWP, FWP-C,
+// BWP, BWP-C at 2, 3 and 4 px/D, per group of the synthetic set and on the shared real
+// photos (when present), in the paper's method and with our refinements.
+//   npm run bench [-- --per-group N --modes paper,enhanced --out bench-out]
+// Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
+// estimate for every cable that is not correct).
+
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { percentile } from '../../web/src/contract/scoring.ts';
+import { validateHarnessSpec, validateTruth } from '../../web/src/contract/validate.ts';
+import { ALL_REFINEMENTS, decodePhoto, type Algorithm } from '../../web/src/engine/driver.ts';
+import { loadEngine } from '../../web/src/engine/node.ts';
+import { benchmarkSet, GROUPS } from './set.ts';
+import { estimateAndScore, loadScene, type LoadedScene } from './run-set.ts';
+import { renderReport, type FailureCrop } from './report.ts';
+
+const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, modes: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
+const perGroup = Number(values['per-group'] ?? 6);
+const modes = (values.modes ?? 'paper,enhanced').split(',') as ('paper' | 'enhanced')[];
+const pxList = (values['px-per-d'] ?? '2,3,4').split(',').map(Number);
+const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
+const sceneDir = join(outDir, 'scenes');
+mkdirSync(sceneDir, { recursive: true });
+
+const CONFIGS: { label: string; algorithm: Algorithm; critique: boolean }[] = [
+  { label: 'FWP', algorithm: 'fwp', critique: false },
+  { label: 'FWP-C', algorithm: 'fwp', critique: true },
+  { label: 'BWP', algorithm: 'bwp', critique: false },
+  { label: 'BWP-C', algorithm: 'bwp', critique: true },
+];
+
+const deps = await loadEngine();
+const t0 = performance.now();
+const scenes: (LoadedScene & { group: string })[] = [];
+process.stdout.write(`rendering ${perGroup * GROUPS.length} synthetic scenes into ${sceneDir} `);
+for (const s of benchmarkSet(perGroup)) {
+  scenes.push({ ...(await loadScene(deps, sceneDir, s)), group: s.group });
+  process.stdout.write('.');
+}
+console.log(` ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+const realDir = join(import.meta.dirname, '..', '..', '..', 'shared', 'data', 'real');
+for (const n of ['wh1_pinkblue', 'wh1_multicolor']) {
+  if (!existsSync(join(realDir, `${n}.truth.json`))) {
+    console.log(`(no ${n} in ${realDir}: the real group is left out)`);
+    continue;
+  }
+  const harness = validateHarnessSpec(JSON.parse(readFileSync(join(realDir, `${n}.harness.json`), 'utf8')));
+  const truth = validateTruth(JSON.parse(readFileSync(join(realDir, `${n}.truth.json`), 'utf8')));
+  const imagePath = join(realDir, `${n}.jpeg`);
+  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath)));
+  scenes.push({ spec: { name: n, group: 'homogeneous', config: {} }, harness, truth, photo, imagePath, group: 'real' });
+}
+
+export interface Cell {
+  mode: string;
+  config: string;
+  px_per_d: number;
+  group: string;
+  images: number;
+  accuracy: number;
+  se: number;
+  cables_correct: number;
+  cables: number;
+  mean_error_d: number;
+  p95_error_d: number;
+  ms_median: number;
+  ms_per_10_cables: number;
+}
+
+const cells: Cell[] = [];
+const failures: FailureCrop[] = [];
+const total = modes.length * CONFIGS.length * pxList.length * scenes.length;
+let done = 0;
+const tRun = performance.now();
+for (const mode of modes)
+  for (const c of CONFIGS)
+    for (const pxPerD of pxList) {
+      const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[] }>();
+      for (const sc of scenes) {
+        const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, refinements: mode === 'enhanced' ? ALL_REFINEMENTS : {} });
+        for (const g of [sc.group, sc.group === 'real' ? 'real' : 'synthetic']) {
+          const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [] };
+          e.acc.push(r.score.accuracy);
+          e.errs.push(...r.score.cables.flatMap((k) => k.errors_d));
+          e.ms.push(r.result.elapsed_ms);
+          e.msPer10.push((r.result.elapsed_ms * 10) / r.result.cables.length);
+          e.correct += r.score.correct;
+          e.cables += r.score.scored;
+          byGroup.set(g, e);
+        }
+        if (mode === modes.at(-1) && c.label === 'BWP-C' && pxPerD === 4)
+          for (const k of r.score.cables.filter((k) => !k.correct))
+            failures.push({ scene: sc, cableId: k.id, coverage: k.coverage, precision: k.precision, status: k.status, result: r.result, group: sc.group });
+        done++;
+        if (done % 10 === 0 || done === total) {
+          const el = (performance.now() - tRun) / 1000;
+          process.stdout.write(`\r${mode} ${c.label} ${pxPerD} px/D ${sc.spec.name.padEnd(18)} ${done}/${total}, ${Math.round((el / done) * (total - done))} s left   `);
+        }
+      }
+      for (const [group, e] of byGroup) {
+        const n = e.acc.length;
+        const mean = e.acc.reduce((a, b) => a + b, 0) / n;
+        const sd = Math.sqrt(e.acc.reduce((a, b) => a + (b - mean) ** 2, 0) / Math.max(1, n - 1));
+        cells.push({
+          mode,
+          config: c.label,
+          px_per_d: pxPerD,
+          group,
+          images: n,
+          accuracy: mean,
+          se: sd / Math.sqrt(n),
+          cables_correct: e.correct,
+          cables: e.cables,
+          mean_error_d: e.errs.reduce((a, b) => a + b, 0) / Math.max(1, e.errs.length),
+          p95_error_d: percentile(e.errs, 0.95),
+          ms_median: percentile(e.ms, 0.5),
+          ms_per_10_cables: percentile(e.msPer10, 0.5),
+        });
+      }
+    }
+console.log();
+
+// Terminal table: per mode, the paper's layout (accuracy ± SE, time ratio to the fastest), then per group.
+const groups = ['synthetic', ...GROUPS, ...(scenes.some((s) => s.group === 'real') ? ['real'] : [])];
+for (const mode of modes) {
+  const fastest = Math.min(...cells.filter((c) => c.mode === mode && c.group === 'synthetic').map((c) => c.ms_median));
+  console.log(`\n== ${mode}: accuracy ± SE (%) over images, median ms per harness (× fastest)`);
+  console.log(`${'group'.padEnd(12)} px/D  ${CONFIGS.map((c) => c.label.padEnd(24)).join('')}`);
+  for (const g of groups)
+    for (const px of pxList) {
+      const row = CONFIGS.map((c) => {
+        const k = cells.find((x) => x.mode === mode && x.config === c.label && x.px_per_d === px && x.group === g)!;
+        const t = g === 'synthetic' ? ` ${k.ms_median.toFixed(0)}ms ×${(k.ms_median / fastest).toFixed(1)}` : '';
+        return `${(100 * k.accuracy).toFixed(0).padStart(3)}±${(100 * k.se).toFixed(0).padEnd(2)}${t}`.padEnd(24);
+      });
+      console.log(`${g.padEnd(12)} ${String(px).padStart(4)}  ${row.join('')}`);
+    }
+  const at4 = cells.filter((c) => c.mode === mode && c.px_per_d === 4 && c.group === 'synthetic');
+  console.log(`centreline error at 4 px/D (synthetic), mean / p95 in D: ${at4.map((c) => `${c.config} ${c.mean_error_d.toFixed(2)} / ${c.p95_error_d.toFixed(2)}`).join(', ')}`);
+}
+
+const json = { generated: new Date().toISOString(), per_group: perGroup, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };
+writeFileSync(join(outDir, 'table4.json'), JSON.stringify(json, null, 1));
+const html = renderReport(deps, json, cells, failures, outDir);
+console.log(`\nwrote ${join(outDir, 'table4.json')} and ${html} in ${((performance.now() - t0) / 1000).toFixed(0)} s`);
