@@ -80,7 +80,10 @@ describe('driver on synthetic scenes', () => {
     const sc = await renderScene(easy);
     const a = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4 }).result;
     const b = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4 }).result;
-    expect(a.cables).toEqual(b.cables);
+    // Everything but the timing is identical.
+    const untimed = (r: typeof a) => r.cables.map(({ elapsed_ms: _t, ...rest }) => rest);
+    expect(untimed(a)).toEqual(untimed(b));
+    expect(a.cables.every((c) => typeof c.elapsed_ms === 'number' && c.elapsed_ms >= 0)).toBe(true);
   });
 
   it('cancellation stops between cables', async () => {

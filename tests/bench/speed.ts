@@ -6,10 +6,11 @@ import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
-import { decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, enhanced: { type: 'boolean' } } });
+const refinements = values.enhanced ? ALL_REFINEMENTS : {};
 const runs = Number(values.runs ?? 7);
 const root = join(import.meta.dirname, '..', '..');
 const real = join(root, '..', 'shared', 'data', 'real');
@@ -28,7 +29,7 @@ const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length
 
 const deps = await loadEngine();
 const rows: Record<string, unknown>[] = [];
-console.log(`median of ${runs} runs, ms per harness (decoding excluded); Node ${process.version}`);
+console.log(`median of ${runs} runs, ms per harness (decoding excluded), ${values.enhanced ? 'enhanced' : 'paper'} mode; Node ${process.version}`);
 console.log(`${'photo'.padEnd(18)} ${'config'.padEnd(6)} px/D  cables  total   preprocess  cables   ratio`);
 for (const p of photos) {
   const spec = validateHarnessSpec(JSON.parse(readFileSync(p.spec, 'utf8')));
@@ -40,9 +41,9 @@ for (const p of photos) {
       const total: number[] = [];
       const pre: number[] = [];
       const cab: number[] = [];
-      estimateHarness(deps, photo, spec, { ...c, pxPerD }); // warm-up
+      estimateHarness(deps, photo, spec, { ...c, pxPerD, refinements }); // warm-up
       for (let i = 0; i < runs; i++) {
-        const r = estimateHarness(deps, photo, spec, { ...c, pxPerD }).result;
+        const r = estimateHarness(deps, photo, spec, { ...c, pxPerD, refinements }).result;
         total.push(r.elapsed_ms);
         pre.push(r.timings_ms!.preprocess!);
         cab.push(r.timings_ms!.cables!);

@@ -1,7 +1,7 @@
 //! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
-use crate::pipeline::{estimate_cable, CableRequest, EngineSettings};
+use crate::pipeline::{estimate_cable, CableRequest, Cache, EngineSettings};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -64,6 +64,7 @@ pub fn encode_jpeg(width: u32, height: u32, rgb: &[u8], quality: u8) -> Result<V
 pub struct Engine {
     frame: Frame,
     settings: EngineSettings,
+    cache: Cache,
 }
 
 #[wasm_bindgen]
@@ -93,16 +94,16 @@ impl Engine {
         }
         let valid = (!valid.is_empty()).then(|| valid.iter().map(|&v| v != 0).collect());
         let frame = Frame { width: w, height: h, rgb, edge_dist, valid, x_min: (x_min as usize).min(w - 1) };
-        Ok(Engine { frame, settings })
+        Ok(Engine { frame, settings, cache: Cache::default() })
     }
 
     /// Estimates one cable; returns the `CableEstimate` as JSON.
-    pub fn estimate_cable(&self, cable_json: &str) -> Result<String, JsError> {
+    pub fn estimate_cable(&mut self, cable_json: &str) -> Result<String, JsError> {
         let cable: CableRequest = serde_json::from_str(cable_json).map_err(|e| err(format!("cable request: {e}")))?;
         if !(cable.start[0].is_finite() && cable.start[1].is_finite()) {
             return Err(err(format!("cable {}: start point is not finite", cable.id)));
         }
-        let est = estimate_cable(&self.frame, &cable, &self.settings);
+        let est = estimate_cable(&self.frame, &cable, &self.settings, &mut self.cache);
         serde_json::to_string(&est).map_err(err)
     }
 }

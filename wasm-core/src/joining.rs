@@ -12,7 +12,7 @@ pub const MAX_ANGLE_DEG: f64 = 35.0; // Section 3.3: "smaller than 35 degrees"
 pub struct Line {
     pub points: Vec<Point>,
     pub invented: Vec<bool>,
-    /// Captured segmented pixels (sorted linear indices).
+    /// Captured segmented pixels (linear indices).
     pub captured: Vec<u32>,
 }
 

@@ -4,12 +4,15 @@
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{fit_cross_validated, Polynomial};
 use crate::geometry::{polyline_length, Point};
+use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
-use crate::propagation::backward::{backward_propagation, BwpConfig};
+use crate::propagation::backward::{choose_line, merged_lines, BwpConfig};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
-use crate::segmentation::{same_color, segment, Frame};
+use crate::segmentation::{color_evidence, same_color, segment_with, ColorEvidence, Frame};
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::rc::Rc;
 
 /// BWP accepts its line when the fit passes within this distance of the start (authors' code).
 pub const BWP_START_TOLERANCE_MM: f64 = 15.0;
@@ -168,7 +171,50 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
     }
 }
 
-fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
+/// Per-image memo of work that depends only on (colour, parameters): the segmentation
+/// mask and BWP's merged lines. Cables of one colour, and critique actions that leave
+/// the mask alone, reuse them; results are identical to recomputing.
+#[derive(Default)]
+pub struct Cache {
+    evidence: HashMap<ColorKey, Rc<ColorEvidence>>,
+    masks: HashMap<(ColorKey, [u64; 3]), Rc<Mask>>,
+    lines: HashMap<(ColorKey, [u64; 7], usize), Rc<Vec<MergedLine>>>,
+}
+
+type ColorKey = [u8; 3];
+
+fn mask_key(color: [u8; 3], p: &Params) -> (ColorKey, [u64; 3]) {
+    (color, [p.thr1.to_bits(), p.thr2.to_bits(), p.thr3.to_bits()])
+}
+
+impl Cache {
+    fn mask(&mut self, frame: &Frame, color: [u8; 3], p: &Params, s: &EngineSettings) -> Rc<Mask> {
+        let key = mask_key(color, p);
+        if let Some(m) = self.masks.get(&key) {
+            return m.clone();
+        }
+        // A2.2 / A3.3 raise thr1 by 1.2 at most once per iteration.
+        let initial = s.initial.map_or(Params::initial(s.px_per_d).thr1, |i| i.thr1);
+        let limit = initial * 1.2f64.powi(critique::MAX_ITERATIONS as i32) + 1.0;
+        let ev = self
+            .evidence
+            .entry(color)
+            .or_insert_with(|| Rc::new(color_evidence(frame, color, &s.all_colors, limit)))
+            .clone();
+        let m = Rc::new(segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d));
+        self.masks.insert(key, m.clone());
+        m
+    }
+}
+
+fn run_bwp(
+    mask: &Mask,
+    frame: &Frame,
+    cable: &CableRequest,
+    p: &Params,
+    s: &EngineSettings,
+    cache: &mut Cache,
+) -> Attempt {
     let start = Point::new(cable.start[0], cable.start[1]);
     let x_max = (start.x + cable.length_px.unwrap_or(f64::INFINITY)).min((frame.width - 1) as f64);
     let cfg = BwpConfig {
@@ -188,7 +234,14 @@ fn run_bwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         n_same_color: cables_of_color(cable.color, &s.all_colors),
         px_per_mm: s.px_per_mm,
     };
-    let r = backward_propagation(mask, start, &cfg, cable.seed);
+    let (mk, pk) = mask_key(cable.color, p);
+    let key = (
+        mk,
+        [pk[0], pk[1], pk[2], p.ws_depth.to_bits(), p.ws_half_height.to_bits(), u64::from(p.mpc_max), 0],
+        cfg.x_max,
+    );
+    let merged = cache.lines.entry(key).or_insert_with(|| Rc::new(merged_lines(mask, &cfg))).clone();
+    let r = choose_line((*merged).clone(), start, cfg.n_same_color, cable.seed);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
@@ -276,7 +329,7 @@ fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
 }
 
 /// Estimates one cable (Fig. 2), with or without the self-critique.
-pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -> CableEstimate {
+pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, cache: &mut Cache) -> CableEstimate {
     let n_same_color = cables_of_color(cable.color, &s.all_colors);
     let mut params = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
     let max_iter = if s.critique { critique::MAX_ITERATIONS } else { 1 };
@@ -287,11 +340,11 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings) -
     let mut accepted = false;
 
     for it in 0..max_iter {
-        let mask = segment(frame, cable.color, &s.all_colors, params.thr1, params.thr2, params.thr3, s.px_per_d);
+        let mask = cache.mask(frame, cable.color, &params, s);
         let segmented = mask.count();
         let attempt = match s.algorithm {
             Algorithm::Fwp => run_fwp(&mask, frame, cable, &params, s),
-            Algorithm::Bwp => run_bwp(&mask, frame, cable, &params, s),
+            Algorithm::Bwp => run_bwp(&mask, frame, cable, &params, s, cache),
         };
         let line_lkh = critique::line_likelihood(&mask, &attempt.skeleton, s.px_per_d);
         let obs = Observation {

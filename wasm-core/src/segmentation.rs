@@ -57,6 +57,59 @@ pub fn color_filter(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1:
     out
 }
 
+/// What the colour filter needs from each pixel for one reference colour, computed once:
+/// the largest channel difference (tested against thr1) and the ratio of the distance to
+/// the reference over the distance to the closest other harness colour (tested against
+/// thr2). Thresholding these is exactly Algorithm 1's colour filter, for any thr1, thr2,
+/// so critique iterations do not redo the per-pixel colour arithmetic.
+#[derive(Debug, Clone)]
+pub struct ColorEvidence {
+    pub max_channel_diff: Vec<u8>,
+    /// Squared RGB distance to the reference colour.
+    pub dist2: Vec<u32>,
+    /// Squared RGB distance to the closest other harness colour (u32::MAX when there is none).
+    pub others_dist2: Vec<u32>,
+}
+
+/// `thr1_limit`: no iteration will use a thr1 above it, so pixels at or beyond it never
+/// pass and their distances are not computed.
+pub fn color_evidence(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1_limit: f64) -> ColorEvidence {
+    let others: Vec<[u8; 3]> = all_colors.iter().copied().filter(|&o| !same_color(o, color)).collect();
+    let n = frame.width * frame.height;
+    let mut max_channel_diff = Vec::with_capacity(n);
+    let mut dist2 = vec![u32::MAX; n];
+    let mut others_dist2 = vec![u32::MAX; n];
+    let d2 = |p: &[u8], c: [u8; 3]| (0..3).map(|k| (p[k].abs_diff(c[k]) as u32).pow(2)).sum::<u32>();
+    for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
+        let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
+        max_channel_diff.push(d);
+        if (d as f64) < thr1_limit {
+            dist2[i] = d2(px, color);
+            others_dist2[i] = others.iter().map(|&o| d2(px, o)).min().unwrap_or(u32::MAX);
+        }
+    }
+    ColorEvidence { max_channel_diff, dist2, others_dist2 }
+}
+
+/// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the
+/// evidence's limit.
+pub fn segment_with(frame: &Frame, ev: &ColorEvidence, thr1: f64, thr2: f64, thr3: f64, px_per_d: f64) -> Mask {
+    let r = dilation_radius(thr3, px_per_d) as f32;
+    let t22 = thr2 * thr2;
+    let mut m = Mask::new(frame.width, frame.height);
+    for y in 0..frame.height {
+        for x in frame.x_min..frame.width {
+            let i = y * frame.width + x;
+            // cd2 · thr2 ≥ cd for every other colour  ⟺  min(cd2)² · thr2² ≥ cd².
+            m.data[i] = (ev.max_channel_diff[i] as f64) < thr1
+                && (ev.others_dist2[i] == u32::MAX || ev.others_dist2[i] as f64 * t22 >= ev.dist2[i] as f64)
+                && frame.edge_dist[i] <= r
+                && frame.valid.as_ref().is_none_or(|v| v[i]);
+        }
+    }
+    m
+}
+
 /// Radius of the edge dilation disc: thr3 · (px/D) / 2, so that with thr3 = 1 the two
 /// borders of a cable grow until they meet (Algorithm 1, line 26; formula is our choice).
 pub fn dilation_radius(thr3: f64, px_per_d: f64) -> f64 {
@@ -134,6 +187,24 @@ mod tests {
         let f = frame_of(3, 1, |_, _| [10, 10, 10], vec![0.0, 2.0, 2.5]);
         let m = segment(&f, [10, 10, 10], &[[10, 10, 10]], 60.0, 1.5, 1.0, 4.0);
         assert_eq!(m.data, vec![true, true, false]); // radius 2 at 4 px/D
+    }
+
+    #[test]
+    fn precomputed_evidence_gives_exactly_algorithm_1() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u8
+        };
+        let (w, h) = (40, 30);
+        let rgb: Vec<u8> = (0..w * h * 3).map(|_| next()).collect();
+        let edge_dist: Vec<f32> = (0..w * h).map(|_| next() as f32 / 40.0).collect();
+        let f = Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 3 };
+        let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
+        let ev = color_evidence(&f, colors[0], &colors, 256.0);
+        for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5), (255.0, 10.0, 3.0)] {
+            assert_eq!(segment_with(&f, &ev, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
+        }
     }
 
     #[test]

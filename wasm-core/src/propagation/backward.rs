@@ -57,30 +57,36 @@ pub fn potential_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<Line> {
     out
 }
 
-fn shared(a: &[u32], b: &[u32]) -> usize {
-    let (mut i, mut j, mut n) = (0, 0, 0);
-    while i < a.len() && j < b.len() {
-        match a[i].cmp(&b[j]) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                n += 1;
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    n
-}
-
 /// Algorithm 2, `REMOVEREPEATEDLINES`: largest first; a line sharing ≥ 80 % of its
-/// captured pixels with a kept line is dropped.
+/// captured pixels with a kept line is dropped. Overlaps are counted through a
+/// per-pixel list of the kept lines owning it, so the cost is linear in the pixels.
 pub fn remove_repeated_lines(mut lines: Vec<Line>) -> Vec<Line> {
     lines.sort_by_key(|l| std::cmp::Reverse(l.captured.len()));
+    let size = lines.iter().flat_map(|l| l.captured.iter()).max().map_or(0, |&m| m as usize + 1);
+    // Owners as linked lists: head[pixel] → (kept line, next) in `nodes`.
+    const NONE: u32 = u32::MAX;
+    let mut head = vec![NONE; size];
+    let mut nodes: Vec<(u32, u32)> = Vec::new();
     let mut kept: Vec<Line> = Vec::new();
+    let mut counts: Vec<u32> = Vec::new();
     for l in lines {
+        counts.clear();
+        counts.resize(kept.len(), 0);
+        for &px in &l.captured {
+            let mut n = head[px as usize];
+            while n != NONE {
+                let (owner, next) = nodes[n as usize];
+                counts[owner as usize] += 1;
+                n = next;
+            }
+        }
         let n = l.captured.len().max(1) as f64;
-        if kept.iter().all(|k| (shared(&l.captured, &k.captured) as f64) / n < REPEATED_SHARE) {
+        if counts.iter().all(|&c| (c as f64) / n < REPEATED_SHARE) {
+            let k = kept.len() as u32;
+            for &px in &l.captured {
+                nodes.push((k, head[px as usize]));
+                head[px as usize] = (nodes.len() - 1) as u32;
+            }
             kept.push(l);
         }
     }
@@ -102,11 +108,24 @@ pub struct BwpResult {
 /// Algorithm 2, `MAIN`: the n merged lines with most captured pixels, and of those the
 /// one whose fit passes closest to the theoretical start at its x.
 pub fn backward_propagation(mask: &Mask, start: Point, cfg: &BwpConfig, seed: u64) -> BwpResult {
+    choose_line(merged_lines(mask, cfg), start, cfg.n_same_color, seed)
+}
+
+/// Algorithm 2, lines 61–63: potential lines, independent lines, merged lines (ML),
+/// sorted by captured pixels. They depend only on the mask and the settings, so cables
+/// of one colour share them.
+pub fn merged_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<MergedLine> {
     let lines = remove_repeated_lines(potential_lines(mask, cfg));
     let mut merged = join_lines(&lines, cfg.px_per_mm);
     merged.sort_by_key(|m| std::cmp::Reverse(m.captured_count));
+    merged
+}
+
+/// Algorithm 2, lines 64–66: of the n merged lines with most pixels (FL), the one whose
+/// fit passes closest to the theoretical start at its x.
+pub fn choose_line(merged: Vec<MergedLine>, start: Point, n_same_color: usize, seed: u64) -> BwpResult {
     let mut best: Option<(f64, usize, Polynomial)> = None;
-    for (k, m) in merged.iter().enumerate().take(cfg.n_same_color) {
+    for (k, m) in merged.iter().enumerate().take(n_same_color) {
         let Some(fit) = fit_cross_validated(&m.points, seed) else {
             continue;
         };

@@ -52,7 +52,8 @@ pub struct Propagation {
     /// Per point: true when it was invented through an occlusion (Fig. 3(c)).
     pub invented: Vec<bool>,
     pub windows: Vec<Window>,
-    /// Linear indices of the segmented pixels captured by the windows, sorted, unique.
+    /// Linear indices of the segmented pixels captured by the windows (unique: each step
+    /// captures the columns after the previous point, and x strictly advances).
     pub captured: Vec<u32>,
     /// Total windows with no segmented pixel (mp).
     pub mp: u32,
@@ -158,10 +159,20 @@ impl WindowReach {
     }
 }
 
-fn connected_in_window(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> WindowReach {
+fn connected_in_window(
+    mask: &Mask,
+    p: (i64, i64),
+    depth: i64,
+    hh: i64,
+    dir: i64,
+    reuse: WindowReach,
+    stack: &mut Vec<(i64, i64)>,
+) -> WindowReach {
     let width = depth + 1;
-    let mut seen = vec![false; (width * (2 * hh + 1)) as usize];
-    let mut stack: Vec<(i64, i64)> = Vec::new();
+    let mut seen = reuse.seen;
+    seen.clear();
+    seen.resize((width * (2 * hh + 1)) as usize, false);
+    stack.clear();
     // Start from the current point, or the segmented pixels of its column next to it.
     for dy in [0, -1, 1, -2, 2] {
         if mask.get(p.0, p.1 + dy) {
@@ -236,6 +247,9 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     let mut captured: Vec<u32> = Vec::new();
     let mut run = 0u32;
     let mut arc = 0.0;
+    // Scratch buffers reused across steps.
+    let mut reach = WindowReach { seen: Vec::new(), width: 0 };
+    let mut stack: Vec<(i64, i64)> = Vec::new();
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -262,11 +276,10 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         if cands.is_empty() {
             cands = inside_candidates(mask, pi, step_depth, step_hh, dir, max_run);
         }
-        if cfg.refinements.connected_candidates && !cands.is_empty() {
-            let reach = connected_in_window(mask, pi, step_depth, step_hh, dir);
-            let connected: Vec<Point> = cands.iter().copied().filter(|c| reach.contains(c, pi, step_hh, dir)).collect();
-            if !connected.is_empty() {
-                cands = connected;
+        if cfg.refinements.connected_candidates && cands.len() > 1 {
+            reach = connected_in_window(mask, pi, step_depth, step_hh, dir, reach, &mut stack);
+            if cands.iter().any(|c| reach.contains(c, pi, step_hh, dir)) {
+                cands.retain(|c| reach.contains(c, pi, step_hh, dir));
             }
         }
         let mut invented = false;
@@ -326,8 +339,6 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         out.invented.pop();
         out.windows.pop();
     }
-    captured.sort_unstable();
-    captured.dedup();
     out.captured = captured;
     let reached = cfg.direction * (out.points.last().expect("start").x - start.x);
     let analysed = cfg.direction * (cfg.x_stop - start.x);

@@ -50,6 +50,8 @@ export interface CableResult {
   label?: string;
   /** Why the cable failed, when it did. */
   error?: string;
+  /** Time spent on this cable, ms. */
+  elapsed_ms?: number;
   /** The fitted polynomial y(x) in the working frame; `frame` maps it to pixels. */
   model?: FittedModel | null;
   /** Per-iteration parameters, problem found and action taken. */

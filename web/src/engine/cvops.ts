@@ -76,16 +76,21 @@ export function prepareFrame(cv: OpenCv, rgb: Uint8Array, width: number, height:
     const notEdges = keep(new cv.Mat());
     cv.bitwise_not(edges, notEdges);
     const dist = keep(new cv.Mat());
-    cv.distanceTransform(notEdges, dist, cv.DIST_L2, cv.DIST_MASK_PRECISE);
+    // 5×5 mask: within a few hundredths of a pixel of the exact distance at these radii, and faster.
+    cv.distanceTransform(notEdges, dist, cv.DIST_L2, 5);
 
-    const ones = keep(new cv.Mat(plan.resized[1], plan.resized[0], cv.CV_8UC1, new cv.Scalar(255)));
-    const validRaw = keep(new cv.Mat());
-    cv.warpAffine(ones, validRaw, m, size, cv.INTER_NEAREST, cv.BORDER_CONSTANT, new cv.Scalar(0));
-    const valid = keep(new cv.Mat());
-    // Erode: Canny fires on the border between photo and fill; those pixels are not cable.
-    const kernel = keep(cv.getStructuringElement(cv.MORPH_RECT, new cv.Size(5, 5)));
-    cv.erode(validRaw, valid, kernel);
-    const validBytes = valid.data.every((v) => v !== 0) ? new Uint8Array(0) : new Uint8Array(valid.data);
+    let validBytes = new Uint8Array(0);
+    if (!plan.axisAligned) {
+      // An angled frame brings in fill outside the photo: mark it, eroded because Canny
+      // fires on the border between photo and fill and those pixels are not cable.
+      const ones = keep(new cv.Mat(plan.resized[1], plan.resized[0], cv.CV_8UC1, new cv.Scalar(255)));
+      const validRaw = keep(new cv.Mat());
+      cv.warpAffine(ones, validRaw, m, size, cv.INTER_NEAREST, cv.BORDER_CONSTANT, new cv.Scalar(0));
+      const valid = keep(new cv.Mat());
+      const kernel = keep(cv.getStructuringElement(cv.MORPH_RECT, new cv.Size(5, 5)));
+      cv.erode(validRaw, valid, kernel);
+      if (!valid.data.every((v) => v !== 0)) validBytes = new Uint8Array(valid.data);
+    }
     return {
       width: plan.size[0],
       height: plan.size[1],

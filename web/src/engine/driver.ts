@@ -44,7 +44,7 @@ export interface EstimateOptions {
   params?: Partial<IterationSummary['params']>;
   /** Changes beyond the paper (default: none, the paper's method). */
   refinements?: Partial<Refinements>;
-  onProgress?: (p: { done: number; total: number; id: string }) => void;
+  onProgress?: (p: { done: number; total: number; id: string; status: CableResult['status']; iterations: number }) => void;
   /** Checked between cables; true stops the run with CancelledError. */
   shouldCancel?: () => boolean;
 }
@@ -162,11 +162,12 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         seed: k + 1,
       };
       let est: CoreEstimate;
+      const tc = performance.now();
       try {
         est = JSON.parse(engine.estimate_cable(JSON.stringify(request))) as CoreEstimate;
       } catch (e) {
         cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: (e as Error).message });
-        options.onProgress?.({ done: k + 1, total: targets.length, id: c.id });
+        options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: 'failed', iterations: 0 });
         return;
       }
       const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
@@ -178,6 +179,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         iterations: est.iterations.length,
         problems: est.problems,
         model: est.model,
+        elapsed_ms: round3v(performance.now() - tc),
         history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
       });
       if (options.debug)
@@ -186,7 +188,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
           iterations: est.iterations.map((i) => i.debug!).filter(Boolean),
           skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))),
         });
-      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id });
+      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: est.status, iterations: est.iterations.length });
     });
   } finally {
     engine.free();
