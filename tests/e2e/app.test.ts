@@ -1,0 +1,293 @@
+// The browser app end to end: the built site (npm run build) served locally, driven in
+// Debian's chromium by playwright-core. Screenshots of the main states go to tests/artifacts/screens/.
+
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
+import { build } from 'vite';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { HarnessSpec, ResultFile, TruthFile, Vec2 } from '../../web/src/contract/types.ts';
+import { decodePhoto } from '../../web/src/engine/driver.ts';
+import { loadCore } from '../../web/src/engine/node.ts';
+import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
+import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
+import { writeScene } from '../../web/src/cli/synth.ts';
+
+const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+const SHOTS = 'tests/artifacts/screens';
+const DEMO_PNG = 'public/samples/demo.png';
+const demoSpec = JSON.parse(readFileSync('public/samples/demo.harness.json', 'utf8')) as HarnessSpec;
+
+let server: RunningServer;
+let browser: Browser;
+
+beforeAll(async () => {
+  if (!existsSync(CHROMIUM)) throw new Error(`chromium not found at ${CHROMIUM}: run \`npm run setup\` (installs Debian's chromium) or set CHROMIUM_PATH`);
+  // The same production build as `npm run build` (Vitest sets NODE_ENV=test, which Vite would honour).
+  const env = process.env.NODE_ENV;
+  process.env.NODE_ENV = 'production';
+  try {
+    await build({ configFile: 'vite.config.ts', mode: 'production', logLevel: 'warn', build: { outDir: '../tests/artifacts/site', emptyOutDir: true } });
+  } finally {
+    process.env.NODE_ENV = env;
+  }
+  server = await serveDirectory('tests/artifacts/site');
+  browser = await chromium.launch({
+    executablePath: CHROMIUM,
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--disable-background-networking', '--no-first-run', '--disable-extensions'],
+  });
+  mkdirSync(SHOTS, { recursive: true });
+}, 180_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function newPage(): Promise<{ context: BrowserContext; page: Page; errors: string[] }> {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const errors: string[] = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  return { context, page, errors };
+}
+
+const summary = (page: Page) => page.getByTestId('result-summary');
+
+async function waitForResult(page: Page, timeout = 90_000): Promise<string> {
+  await expect.poll(async () => (await summary(page).textContent()) ?? '', { timeout, interval: 200 }).toMatch(/\d+ \/ \d+ cables ok/);
+  return (await summary(page).textContent())!;
+}
+
+async function downloadText(page: Page, testid: string): Promise<string> {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId(testid).click()]);
+  return readFileSync((await dl.path())!, 'utf8');
+}
+
+/** Screen point (relative to the page) of the centre of image pixel `px`. */
+async function screenOf(page: Page, px: Vec2): Promise<Vec2> {
+  const canvas = page.getByTestId('view');
+  const view = JSON.parse((await canvas.getAttribute('data-view'))!) as Viewport;
+  const box = (await canvas.boundingBox())!;
+  const [x, y] = imageToScreen(view, [px[0] + 0.5, px[1] + 0.5]);
+  return [box.x + x, box.y + y];
+}
+
+/** The result without what differs between runs (timings). */
+function comparable(r: ResultFile) {
+  return {
+    image_size: r.image_size,
+    mm_per_px: r.mm_per_px,
+    frame: r.frame,
+    cables: r.cables.map(({ elapsed_ms: _t, ...rest }) => rest),
+  };
+}
+
+describe('browser app', () => {
+  it('load demo → run: every cable gets a curve and the result equals the command line', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    const text = await waitForResult(page);
+    expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length);
+    await page.screenshot({ path: `${SHOTS}/demo-result.png` });
+
+    const fromApp = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(fromApp.cables).toHaveLength(demoSpec.cables.length);
+    for (const c of fromApp.cables) expect(c.polyline.length, `${c.id} has a curve`).toBeGreaterThan(1);
+    expect(text).toBe(`${fromApp.cables.filter((c) => c.status === 'ok').length} / ${fromApp.cables.length} cables ok`);
+
+    const out = join(mkdtempSync(join(tmpdir(), 'dlo-e2e-')), 'demo.result.json');
+    execFileSync('npx', ['tsx', 'web/src/cli/estimate.ts', '--spec', 'public/samples/demo.harness.json', '--image', DEMO_PNG, '--out', out], { stdio: 'pipe' });
+    const fromCli = JSON.parse(readFileSync(out, 'utf8')) as ResultFile;
+    expect(comparable(fromApp)).toEqual(comparable(fromCli));
+
+    // CSV: a header and one row per polyline point; PNG: the photo's size.
+    const csv = (await downloadText(page, 'export-csv')).trim().split('\n');
+    expect(csv[0]).toBe('cable_id,label,status,index,x_px,y_px,x_mm,y_mm');
+    expect(csv.length - 1).toBe(fromApp.cables.reduce((n, c) => n + c.polyline.length, 0));
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('export-png').click()]);
+    const png = readFileSync((await dl.path())!);
+    expect(png.subarray(1, 4).toString()).toBe('PNG');
+    expect([png.readUInt32BE(16), png.readUInt32BE(20)]).toEqual(fromApp.image_size);
+
+    // Inspect: selecting a cable shows its status and critique history; debug layers draw.
+    await page.getByTestId('cable-row').first().click({ position: { x: 5, y: 5 } });
+    await expect.poll(() => page.getByTestId('details').textContent()).toContain(fromApp.cables[0]!.status);
+    for (const layer of ['skeleton', 'windows', 'mask', 'edges']) await page.getByTestId(`layer-${layer}`).check();
+    await page.screenshot({ path: `${SHOTS}/demo-layers.png` });
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('clicking corners and picking colours yields the expected spec; reloading keeps the work', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('image-input').setInputFiles(DEMO_PNG);
+    await expect.poll(() => page.getByTestId('message').textContent()).toContain('1400 × 900');
+
+    const corner = (c: Vec2): Vec2 => [Math.floor(c[0]), Math.floor(c[1])];
+    const first = corner(demoSpec.connector.first_corner);
+    const second = corner(demoSpec.connector.second_corner);
+    await page.getByTestId('mode-corners').click();
+    for (const c of [first, second]) {
+      const [x, y] = await screenOf(page, c);
+      await page.mouse.click(x, y);
+    }
+    await page.getByTestId('width-mm').fill(String(demoSpec.connector.width_mm));
+    await page.getByTestId('width-mm').press('Tab');
+    await page.getByTestId('diameter-mm').fill(String(demoSpec.cable_diameter_mm));
+    await page.getByTestId('diameter-mm').press('Tab');
+
+    // Pick two cables' colours on the photo: the expected value is the 5×5 median of the same decoded pixels.
+    const core = await loadCore();
+    const decoded = decodePhoto(core, readFileSync(DEMO_PNG));
+    const rgba = new Uint8Array(decoded.width * decoded.height * 4);
+    for (let i = 0; i < decoded.width * decoded.height; i++) rgba.set([decoded.rgb[3 * i]!, decoded.rgb[3 * i + 1]!, decoded.rgb[3 * i + 2]!, 255], 4 * i);
+    const truth = JSON.parse(readFileSync('public/samples/demo.truth.json', 'utf8')) as TruthFile;
+    const picks: Vec2[] = truth.cables.slice(0, 2).map((c) => {
+      const p = c.polyline[Math.floor(c.polyline.length / 3)]!;
+      return [Math.round(p[0]), Math.round(p[1])];
+    });
+    for (let k = 0; k < picks.length; k++) {
+      await page.getByTestId('add-cable').click();
+      await page.getByTestId('cable-pick').nth(k).click();
+      const [x, y] = await screenOf(page, picks[k]!);
+      await page.mouse.click(x, y);
+    }
+    await page.screenshot({ path: `${SHOTS}/annotated.png` });
+
+    const spec = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(spec.connector.first_corner).toEqual([first[0] + 0.5, first[1] + 0.5]);
+    expect(spec.connector.second_corner).toEqual([second[0] + 0.5, second[1] + 0.5]);
+    expect(spec.connector.width_mm).toBe(demoSpec.connector.width_mm);
+    expect(spec.cable_diameter_mm).toBe(demoSpec.cable_diameter_mm);
+    expect(spec.cables.map((c) => c.id)).toEqual(['c1', 'c2']);
+    expect(spec.cables.map((c) => c.color_rgb)).toEqual(picks.map(([x, y]) => medianColor(rgba, decoded.width, decoded.height, x, y, 2)));
+    expect(spec.cables.every((c) => c.start_px === undefined)).toBe(true);
+
+    // Drag the first start point: the spec gets start_px; undo takes it back.
+    const n = spec.cables.length;
+    const t = 1 / (n + 1);
+    const a = spec.connector.first_corner;
+    const b = spec.connector.second_corner;
+    const s1: Vec2 = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    const [sx, sy] = await screenOf(page, [s1[0] - 0.5, s1[1] - 0.5]);
+    await page.mouse.move(sx, sy);
+    await page.mouse.down();
+    await page.mouse.move(sx + 15, sy + 5, { steps: 5 });
+    await page.mouse.up();
+    const dragged = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(dragged.cables[0]!.start_px).toBeDefined();
+    expect(dragged.cables[0]!.start_px![0]).toBeGreaterThan(s1[0] + 3);
+    await page.getByTestId('undo').click();
+    const undone = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(undone.cables[0]!.start_px).toBeUndefined();
+    await page.getByTestId('redo').click();
+
+    // Reload: the photo, the annotation and the override are still there.
+    await page.waitForTimeout(600); // the session is saved 250 ms after the last edit
+    await page.reload();
+    await expect.poll(() => page.getByTestId('message').textContent(), { timeout: 30_000 }).toContain('restored demo.png');
+    expect(await page.getByTestId('cable-row').count()).toBe(2);
+    const restored = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(restored).toEqual(dragged);
+    await page.screenshot({ path: `${SHOTS}/restored.png` });
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('bad input gets a specific message and nothing entered is lost', async () => {
+    const { context, page } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    const before = await downloadText(page, 'save-spec');
+    const message = () => page.getByTestId('message').textContent();
+
+    await page.getByTestId('image-input').setInputFiles({ name: 'notes.txt', mimeType: 'text/plain', buffer: Buffer.from('not a photo') });
+    await expect.poll(message).toContain('notes.txt: not an image');
+    await page.getByTestId('image-input').setInputFiles({ name: 'broken.png', mimeType: 'image/png', buffer: Buffer.from('\x89PNG\r\n\x1a\n garbage') });
+    await expect.poll(message).toMatch(/broken\.png: cannot decode the image/);
+
+    const bad = { ...demoSpec, connector: { ...demoSpec.connector, width_mm: 0 } };
+    await page.getByTestId('spec-input').setInputFiles({ name: 'bad.harness.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(bad)) });
+    await expect.poll(message).toMatch(/bad\.harness\.json: connector\.width_mm.*unchanged/);
+    await page.getByTestId('spec-input').setInputFiles({ name: 'half.json', mimeType: 'application/json', buffer: Buffer.from('{"version": 1, "conn') });
+    await expect.poll(message).toMatch(/half\.json: .*JSON/i);
+
+    // A corner click outside the photo.
+    await page.getByTestId('fit').click();
+    await page.getByTestId('mode-corners').click();
+    const box = (await page.getByTestId('view').boundingBox())!;
+    await page.mouse.click(box.x + 3, box.y + 3);
+    await expect.poll(message).toMatch(/outside the 1400 × 900 photo; nothing was changed/);
+    await page.screenshot({ path: `${SHOTS}/bad-input.png` });
+
+    // Nothing was lost: the spec, the photo and the result are the same.
+    expect(await downloadText(page, 'save-spec')).toBe(before);
+    expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length);
+    await expect.poll(() => summary(page).textContent()).toMatch(/cables ok/);
+    await context.close();
+  });
+
+  it('stays responsive during a long estimation of a 12-megapixel photo, and cancels', async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'dlo-e2e-big-'));
+    const files = await writeScene(dir, 'big', { seed: 5, width: 4000, height: 3000, n_cables: 11, px_per_mm: 9, background: 'marbled', clutter: 3 }, 90);
+    const spec = JSON.parse(readFileSync(files.harness, 'utf8')) as HarnessSpec;
+    writeFileSync(files.harness, JSON.stringify(spec));
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('image-input').setInputFiles(files.image);
+    await expect.poll(() => page.getByTestId('message').textContent(), { timeout: 60_000 }).toContain('4000 × 3000');
+    await page.getByTestId('spec-input').setInputFiles(files.harness);
+    await page.getByTestId('px-per-d').fill('8');
+    await page.getByTestId('run').click();
+    await expect.poll(() => page.getByTestId('cancel').isEnabled()).toBe(true);
+
+    // While the worker estimates, the page handles a click and paints frames.
+    const zoomBefore = await page.locator('#zoom-level').textContent();
+    await page.getByTestId('zoom-in').click();
+    const during = await page.evaluate(
+      () =>
+        new Promise<{ zoom: string; running: boolean; frames: number }>((resolve) => {
+          let frames = 0;
+          const tick = () => (++frames < 5 ? requestAnimationFrame(tick) : resolve({ zoom: document.getElementById('zoom-level')!.textContent!, running: !(document.querySelector('[data-testid=cancel]') as HTMLButtonElement).disabled, frames }));
+          requestAnimationFrame(tick);
+        }),
+    );
+    expect(during.running).toBe(true);
+    expect(during.zoom).not.toBe(zoomBefore);
+    expect(during.frames).toBe(5);
+    await page.screenshot({ path: `${SHOTS}/long-run.png` });
+
+    await page.getByTestId('cancel').click();
+    await expect.poll(() => page.getByTestId('progress-text').textContent()).toBe('cancelled');
+    await expect.poll(() => page.getByTestId('run').isEnabled()).toBe(true);
+
+    // The fresh worker still has the photo: a quick run completes.
+    await page.getByTestId('px-per-d').fill('2');
+    await page.getByTestId('critique').uncheck();
+    await page.getByTestId('run').click();
+    await waitForResult(page, 120_000);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('works with the network cut after the first visit (service worker)', async () => {
+    const { context, page } = await newPage();
+    await page.goto(server.url);
+    // The first visit registers the service worker, which caches the whole site.
+    await expect.poll(() => page.evaluate(() => navigator.serviceWorker.getRegistrations().then((r) => r.some((x) => x.active !== null))), { timeout: 60_000 }).toBe(true);
+    await expect.poll(() => page.evaluate(() => navigator.serviceWorker.controller !== null), { timeout: 30_000 }).toBe(true);
+    await context.setOffline(true);
+    await page.reload();
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    await page.screenshot({ path: `${SHOTS}/offline.png` });
+    await context.close();
+  });
+});

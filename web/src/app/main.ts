@@ -1,0 +1,796 @@
+// The UI: wires the DOM to the annotation history, the viewport, the overlay renderer
+// and the engine worker. State lives in those modules; this file only reacts to events.
+
+import type { HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
+import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
+import type { EstimateOutput } from '../engine/driver.ts';
+import { ALL_REFINEMENTS } from '../engine/driver.ts';
+import {
+  AnnotationHistory,
+  addCable,
+  displayedStarts,
+  EMPTY_ANNOTATION,
+  flipExitSide,
+  fromSpec,
+  moveCable,
+  moveCorner,
+  overrideStart,
+  placeCorner,
+  removeCable,
+  resetStart,
+  setDiameter,
+  setWidth,
+  toSpec,
+  updateCable,
+  type Annotation,
+} from './annotation.ts';
+import { EngineClient, type DecodedPhoto } from './engine-client.ts';
+import { download, resultCsv, resultJson } from './exports.ts';
+import { DEFAULT_LAYERS, drawScene, HANDLE, LayerCache, type Layers } from './overlay.ts';
+import type { WorkerOptions } from './protocol.ts';
+import { deleteSpec, listSpecs, loadSession, loadSpec, saveSession, saveSpec } from './storage.ts';
+import { fitToView, imageToScreen, medianColor, pan, pixelUnder, screenToImage, zoomAt, type Viewport } from './viewport.ts';
+
+/** Files above this size are refused before reading (a 50-megapixel JPEG is far smaller). */
+const MAX_FILE_BYTES = 200 * 1024 * 1024;
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const canvas = $<HTMLCanvasElement>('view');
+const stage = $<HTMLElement>('stage');
+const ctx = canvas.getContext('2d')!;
+
+const history = new AnnotationHistory(EMPTY_ANNOTATION);
+const engine = new EngineClient(() => new Worker(new URL('./worker.ts', import.meta.url), { type: 'module' }));
+const cache = new LayerCache();
+
+interface PhotoState extends DecodedPhoto {
+  name: string;
+  bytes: Uint8Array;
+  bitmap: ImageBitmap;
+}
+
+let photo: PhotoState | null = null;
+let view: Viewport = { scale: 1, offsetX: 0, offsetY: 0 };
+let output: EstimateOutput | null = null;
+let outputSpec: HarnessSpec | null = null;
+let selected: string | null = null;
+let layers: Layers = { ...DEFAULT_LAYERS };
+let mode: 'idle' | 'corners' | 'pick' = 'idle';
+let pickTarget: string | null = null;
+let running = false;
+
+// ---- messages ------------------------------------------------------------------------
+
+function say(text: string, kind: 'info' | 'error' = 'info'): void {
+  const m = $('message');
+  m.textContent = text;
+  m.className = `message ${text ? kind : ''}`;
+}
+
+const errorText = (e: unknown) => (e instanceof ContractError ? `${e.field}: ${e.reason}` : (e as Error).message);
+
+// ---- rendering -------------------------------------------------------------------------
+
+let frameRequested = false;
+function redraw(): void {
+  if (frameRequested) return;
+  frameRequested = true;
+  requestAnimationFrame(() => {
+    frameRequested = false;
+    const dpr = window.devicePixelRatio || 1;
+    const w = stage.clientWidth;
+    const h = stage.clientHeight;
+    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
+      canvas.width = Math.round(w * dpr);
+      canvas.height = Math.round(h * dpr);
+    }
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    drawScene(ctx, view, scene(), cache, [w, h]);
+    // The current view transform, for tests and tools that click image pixels.
+    canvas.dataset.view = JSON.stringify(view);
+    $('zoom-level').textContent = `zoom ${(view.scale * 100).toFixed(view.scale < 0.1 ? 1 : 0)} %`;
+  });
+}
+
+function scene() {
+  const a = history.state;
+  return {
+    image: photo?.bitmap ?? null,
+    imageSize: (photo ? [photo.width, photo.height] : [0, 0]) as Vec2,
+    annotation: a,
+    starts: displayedStarts(a),
+    output,
+    selected,
+    layers,
+  };
+}
+
+function fit(): void {
+  if (!photo) return;
+  view = fitToView(photo.width, photo.height, stage.clientWidth, stage.clientHeight);
+  redraw();
+}
+
+// ---- the panel ---------------------------------------------------------------------------
+
+const hex = (c: Rgb) => '#' + c.map((v) => v.toString(16).padStart(2, '0')).join('');
+const fromHex = (s: string): Rgb | null => {
+  const m = /^#?([0-9a-f]{6})$/i.exec(s.trim());
+  if (!m) return null;
+  const n = parseInt(m[1]!, 16);
+  return [(n >> 16) & 255, (n >> 8) & 255, n & 255];
+};
+
+function renderPanel(a: Annotation): void {
+  const width = $<HTMLInputElement>('width-mm');
+  const diameter = $<HTMLInputElement>('diameter-mm');
+  if (document.activeElement !== width) width.value = String(a.width_mm);
+  if (document.activeElement !== diameter) diameter.value = String(a.cable_diameter_mm);
+  const f = a.first_corner;
+  const s = a.second_corner;
+  $('corners-readout').textContent =
+    `first corner ${f ? `(${f[0].toFixed(0)}, ${f[1].toFixed(0)})` : '—'}, second ${s ? `(${s[0].toFixed(0)}, ${s[1].toFixed(0)})` : '—'}; exit side: ${a.exit_side}`;
+  ($<HTMLButtonElement>('undo')).disabled = !history.canUndo;
+  ($<HTMLButtonElement>('redo')).disabled = !history.canRedo;
+
+  const tbody = $('cable-rows');
+  const focused = document.activeElement as HTMLElement | null;
+  const focusKey = focused?.dataset.key;
+  tbody.replaceChildren(
+    ...a.cables.map((c, index) => {
+      const tr = document.createElement('tr');
+      tr.dataset.testid = 'cable-row';
+      tr.setAttribute('data-testid', 'cable-row');
+      tr.dataset.id = c.id;
+      if (c.id === selected) tr.classList.add('selected');
+      const res = output?.result.cables.find((r) => r.id === c.id);
+      tr.innerHTML = `
+        <td><span class="handle" draggable="true" title="drag to reorder">⠿</span></td>
+        <td><input type="text" data-key="label-${c.id}" data-testid="cable-label" value="" /></td>
+        <td><button type="button" class="swatch" data-testid="cable-pick" title="pick this cable's colour on the photo"></button>
+            <input type="text" class="hex" data-key="hex-${c.id}" data-testid="cable-hex" /></td>
+        <td><input type="number" min="0" step="1" data-key="len-${c.id}" data-testid="cable-length" /></td>
+        <td><input type="checkbox" data-testid="cable-exclude" title="exclude from the estimation" /></td>
+        <td><button type="button" data-testid="cable-remove" title="remove">✕</button>
+            <span class="${res ? `status-${res.status}` : ''}" data-testid="cable-status">${res ? res.status : ''}</span></td>`;
+      const [label, hexIn, len] = tr.querySelectorAll<HTMLInputElement>('input[type=text], input[type=number]');
+      label!.value = c.label;
+      hexIn!.value = hex(c.color_rgb);
+      len!.value = c.length_mm === null ? '' : String(c.length_mm);
+      const swatch = tr.querySelector<HTMLButtonElement>('.swatch')!;
+      swatch.style.background = hex(c.color_rgb);
+      if (pickTarget === c.id) swatch.classList.add('picking');
+      const exclude = tr.querySelector<HTMLInputElement>('input[type=checkbox]')!;
+      exclude.checked = c.excluded;
+
+      tr.addEventListener('click', (ev) => {
+        if ((ev.target as HTMLElement).closest('input,button')) return;
+        select(selected === c.id ? null : c.id);
+      });
+      label!.addEventListener('change', () => history.apply(updateCable(c.id, { label: label!.value })));
+      hexIn!.addEventListener('change', () => {
+        const rgb = fromHex(hexIn!.value);
+        if (!rgb) {
+          say(`colour of ${c.id}: "${hexIn!.value}" is not a colour like #a0b1c2`, 'error');
+          hexIn!.value = hex(c.color_rgb);
+          return;
+        }
+        history.apply(updateCable(c.id, { color_rgb: rgb }));
+      });
+      len!.addEventListener('change', () => {
+        const v = len!.value.trim() === '' ? null : Number(len!.value);
+        if (v !== null && !(v > 0)) {
+          say(`length of ${c.id} must be a positive number of mm, or empty for "to the image end"`, 'error');
+          len!.value = c.length_mm === null ? '' : String(c.length_mm);
+          return;
+        }
+        history.apply(updateCable(c.id, { length_mm: v }));
+      });
+      exclude.addEventListener('change', () => history.apply(updateCable(c.id, { excluded: exclude.checked })));
+      swatch.addEventListener('click', () => {
+        if (!photo) return say('open a photo first to pick colours on it', 'error');
+        pickTarget = pickTarget === c.id ? null : c.id;
+        setMode(pickTarget ? 'pick' : 'idle');
+        renderPanel(history.state);
+      });
+      tr.querySelector('[data-testid=cable-remove]')!.addEventListener('click', () => history.apply(removeCable(c.id)));
+      // Drag to reorder (HTML drag and drop on the handle, drop on any row).
+      const handle = tr.querySelector<HTMLElement>('.handle')!;
+      handle.addEventListener('dragstart', (ev) => {
+        ev.dataTransfer!.setData('text/x-cable-index', String(index));
+        ev.dataTransfer!.effectAllowed = 'move';
+      });
+      tr.addEventListener('dragover', (ev) => {
+        if (!ev.dataTransfer?.types.includes('text/x-cable-index')) return;
+        ev.preventDefault();
+        tr.classList.add('drop-target');
+      });
+      tr.addEventListener('dragleave', () => tr.classList.remove('drop-target'));
+      tr.addEventListener('drop', (ev) => {
+        ev.preventDefault();
+        tr.classList.remove('drop-target');
+        const from = Number(ev.dataTransfer!.getData('text/x-cable-index'));
+        if (Number.isInteger(from)) history.apply(moveCable(from, index));
+      });
+      return tr;
+    }),
+  );
+  if (focusKey) tbody.querySelector<HTMLElement>(`[data-key="${focusKey}"]`)?.focus();
+  renderDetails();
+}
+
+function renderDetails(): void {
+  const el = $('details');
+  const res = output?.result.cables.find((c) => c.id === selected);
+  if (!selected) {
+    el.textContent = 'Select a cable row to see its status, iterations and the critique\'s history.';
+    return;
+  }
+  if (!res) {
+    el.textContent = `${selected}: not estimated yet.`;
+    return;
+  }
+  const rows = (res.history ?? [])
+    .map(
+      (h, i) =>
+        `<tr><td>${i + 1}</td><td>${h.problem ?? '—'}</td><td>${h.action ?? '—'}</td><td>${h.params.thr1.toFixed(0)}</td><td>${h.params.thr2.toFixed(2)}</td><td>${h.params.thr3.toFixed(2)}</td><td>${h.params.ws_depth.toFixed(1)}</td><td>${h.mp}/${h.mpc}</td><td>${h.line_likelihood.toFixed(2)}</td><td>${h.reverted ? 'reverted' : ''}</td></tr>`,
+    )
+    .join('');
+  el.innerHTML = `<div><b>${escapeHtml(res.label ?? res.id)}</b> (${res.id}): <span class="status-${res.status}">${res.status}</span>, ${res.iterations} iteration(s), ${res.polyline.length} points${res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : ''}</div>
+    ${res.error ? `<div class="status-failed">${escapeHtml(res.error)}</div>` : ''}
+    <div>problems: ${res.problems.length ? res.problems.map(escapeHtml).join(', ') : 'none'}</div>
+    <table class="history"><tr><th>#</th><th>problem</th><th>action</th><th>thr1</th><th>thr2</th><th>thr3</th><th>depth</th><th>mp/mpc</th><th>lkh</th><th></th></tr>${rows}</table>`;
+}
+
+const escapeHtml = (s: string) => s.replace(/[&<>"']/g, (ch) => `&#${ch.charCodeAt(0)};`);
+
+function select(id: string | null): void {
+  selected = id;
+  renderPanel(history.state);
+  redraw();
+}
+
+function renderLayers(): void {
+  const names: [keyof Layers, string][] = [
+    ['curves', 'fitted curves'],
+    ['skeleton', 'skeleton points'],
+    ['windows', 'evaluation windows'],
+    ['mask', 'mask (selected cable)'],
+    ['edges', 'edge map'],
+    ['annotation', 'connector & starts'],
+  ];
+  $('layers').replaceChildren(
+    ...names.map(([key, text]) => {
+      const label = document.createElement('label');
+      const box = document.createElement('input');
+      box.type = 'checkbox';
+      box.checked = layers[key];
+      box.dataset.testid = `layer-${key}`;
+      box.setAttribute('data-testid', `layer-${key}`);
+      box.addEventListener('change', () => {
+        layers = { ...layers, [key]: box.checked };
+        persist();
+        redraw();
+      });
+      label.append(box, ` ${text}`);
+      return label;
+    }),
+  );
+}
+
+function setMode(m: typeof mode): void {
+  mode = m;
+  if (m !== 'pick') pickTarget = null;
+  stage.classList.toggle('picking', m === 'pick');
+  stage.classList.toggle('cornering', m === 'corners');
+  $('mode-corners').classList.toggle('active', m === 'corners');
+  $('mode-hint').textContent =
+    m === 'corners' ? 'click the first, then the second connector corner' : m === 'pick' ? `click on cable ${pickTarget} to take its colour` : 'drag to pan, wheel to zoom';
+}
+
+// ---- settings ----------------------------------------------------------------------------
+
+interface Settings {
+  algorithm: 'bwp' | 'fwp';
+  critique: boolean;
+  pxPerD: number;
+  thr1: number;
+  thr2: number;
+  thr3: number;
+  cannyLow: number;
+  cannyHigh: number;
+  enhanced: boolean;
+  layers?: Layers;
+}
+
+function readSettings(): Settings {
+  const num = (id: string) => Number($<HTMLInputElement>(id).value);
+  return {
+    algorithm: $<HTMLSelectElement>('algorithm').value as 'bwp' | 'fwp',
+    critique: $<HTMLInputElement>('critique').checked,
+    pxPerD: num('px-per-d'),
+    thr1: num('thr1'),
+    thr2: num('thr2'),
+    thr3: num('thr3'),
+    cannyLow: num('canny-low'),
+    cannyHigh: num('canny-high'),
+    enhanced: $<HTMLInputElement>('enhanced').checked,
+    layers,
+  };
+}
+
+function writeSettings(s: Partial<Settings>): void {
+  const set = (id: string, v: unknown) => v !== undefined && ($<HTMLInputElement>(id).value = String(v));
+  set('algorithm', s.algorithm);
+  if (s.critique !== undefined) $<HTMLInputElement>('critique').checked = s.critique;
+  set('px-per-d', s.pxPerD);
+  set('thr1', s.thr1);
+  set('thr2', s.thr2);
+  set('thr3', s.thr3);
+  set('canny-low', s.cannyLow);
+  set('canny-high', s.cannyHigh);
+  if (s.enhanced !== undefined) $<HTMLInputElement>('enhanced').checked = s.enhanced;
+  if (s.layers) layers = { ...DEFAULT_LAYERS, ...s.layers };
+}
+
+function workerOptions(s: Settings): WorkerOptions {
+  const bad = (field: string, why: string) => new ContractError(field, why);
+  if (!(Number.isInteger(s.pxPerD) && s.pxPerD >= 2 && s.pxPerD <= 8)) throw bad('px/D', `must be an integer from 2 to 8, got ${s.pxPerD}`);
+  if (!(s.thr1 > 0 && s.thr1 <= 255)) throw bad('thr1', `must be in (0, 255], got ${s.thr1}`);
+  if (!(s.thr2 >= 1)) throw bad('thr2', `must be at least 1, got ${s.thr2}`);
+  if (!(s.thr3 > 0)) throw bad('thr3', `must be positive, got ${s.thr3}`);
+  if (!(s.cannyLow >= 0 && s.cannyHigh > s.cannyLow)) throw bad('Canny', `needs 0 ≤ low < high, got ${s.cannyLow}, ${s.cannyHigh}`);
+  return {
+    algorithm: s.algorithm,
+    critique: s.critique,
+    pxPerD: s.pxPerD,
+    debug: true,
+    // Only what differs from the defaults is sent, so a default run equals the command line's.
+    ...(s.thr1 !== 60 || s.thr2 !== 1.5 || s.thr3 !== 1 ? { params: { thr1: s.thr1, thr2: s.thr2, thr3: s.thr3 } } : {}),
+    ...(s.cannyLow !== 20 || s.cannyHigh !== 60 ? { canny: { low: s.cannyLow, high: s.cannyHigh } } : {}),
+    ...(s.enhanced ? { refinements: ALL_REFINEMENTS } : {}),
+  };
+}
+
+// ---- persistence -----------------------------------------------------------------------------
+
+let persistTimer: ReturnType<typeof setTimeout> | undefined;
+let persistChain: Promise<void> = Promise.resolve();
+function persist(): void {
+  clearTimeout(persistTimer);
+  persistTimer = setTimeout(() => {
+    const session = { photo: photo ? { name: photo.name, bytes: photo.bytes } : null, annotation: history.state, settings: readSettings() };
+    persistChain = persistChain.then(() => saveSession(session)).catch((e) => say(`could not keep the session in this browser: ${(e as Error).message}`, 'error'));
+  }, 250);
+}
+
+async function refreshLibrary(): Promise<void> {
+  const sel = $<HTMLSelectElement>('library');
+  const names = await listSpecs().catch(() => [] as string[]);
+  sel.replaceChildren(new Option('Library…', ''), ...names.map((n) => new Option(n, n)));
+}
+
+// ---- photo loading ---------------------------------------------------------------------------
+
+async function openPhoto(bytes: Uint8Array, name: string, opts: { keepAnnotation?: boolean } = {}): Promise<boolean> {
+  if (bytes.length > MAX_FILE_BYTES) {
+    say(`${name}: the file is ${(bytes.length / 1e6).toFixed(0)} MB, more than the ${MAX_FILE_BYTES / 1e6} MB this app opens`, 'error');
+    return false;
+  }
+  say(`decoding ${name}…`);
+  let decoded: DecodedPhoto;
+  try {
+    await engine.ready;
+    decoded = await engine.decode(bytes);
+  } catch (e) {
+    say(`${name}: ${errorText(e)}`, 'error');
+    // The previous photo stays in the worker's place: re-send it so the engine and the page agree.
+    if (photo) await engine.decode(photo.bytes).catch(() => {});
+    return false;
+  }
+  const bitmap = await createImageBitmap(new ImageData(decoded.rgba as Uint8ClampedArray<ArrayBuffer>, decoded.width, decoded.height));
+  photo?.bitmap.close();
+  photo = { ...decoded, name, bytes, bitmap };
+  output = null;
+  outputSpec = null;
+  setExportsEnabled(false);
+  $('result-summary').textContent = '';
+  $('drop-hint').hidden = true;
+  if (!opts.keepAnnotation) {
+    // The annotation stays (a harness type is often photographed again); only the image name follows the photo.
+    history.apply((a) => ({ ...a, image: name }));
+  }
+  say(`${name}: ${decoded.width} × ${decoded.height} px${decoded.orientation > 1 ? `, EXIF orientation ${decoded.orientation} applied` : ''}`);
+  fit();
+  persist();
+  renderPanel(history.state);
+  return true;
+}
+
+async function openFile(file: File): Promise<void> {
+  if (file.type && !file.type.startsWith('image/')) {
+    say(`${file.name}: not an image (${file.type}); open a JPEG, PNG or WebP photo`, 'error');
+    return;
+  }
+  if (file.size > MAX_FILE_BYTES) {
+    say(`${file.name}: the file is ${(file.size / 1e6).toFixed(0)} MB, more than the ${MAX_FILE_BYTES / 1e6} MB this app opens`, 'error');
+    return;
+  }
+  await openPhoto(new Uint8Array(await file.arrayBuffer()), file.name);
+}
+
+async function loadDemo(run: boolean): Promise<void> {
+  try {
+    const base = import.meta.env.BASE_URL;
+    const [img, spec] = await Promise.all([fetch(`${base}samples/demo.png`), fetch(`${base}samples/demo.harness.json`)]);
+    if (!img.ok || !spec.ok) throw new Error('the bundled demo files are missing from this site');
+    const specValue = validateHarnessSpec(parseJson(await spec.text(), 'demo.harness.json'));
+    if (!(await openPhoto(new Uint8Array(await img.arrayBuffer()), 'demo.png', { keepAnnotation: true }))) return;
+    history.replace(fromSpec(specValue));
+    if (run) await runEstimate();
+  } catch (e) {
+    say(`demo: ${errorText(e)}`, 'error');
+  }
+}
+
+// ---- specs -----------------------------------------------------------------------------------
+
+function applySpec(spec: HarnessSpec, source: string): void {
+  if (photo) {
+    const outside = [spec.connector.first_corner, spec.connector.second_corner].some(([x, y]) => x < 0 || y < 0 || x >= photo!.width || y >= photo!.height);
+    if (outside) say(`${source}: loaded, but its connector corners lie outside this ${photo.width} × ${photo.height} photo — move them`, 'error');
+    else say(`${source}: ${spec.cables.length} cables loaded`);
+  } else say(`${source}: ${spec.cables.length} cables loaded`);
+  history.replace({ ...fromSpec(spec), image: photo?.name ?? spec.image ?? null });
+}
+
+async function openSpecFile(file: File): Promise<void> {
+  try {
+    const spec = validateHarnessSpec(parseJson(await file.text(), file.name));
+    applySpec(spec, file.name);
+  } catch (e) {
+    say(`${file.name}: ${errorText(e)} — the current annotation is unchanged`, 'error');
+  }
+}
+
+function currentSpec(): HarnessSpec | null {
+  try {
+    return toSpec(history.state);
+  } catch (e) {
+    say(`the spec is not complete: ${errorText(e)}`, 'error');
+    return null;
+  }
+}
+
+// ---- estimation ------------------------------------------------------------------------------
+
+async function runEstimate(): Promise<void> {
+  if (running) return;
+  if (!photo) return say('open a photo first', 'error');
+  const spec = currentSpec();
+  if (!spec) return;
+  let options: WorkerOptions;
+  try {
+    options = workerOptions(readSettings());
+  } catch (e) {
+    return say(errorText(e), 'error');
+  }
+  running = true;
+  setRunning(true);
+  const total = spec.cables.length - (spec.exclude?.length ?? 0);
+  const progress = $<HTMLProgressElement>('progress');
+  progress.hidden = false;
+  progress.max = total;
+  progress.value = 0;
+  $('progress-text').textContent = `estimating 0 / ${total}…`;
+  say('');
+  try {
+    const out = await engine.estimate(spec, options, (p) => {
+      progress.value = p.done;
+      $('progress-text').textContent = `cable ${p.done} / ${p.total}: ${p.id} ${p.status} after ${p.iterations} iteration(s)`;
+    });
+    output = out;
+    outputSpec = spec;
+    const ok = out.result.cables.filter((c) => c.status === 'ok').length;
+    $('result-summary').textContent = `${ok} / ${out.result.cables.length} cables ok`;
+    $('progress-text').textContent = `done in ${out.result.elapsed_ms.toFixed(0)} ms (${options.algorithm.toUpperCase()}${options.critique ? '-C' : ''}, ${options.pxPerD} px/D)`;
+    if (out.result.notices?.length) say(out.result.notices.join('; '));
+    setExportsEnabled(true);
+  } catch (e) {
+    if ((e as Error).message === 'cancelled') $('progress-text').textContent = 'cancelled';
+    else say(`estimation failed: ${errorText(e)}`, 'error');
+  } finally {
+    running = false;
+    setRunning(false);
+    progress.hidden = true;
+    renderPanel(history.state);
+    redraw();
+  }
+}
+
+function setRunning(on: boolean): void {
+  $<HTMLButtonElement>('run').disabled = on;
+  $<HTMLButtonElement>('cancel').disabled = !on;
+}
+
+function setExportsEnabled(on: boolean): void {
+  for (const id of ['export-json', 'export-csv', 'export-png']) $<HTMLButtonElement>(id).disabled = !on;
+}
+
+const baseName = () => (photo?.name ?? 'harness').replace(/\.[^.]+$/, '');
+
+async function exportPng(): Promise<void> {
+  if (!photo || !output) return;
+  const off = document.createElement('canvas');
+  off.width = photo.width;
+  off.height = photo.height;
+  const c = off.getContext('2d')!;
+  drawScene(c, { scale: 1, offsetX: 0, offsetY: 0 }, { ...scene(), layers: { ...layers, annotation: false } }, new LayerCache(), [photo.width, photo.height]);
+  const blob = await new Promise<Blob | null>((res) => off.toBlob(res, 'image/png'));
+  if (!blob) return say('the overlay could not be encoded as PNG (image too large for this browser?)', 'error');
+  download(`${baseName()}.overlay.png`, blob);
+}
+
+// ---- pointer interaction -----------------------------------------------------------------------
+
+type Drag =
+  | { kind: 'pan'; last: Vec2; moved: number; start: Vec2 }
+  | { kind: 'corner'; which: 'first' | 'second' }
+  | { kind: 'start'; id: string };
+
+const pointers = new Map<number, Vec2>();
+let drag: Drag | null = null;
+let pinchDistance = 0;
+
+const localPoint = (ev: { clientX: number; clientY: number }): Vec2 => {
+  const r = canvas.getBoundingClientRect();
+  return [ev.clientX - r.left, ev.clientY - r.top];
+};
+
+function hitHandle(screen: Vec2): Drag | null {
+  const a = history.state;
+  const near = (p: Vec2 | null) => p !== null && Math.hypot(...(imageToScreen(view, p).map((v, i) => v - screen[i]!) as [number, number])) <= HANDLE + 3;
+  if (layers.annotation) {
+    if (near(a.first_corner)) return { kind: 'corner', which: 'first' };
+    if (near(a.second_corner)) return { kind: 'corner', which: 'second' };
+    for (const [id, p] of displayedStarts(a)) if (near(p)) return { kind: 'start', id };
+  }
+  return null;
+}
+
+canvas.addEventListener('pointerdown', (ev) => {
+  canvas.setPointerCapture(ev.pointerId);
+  const p = localPoint(ev);
+  pointers.set(ev.pointerId, p);
+  if (pointers.size === 2) {
+    const [a, b] = [...pointers.values()];
+    pinchDistance = Math.hypot(a![0] - b![0], a![1] - b![1]);
+    drag = null;
+    return;
+  }
+  drag = (mode !== 'pick' && hitHandle(p)) || { kind: 'pan', last: p, moved: 0, start: p };
+});
+
+canvas.addEventListener('pointermove', (ev) => {
+  const p = localPoint(ev);
+  const px = photo ? pixelUnder(view, p, photo.width, photo.height) : null;
+  $('cursor').textContent = px ? `x ${px[0]}, y ${px[1]}` : '–';
+  if (!pointers.has(ev.pointerId)) return;
+  pointers.set(ev.pointerId, p);
+  if (pointers.size === 2) {
+    const [a, b] = [...pointers.values()];
+    const d = Math.hypot(a![0] - b![0], a![1] - b![1]);
+    if (pinchDistance > 0) view = zoomAt(view, [(a![0] + b![0]) / 2, (a![1] + b![1]) / 2], d / pinchDistance);
+    pinchDistance = d;
+    return redraw();
+  }
+  if (!drag) return;
+  if (drag.kind === 'pan') {
+    view = pan(view, p[0] - drag.last[0], p[1] - drag.last[1]);
+    drag.moved = Math.max(drag.moved, Math.hypot(p[0] - drag.start[0], p[1] - drag.start[1]));
+    drag.last = p;
+    return redraw();
+  }
+  const img = clampToPhoto(screenToImage(view, p));
+  if (drag.kind === 'corner') history.preview(moveCorner(drag.which, img));
+  else history.preview(overrideStart(drag.id, img));
+});
+
+const endPointer = (ev: PointerEvent) => {
+  pointers.delete(ev.pointerId);
+  if (pointers.size < 2) pinchDistance = 0;
+  const d = drag;
+  drag = null;
+  if (!d) return;
+  if (d.kind !== 'pan') return history.commitPreview();
+  if (d.moved < 4 && ev.type === 'pointerup') click(localPoint(ev));
+};
+canvas.addEventListener('pointerup', endPointer);
+canvas.addEventListener('pointercancel', endPointer);
+
+canvas.addEventListener('dblclick', (ev) => {
+  const h = hitHandle(localPoint(ev));
+  if (h?.kind === 'start') history.apply(resetStart(h.id));
+});
+
+canvas.addEventListener(
+  'wheel',
+  (ev) => {
+    ev.preventDefault();
+    view = zoomAt(view, localPoint(ev), Math.exp(-ev.deltaY * (ev.deltaMode === 1 ? 0.05 : 0.0015)));
+    redraw();
+  },
+  { passive: false },
+);
+
+function clampToPhoto(p: Vec2): Vec2 {
+  if (!photo) return p;
+  return [Math.min(photo.width - 1, Math.max(0, round1(p[0]))), Math.min(photo.height - 1, Math.max(0, round1(p[1])))];
+}
+const round1 = (v: number) => Math.round(v * 10) / 10;
+
+/** A click (no drag) on the photo: places a corner or picks a colour, depending on the mode. */
+function click(screen: Vec2): void {
+  if (mode === 'idle' || !photo) return;
+  const px = pixelUnder(view, screen, photo.width, photo.height);
+  if (!px) {
+    const [x, y] = screenToImage(view, screen).map(Math.round);
+    say(`the click at (${x}, ${y}) is outside the ${photo.width} × ${photo.height} photo; nothing was changed`, 'error');
+    return;
+  }
+  if (mode === 'corners') {
+    const before = history.state;
+    // Pixel centres: the click lands on the pixel's centre.
+    history.apply(placeCorner([px[0] + 0.5, px[1] + 0.5]));
+    if (before.first_corner && !before.second_corner) setMode('idle');
+    return;
+  }
+  if (mode === 'pick' && pickTarget) {
+    const color = medianColor(photo.rgba, photo.width, photo.height, px[0], px[1], 2);
+    history.apply(updateCable(pickTarget, { color_rgb: color }));
+    say(`${pickTarget}: colour ${hex(color)} (median of the 5 × 5 patch at ${px[0]}, ${px[1]})`);
+    setMode('idle');
+    renderPanel(history.state);
+  }
+}
+
+// ---- wiring ------------------------------------------------------------------------------------
+
+history.subscribe((a) => {
+  renderPanel(a);
+  persist();
+  redraw();
+});
+
+$<HTMLInputElement>('image-input').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const f = input.files?.[0];
+  if (f) await openFile(f);
+  input.value = '';
+});
+$<HTMLInputElement>('spec-input').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const f = input.files?.[0];
+  if (f) await openSpecFile(f);
+  input.value = '';
+});
+$('load-demo').addEventListener('click', () => void loadDemo(true));
+$('save-spec').addEventListener('click', () => {
+  const spec = currentSpec();
+  if (spec) download(`${baseName()}.harness.json`, JSON.stringify(spec, null, 2) + '\n', 'application/json');
+});
+$('library-save').addEventListener('click', async () => {
+  const spec = currentSpec();
+  if (!spec) return;
+  const name = prompt('Name for this harness type in the library:', $<HTMLSelectElement>('library').value || baseName());
+  if (!name) return;
+  await saveSpec(name, spec).then(
+    () => say(`kept "${name}" in the library`),
+    (e) => say(`could not keep the spec: ${(e as Error).message}`, 'error'),
+  );
+  await refreshLibrary();
+  $<HTMLSelectElement>('library').value = name;
+});
+$('library').addEventListener('change', async () => {
+  const name = $<HTMLSelectElement>('library').value;
+  if (!name) return;
+  const spec = await loadSpec(name).catch(() => undefined);
+  if (!spec) return say(`"${name}" is not in the library any more`, 'error');
+  try {
+    applySpec(validateHarnessSpec(spec), `library "${name}"`);
+  } catch (e) {
+    say(`library "${name}": ${errorText(e)}`, 'error');
+  }
+});
+$('library-delete').addEventListener('click', async () => {
+  const name = $<HTMLSelectElement>('library').value;
+  if (!name) return say('choose a spec in the library first', 'error');
+  await deleteSpec(name);
+  await refreshLibrary();
+  say(`removed "${name}" from the library`);
+});
+$('undo').addEventListener('click', () => history.undo());
+$('redo').addEventListener('click', () => history.redo());
+$('fit').addEventListener('click', fit);
+$('zoom-in').addEventListener('click', () => ((view = zoomAt(view, [stage.clientWidth / 2, stage.clientHeight / 2], 1.25)), redraw()));
+$('zoom-out').addEventListener('click', () => ((view = zoomAt(view, [stage.clientWidth / 2, stage.clientHeight / 2], 0.8)), redraw()));
+$('mode-corners').addEventListener('click', () => setMode(mode === 'corners' ? 'idle' : 'corners'));
+$('flip-exit').addEventListener('click', () => history.apply(flipExitSide));
+$('add-cable').addEventListener('click', () => history.apply(addCable()));
+const numberField = (id: string, edit: (v: number) => ReturnType<typeof setWidth>, what: string) =>
+  $<HTMLInputElement>(id).addEventListener('change', (ev) => {
+    const input = ev.target as HTMLInputElement;
+    const v = Number(input.value);
+    if (!(v > 0)) {
+      say(`${what} must be a positive number of mm, got "${input.value}"`, 'error');
+      return;
+    }
+    history.apply(edit(v));
+  });
+numberField('width-mm', setWidth, 'the connector width');
+numberField('diameter-mm', setDiameter, 'the cable diameter');
+$('run').addEventListener('click', () => void runEstimate());
+$('cancel').addEventListener('click', () => void engine.cancel());
+$('export-json').addEventListener('click', () => output && download(`${baseName()}.result.json`, resultJson(output.result), 'application/json'));
+$('export-csv').addEventListener('click', () => output && outputSpec && download(`${baseName()}.result.csv`, resultCsv(output.result, outputSpec), 'text/csv'));
+$('export-png').addEventListener('click', () => void exportPng());
+for (const id of ['algorithm', 'critique', 'px-per-d', 'thr1', 'thr2', 'thr3', 'canny-low', 'canny-high', 'enhanced']) $(id).addEventListener('change', persist);
+
+window.addEventListener('keydown', (ev) => {
+  if ((ev.target as HTMLElement).closest('input,textarea,select')) return;
+  const mod = ev.ctrlKey || ev.metaKey;
+  if (mod && ev.key.toLowerCase() === 'z') {
+    ev.preventDefault();
+    if (ev.shiftKey) history.redo();
+    else history.undo();
+  } else if (mod && ev.key.toLowerCase() === 'y') {
+    ev.preventDefault();
+    history.redo();
+  } else if (ev.key === 'Escape') setMode('idle');
+});
+
+// Drag and drop, paste.
+stage.addEventListener('dragover', (ev) => {
+  if (!ev.dataTransfer?.types.includes('Files')) return;
+  ev.preventDefault();
+  stage.classList.add('dragover');
+});
+stage.addEventListener('dragleave', () => stage.classList.remove('dragover'));
+stage.addEventListener('drop', (ev) => {
+  ev.preventDefault();
+  stage.classList.remove('dragover');
+  const f = ev.dataTransfer?.files[0];
+  if (f) void (f.name.endsWith('.json') ? openSpecFile(f) : openFile(f));
+});
+window.addEventListener('paste', (ev) => {
+  const item = [...(ev.clipboardData?.items ?? [])].find((i) => i.kind === 'file');
+  const f = item?.getAsFile();
+  if (f) void openFile(f);
+});
+new ResizeObserver(() => redraw()).observe(stage);
+
+// ---- start ---------------------------------------------------------------------------------------
+
+async function start(): Promise<void> {
+  renderLayers();
+  setMode('idle');
+  renderPanel(history.state);
+  void refreshLibrary();
+  engine.ready.catch((e) => say(errorText(e), 'error'));
+  const params = new URLSearchParams(location.search);
+  if (params.has('demo')) return loadDemo(true);
+  const session = await loadSession().catch(() => undefined);
+  if (session) {
+    if (session.settings) writeSettings(session.settings as Partial<Settings>);
+    renderLayers();
+    history.reset(session.annotation);
+    if (session.photo) await openPhoto(session.photo.bytes, session.photo.name, { keepAnnotation: true });
+    say(session.photo ? `restored ${session.photo.name} and its annotation` : 'restored the annotation');
+  }
+}
+
+if ('serviceWorker' in navigator && import.meta.env.PROD) {
+  navigator.serviceWorker.register(`${import.meta.env.BASE_URL}sw.js`).catch((e) => console.warn('service worker not registered', e));
+}
+
+void start();

@@ -1,0 +1,18 @@
+// Messages between the page and the engine worker.
+
+import type { HarnessSpec } from '../contract/types.ts';
+import type { EstimateOptions, EstimateOutput } from '../engine/driver.ts';
+
+export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'shouldCancel'>;
+
+export type ToWorker =
+  /** Decodes a photo (EXIF orientation applied, in WASM: the same pixels as the command line) and keeps it for estimation. */
+  | { type: 'decode'; job: number; bytes: Uint8Array }
+  | { type: 'estimate'; job: number; spec: HarnessSpec; options: WorkerOptions };
+
+export type FromWorker =
+  | { type: 'ready' }
+  | { type: 'decoded'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
+  | { type: 'progress'; job: number; done: number; total: number; id: string; status: string; iterations: number }
+  | { type: 'result'; job: number; output: EstimateOutput }
+  | { type: 'error'; job: number; message: string; field?: string };

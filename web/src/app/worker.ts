@@ -1,0 +1,76 @@
+/// <reference lib="webworker" />
+// The engine worker: loads the same WASM core and the same opencv.js as the command line
+// (both served by the site itself), decodes photos and runs the engine driver off the
+// page's thread. Cancelling terminates the worker; the page starts a fresh one.
+
+import { ContractError } from '../contract/validate.ts';
+import { decodePhoto, estimateHarness, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
+import type { OpenCv } from '../engine/cvops.ts';
+import type { FromWorker, ToWorker } from './protocol.ts';
+import init, * as glue from '../wasm/pkg/dlo_core.js';
+import wasmUrl from '../wasm/pkg/dlo_core_bg.wasm?url';
+import opencvUrl from '@techstark/opencv-js/dist/opencv.js?url';
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+const post = (m: FromWorker, transfer: Transferable[] = []) => scope.postMessage(m, transfer);
+
+/** opencv.js is a UMD script: evaluated in the worker's global scope it defines `cv`,
+ *  which becomes usable once its runtime has initialised. */
+async function loadOpenCv(): Promise<OpenCv> {
+  const source = await (await fetch(opencvUrl)).text();
+  (0, eval)(source);
+  const g = scope as unknown as { cv?: OpenCv & { then?: unknown; onRuntimeInitialized?: () => void; Mat?: unknown } };
+  let mod = g.cv;
+  if (!mod) throw new Error('opencv.js did not define cv');
+  if (mod instanceof Promise) mod = (await mod) as typeof mod;
+  const cv = mod!;
+  if (!cv.Mat) await new Promise<void>((resolve) => (cv.onRuntimeInitialized = () => resolve()));
+  if (typeof cv.then === 'function') delete cv.then;
+  return cv;
+}
+
+const deps: Promise<EngineDeps> = (async () => {
+  await init({ module_or_path: wasmUrl });
+  const cv = await loadOpenCv();
+  return { core: glue as unknown as CoreModule, cv };
+})();
+
+let photo: Photo | null = null;
+
+deps.then(
+  () => post({ type: 'ready' }),
+  (e) => post({ type: 'error', job: -1, message: `the engine could not start: ${(e as Error).message}` }),
+);
+
+scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
+  const msg = ev.data;
+  try {
+    const engine = await deps;
+    if (msg.type === 'decode') {
+      photo = decodePhoto(engine.core, msg.bytes);
+      const rgba = toRgba(photo);
+      post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
+    } else if (msg.type === 'estimate') {
+      if (!photo) throw new Error('no photo is loaded');
+      const output = estimateHarness(engine, photo, msg.spec, {
+        ...msg.options,
+        onProgress: (p) => post({ type: 'progress', job: msg.job, ...p }),
+      });
+      post({ type: 'result', job: msg.job, output }, output.debug ? [output.debug.edges.buffer as ArrayBuffer] : []);
+    }
+  } catch (e) {
+    const err = e as Error;
+    post({ type: 'error', job: msg.job, message: err.message, ...(e instanceof ContractError ? { field: e.field } : {}) });
+  }
+};
+
+function toRgba(p: Photo): Uint8ClampedArray {
+  const out = new Uint8ClampedArray(p.width * p.height * 4);
+  for (let i = 0, j = 0; i < p.rgb.length; i += 3, j += 4) {
+    out[j] = p.rgb[i]!;
+    out[j + 1] = p.rgb[i + 1]!;
+    out[j + 2] = p.rgb[i + 2]!;
+    out[j + 3] = 255;
+  }
+  return out;
+}
