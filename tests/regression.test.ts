@@ -1,0 +1,53 @@
+// The regression gate of the synthetic benchmark (issue 3): a fixed handful of scenes across
+// the groups, scored against their exact truth. Accuracy must not drop below the floors
+// recorded here (the figures measured when they were set; raise them as the engine improves).
+// The full set is `npm run bench`, not a test.
+
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { ALL_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
+import { loadEngine } from '../web/src/engine/node.ts';
+import { estimateAndScore, loadScene, type LoadedScene } from './bench/run-set.ts';
+import { REGRESSION } from './bench/set.ts';
+
+/** Cables strictly correct (contract scoring) over the subset, at 4 px/D. */
+const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
+  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
+  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 44 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 43 },
+];
+
+let deps: EngineDeps;
+let scenes: LoadedScene[];
+
+beforeAll(async () => {
+  deps = await loadEngine();
+  const dir = mkdtempSync(join(tmpdir(), 'dlo-regression-'));
+  scenes = [];
+  for (const s of REGRESSION) scenes.push(await loadScene(deps, dir, s));
+});
+
+describe('synthetic regression gate', () => {
+  for (const f of FLOORS)
+    it(`${f.mode} ${f.algorithm.toUpperCase()}${f.critique ? '-C' : ''}: at least ${f.floor} cables correct`, () => {
+      let correct = 0;
+      let total = 0;
+      const perScene: string[] = [];
+      for (const sc of scenes) {
+        const { score } = estimateAndScore(deps, sc, {
+          algorithm: f.algorithm,
+          critique: f.critique,
+          pxPerD: 4,
+          ...(f.mode === 'enhanced' ? { refinements: ALL_REFINEMENTS } : {}),
+        });
+        correct += score.correct;
+        total += score.scored;
+        perScene.push(`${sc.spec.name} ${score.correct}/${score.scored}`);
+      }
+      console.log(`${f.mode} ${f.algorithm}${f.critique ? '-C' : ''}: ${correct}/${total} (${perScene.join(', ')})`);
+      expect(correct).toBeGreaterThanOrEqual(f.floor);
+    });
+});
