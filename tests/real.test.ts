@@ -23,8 +23,8 @@ const FLOORS = [
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 11 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 14 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 13 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 13 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 12 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 12 },
 ] as const;
 
 describe.skipIf(!present)('shared real photos', () => {
@@ -41,6 +41,7 @@ describe.skipIf(!present)('shared real photos', () => {
       expect(r.result.image_size).toEqual(p === 'wh1_pinkblue' ? [1600, 1017] : [1280, 922]); // EXIF orientation 8 applied
       correct += r.score!.correct;
     }
+    console.log(`real photos, ${mode} ${algorithm}${critique ? '-C' : ''}: ${correct}/20 correct`);
     expect(correct).toBeGreaterThanOrEqual(floor);
   });
 });

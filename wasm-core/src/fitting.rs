@@ -119,12 +119,93 @@ pub fn fit_cross_validated(points: &[Point], seed: u64) -> Option<Polynomial> {
     fit_with(points, order, x_center, x_scale, x_range)
 }
 
+/// Beyond the paper (`Refinements::local_fit`): locally weighted regression (tricube
+/// weights over `half_width` on each side, quadratic where points lie on both sides of x,
+/// linear at the ends) for cables whose bends one polynomial of order ≤ 8 cannot follow.
+pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
+    let mut h = half_width;
+    for _ in 0..4 {
+        let near: Vec<(Point, f64)> = points
+            .iter()
+            .filter_map(|p| {
+                let u = (p.x - x).abs() / h;
+                (u < 1.0).then(|| (*p, (1.0 - u * u * u).powi(3)))
+            })
+            .collect();
+        let both_sides = near.iter().any(|(p, _)| p.x < x) && near.iter().any(|(p, _)| p.x > x);
+        let order = if both_sides { 2 } else { 1 };
+        if near.len() > order + 1 {
+            let a = DMatrix::from_fn(near.len(), order + 1, |r, c| {
+                near[r].1.sqrt() * ((near[r].0.x - x) / h).powi(c as i32)
+            });
+            let b = DVector::from_iterator(near.len(), near.iter().map(|(p, w)| w.sqrt() * p.y));
+            if let Ok(coef) = a.svd(true, true).solve(&b, 1e-10) {
+                return Some(coef[0]);
+            }
+        }
+        h *= 1.5;
+    }
+    None
+}
+
+/// Beyond the paper: the cross-validation of Section 3.1 extended to the model class. On the
+/// same seeded 70/30 split, the local regression must predict the held-out points clearly
+/// better (by `LOCAL_MARGIN`) than the polynomial of the chosen order, so it is not taken
+/// to follow noise or a jump between cables.
+pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64) -> bool {
+    const LOCAL_MARGIN: f64 = 0.7;
+    if points.len() < 10 {
+        return false;
+    }
+    let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
+    let (x_center, x_scale, x_range) = normalisation(&xs);
+    let idx = shuffled(points.len(), seed);
+    let n_train = ((points.len() as f64) * TRAIN_SHARE).round() as usize;
+    let train: Vec<Point> = idx[..n_train].iter().map(|&i| points[i]).collect();
+    let test: Vec<Point> = idx[n_train..].iter().map(|&i| points[i]).collect();
+    let Some(poly) = fit_with(&train, order.min(n_train.saturating_sub(1)), x_center, x_scale, x_range) else {
+        return false;
+    };
+    let mse = |f: &dyn Fn(f64) -> f64| test.iter().map(|q| (f(q.x) - q.y).powi(2)).sum::<f64>() / test.len() as f64;
+    let poly_mse = mse(&|x| poly.eval(x));
+    let local_mse = mse(&|x| local_eval(&train, x, half_width).unwrap_or_else(|| poly.eval(x)));
+    local_mse < LOCAL_MARGIN * poly_mse
+}
+
+/// The largest distance in y between the skeleton and a fitted polynomial.
+pub fn max_residual(fit: &Polynomial, points: &[Point]) -> f64 {
+    points.iter().map(|p| (fit.eval(p.x) - p.y).abs()).fold(0.0, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn pts(f: impl Fn(f64) -> f64, n: usize) -> Vec<Point> {
         (0..n).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect()
+    }
+
+    #[test]
+    fn local_fit_follows_bends_a_single_polynomial_cannot() {
+        // Five waves over the range: order 8 cannot follow them, the local fit can.
+        let f = |x: f64| 100.0 + 6.0 * (x / 40.0).sin();
+        let p = pts(f, 120);
+        let poly = fit_cross_validated(&p, 3).unwrap();
+        assert!(max_residual(&poly, &p) > 2.0);
+        for x in [20.0, 333.0, 500.0, 900.0] {
+            assert!((local_eval(&p, x, 24.0).unwrap() - f(x)).abs() < 0.6, "at {x}");
+        }
+        assert!(local_fit_wins(&p, poly.order, 3, 24.0));
+        // Noise around a smooth curve: the polynomial keeps winning.
+        let noisy: Vec<Point> = pts(|x| 50.0 + 0.01 * x, 120)
+            .into_iter()
+            .enumerate()
+            .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
+            .collect();
+        let line = fit_cross_validated(&noisy, 3).unwrap();
+        assert!(!local_fit_wins(&noisy, line.order, 3, 24.0));
+        // At and beyond the ends it extends the last trend instead of the quadratic.
+        assert!((local_eval(&p, -4.0, 24.0).unwrap() - f(-4.0)).abs() < 1.0);
     }
 
     #[test]

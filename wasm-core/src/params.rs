@@ -47,11 +47,15 @@ pub struct Refinements {
     /// Prefer candidates connected to the current point through segmented pixels inside
     /// the window; unconnected ones only when none is (occlusions).
     pub connected_candidates: bool,
+    /// The output curve is a local regression of the skeleton where the single polynomial
+    /// misses it by more than `LOCAL_FIT_TRIGGER` diameters.
+    #[serde(default)]
+    pub local_fit: bool,
 }
 
 impl Refinements {
     /// Every refinement on.
     pub fn all() -> Self {
-        Self { run_candidates: true, connected_candidates: true }
+        Self { run_candidates: true, connected_candidates: true, local_fit: true }
     }
 }

@@ -2,7 +2,7 @@
 //! repeated with retuned parameters until the critique accepts or six iterations pass.
 
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
-use crate::fitting::{fit_cross_validated, Polynomial};
+use crate::fitting::{self, fit_cross_validated, Polynomial};
 use crate::geometry::{polyline_length, Point};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
@@ -297,13 +297,35 @@ fn run_length(mask: &Mask) -> Vec<[u32; 2]> {
     out
 }
 
+/// `Refinements::local_fit`: the polynomial must stay within this many diameters of every skeleton point.
+const LOCAL_FIT_TRIGGER: f64 = 0.5;
+/// `Refinements::local_fit`: half the span of the local regression, diameters.
+const LOCAL_FIT_HALF_WIDTH_D: f64 = 5.0;
+
 /// The fitted curve from the start's x to the skeleton's end, cut at the analysed arc length.
-fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64) -> Vec<Point> {
+fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, local_fit: bool) -> Vec<Point> {
+    let half_width = LOCAL_FIT_HALF_WIDTH_D * px_per_d;
     let (Some(fit), Some(last)) = (&a.fit, a.skeleton.iter().map(|p| p.x).reduce(f64::max)) else {
         return vec![];
     };
     // Half a diameter between points keeps the contract's "at most one diameter" after mapping.
-    let mut pts = fit.sample(a.x_from, last.max(a.x_from), px_per_d * 0.5);
+    let step = px_per_d * 0.5;
+    let x1 = last.max(a.x_from);
+    let mut pts = if local_fit
+        && fitting::max_residual(fit, &a.skeleton) > LOCAL_FIT_TRIGGER * px_per_d
+        && fitting::local_fit_wins(&a.skeleton, fit.order, cable.seed, half_width)
+    {
+        let n = ((x1 - a.x_from) / step).ceil().max(1.0) as usize;
+        (0..=n)
+            .map(|i| {
+                let x = a.x_from + (x1 - a.x_from) * i as f64 / n as f64;
+                let y = fitting::local_eval(&a.skeleton, x, half_width).unwrap_or_else(|| fit.eval(x));
+                Point::new(x, y)
+            })
+            .collect()
+    } else {
+        fit.sample(a.x_from, x1, step)
+    };
     if let Some(limit) = cable.length_px {
         let mut acc = 0.0;
         let mut cut = pts.len();
@@ -417,7 +439,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
     };
     match best {
         Some((_, it, a)) => {
-            let polyline = output_polyline(&a, cable, s.px_per_d);
+            let polyline = output_polyline(&a, cable, s.px_per_d, s.refinements.local_fit);
             let status = if polyline.len() < 2 {
                 Status::Failed
             } else if accepted {

@@ -53,9 +53,10 @@ export interface EstimateOptions {
 export interface Refinements {
   run_candidates: boolean;
   connected_candidates: boolean;
+  local_fit: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true };
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
@@ -139,7 +140,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: { run_candidates: false, connected_candidates: false, ...options.refinements },
+    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, ...options.refinements },
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
