@@ -15,6 +15,8 @@ import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/vie
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
 import { writeScene } from '../../web/src/cli/synth.ts';
 
+/** Polls for UI states: generous, since the other suites load both cores while these run. */
+const WAIT = { timeout: 30_000, interval: 100 };
 const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
 const SHOTS = 'tests/artifacts/screens';
 const DEMO_PNG = 'public/samples/demo.png';
@@ -116,7 +118,7 @@ describe('browser app', () => {
 
     // Inspect: selecting a cable shows its status and critique history; debug layers draw.
     await page.getByTestId('cable-row').first().click({ position: { x: 5, y: 5 } });
-    await expect.poll(() => page.getByTestId('details').textContent()).toContain(fromApp.cables[0]!.status);
+    await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(fromApp.cables[0]!.status);
     for (const layer of ['skeleton', 'windows', 'mask', 'edges']) await page.getByTestId(`layer-${layer}`).check();
     await page.screenshot({ path: `${SHOTS}/demo-layers.png` });
     expect(errors).toEqual([]);
@@ -127,7 +129,7 @@ describe('browser app', () => {
     const { context, page, errors } = await newPage();
     await page.goto(server.url);
     await page.getByTestId('image-input').setInputFiles(DEMO_PNG);
-    await expect.poll(() => page.getByTestId('message').textContent()).toContain('1400 × 900');
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('1400 × 900');
 
     const corner = (c: Vec2): Vec2 => [Math.floor(c[0]), Math.floor(c[1])];
     const first = corner(demoSpec.connector.first_corner);
@@ -209,28 +211,28 @@ describe('browser app', () => {
     const message = () => page.getByTestId('message').textContent();
 
     await page.getByTestId('image-input').setInputFiles({ name: 'notes.txt', mimeType: 'text/plain', buffer: Buffer.from('not a photo') });
-    await expect.poll(message).toContain('notes.txt: not an image');
+    await expect.poll(message, WAIT).toContain('notes.txt: not an image');
     await page.getByTestId('image-input').setInputFiles({ name: 'broken.png', mimeType: 'image/png', buffer: Buffer.from('\x89PNG\r\n\x1a\n garbage') });
-    await expect.poll(message).toMatch(/broken\.png: cannot decode the image/);
+    await expect.poll(message, WAIT).toMatch(/broken\.png: cannot decode the image/);
 
     const bad = { ...demoSpec, connector: { ...demoSpec.connector, width_mm: 0 } };
     await page.getByTestId('spec-input').setInputFiles({ name: 'bad.harness.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(bad)) });
-    await expect.poll(message).toMatch(/bad\.harness\.json: connector\.width_mm.*unchanged/);
+    await expect.poll(message, WAIT).toMatch(/bad\.harness\.json: connector\.width_mm.*unchanged/);
     await page.getByTestId('spec-input').setInputFiles({ name: 'half.json', mimeType: 'application/json', buffer: Buffer.from('{"version": 1, "conn') });
-    await expect.poll(message).toMatch(/half\.json: .*JSON/i);
+    await expect.poll(message, WAIT).toMatch(/half\.json: .*JSON/i);
 
     // A corner click outside the photo.
     await page.getByTestId('fit').click();
     await page.getByTestId('mode-corners').click();
     const box = (await page.getByTestId('view').boundingBox())!;
     await page.mouse.click(box.x + 3, box.y + 3);
-    await expect.poll(message).toMatch(/outside the 1400 × 900 photo; nothing was changed/);
+    await expect.poll(message, WAIT).toMatch(/outside the 1400 × 900 photo; nothing was changed/);
     await page.screenshot({ path: `${SHOTS}/bad-input.png` });
 
     // Nothing was lost: the spec, the photo and the result are the same.
     expect(await downloadText(page, 'save-spec')).toBe(before);
     expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length);
-    await expect.poll(() => summary(page).textContent()).toMatch(/cables ok/);
+    await expect.poll(() => summary(page).textContent(), WAIT).toMatch(/cables ok/);
     await context.close();
   });
 
@@ -246,7 +248,7 @@ describe('browser app', () => {
     await page.getByTestId('spec-input').setInputFiles(files.harness);
     await page.getByTestId('px-per-d').fill('8');
     await page.getByTestId('run').click();
-    await expect.poll(() => page.getByTestId('cancel').isEnabled()).toBe(true);
+    await expect.poll(() => page.getByTestId('cancel').isEnabled(), WAIT).toBe(true);
 
     // While the worker estimates, the page handles a click and paints frames.
     const zoomBefore = await page.locator('#zoom-level').textContent();
@@ -265,8 +267,8 @@ describe('browser app', () => {
     await page.screenshot({ path: `${SHOTS}/long-run.png` });
 
     await page.getByTestId('cancel').click();
-    await expect.poll(() => page.getByTestId('progress-text').textContent()).toBe('cancelled');
-    await expect.poll(() => page.getByTestId('run').isEnabled()).toBe(true);
+    await expect.poll(() => page.getByTestId('progress-text').textContent(), WAIT).toBe('cancelled');
+    await expect.poll(() => page.getByTestId('run').isEnabled(), WAIT).toBe(true);
 
     // The fresh worker still has the photo: a quick run completes.
     await page.getByTestId('px-per-d').fill('2');

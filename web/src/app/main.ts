@@ -73,6 +73,8 @@ const errorText = (e: unknown) => (e instanceof ContractError ? `${e.field}: ${e
 
 let frameRequested = false;
 function redraw(): void {
+  // The current view transform, for tests and tools that click image pixels (set at once, not at the next frame).
+  canvas.dataset.view = JSON.stringify(view);
   if (frameRequested) return;
   frameRequested = true;
   requestAnimationFrame(() => {
@@ -86,8 +88,6 @@ function redraw(): void {
     }
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     drawScene(ctx, view, scene(), cache, [w, h]);
-    // The current view transform, for tests and tools that click image pixels.
-    canvas.dataset.view = JSON.stringify(view);
     $('zoom-level').textContent = `zoom ${(view.scale * 100).toFixed(view.scale < 0.1 ? 1 : 0)} %`;
   });
 }
@@ -400,8 +400,8 @@ async function openPhoto(bytes: Uint8Array, name: string, opts: { keepAnnotation
     // The annotation stays (a harness type is often photographed again); only the image name follows the photo.
     history.apply((a) => ({ ...a, image: name }));
   }
-  say(`${name}: ${decoded.width} × ${decoded.height} px${decoded.orientation > 1 ? `, EXIF orientation ${decoded.orientation} applied` : ''}`);
   fit();
+  say(`${name}: ${decoded.width} × ${decoded.height} px${decoded.orientation > 1 ? `, EXIF orientation ${decoded.orientation} applied` : ''}`);
   persist();
   renderPanel(history.state);
   return true;
