@@ -148,28 +148,35 @@ pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
     None
 }
 
-/// Beyond the paper: the cross-validation of Section 3.1 extended to the model class. On the
-/// same seeded 70/30 split, the local regression must predict the held-out points clearly
-/// better (by `LOCAL_MARGIN`) than the polynomial of the chosen order, so it is not taken
-/// to follow noise or a jump between cables.
+/// Beyond the paper: the cross-validation of Section 3.1 extended to the model class. Over a
+/// seeded 5-fold split (one 70/30 split is too noisy for this choice on ~50 points), the
+/// local regression must predict the held-out points clearly better (by `LOCAL_MARGIN`)
+/// than the polynomial of the chosen order, so it is not taken to follow noise or a jump
+/// between cables.
 pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64) -> bool {
     const LOCAL_MARGIN: f64 = 0.7;
-    if points.len() < 10 {
+    const FOLDS: usize = 5;
+    if points.len() < 2 * FOLDS {
         return false;
     }
     let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
     let (x_center, x_scale, x_range) = normalisation(&xs);
     let idx = shuffled(points.len(), seed);
-    let n_train = ((points.len() as f64) * TRAIN_SHARE).round() as usize;
-    let train: Vec<Point> = idx[..n_train].iter().map(|&i| points[i]).collect();
-    let test: Vec<Point> = idx[n_train..].iter().map(|&i| points[i]).collect();
-    let Some(poly) = fit_with(&train, order.min(n_train.saturating_sub(1)), x_center, x_scale, x_range) else {
-        return false;
-    };
-    let mse = |f: &dyn Fn(f64) -> f64| test.iter().map(|q| (f(q.x) - q.y).powi(2)).sum::<f64>() / test.len() as f64;
-    let poly_mse = mse(&|x| poly.eval(x));
-    let local_mse = mse(&|x| local_eval(&train, x, half_width).unwrap_or_else(|| poly.eval(x)));
-    local_mse < LOCAL_MARGIN * poly_mse
+    let (mut poly_sse, mut local_sse) = (0.0, 0.0);
+    for fold in 0..FOLDS {
+        let (test, train): (Vec<(usize, usize)>, Vec<(usize, usize)>) =
+            idx.iter().copied().enumerate().partition(|(k, _)| k % FOLDS == fold);
+        let train: Vec<Point> = train.iter().map(|&(_, i)| points[i]).collect();
+        let Some(poly) = fit_with(&train, order.min(train.len().saturating_sub(1)), x_center, x_scale, x_range) else {
+            return false;
+        };
+        for &(_, i) in &test {
+            let q = points[i];
+            poly_sse += (poly.eval(q.x) - q.y).powi(2);
+            local_sse += (local_eval(&train, q.x, half_width).unwrap_or_else(|| poly.eval(q.x)) - q.y).powi(2);
+        }
+    }
+    local_sse < LOCAL_MARGIN * poly_sse
 }
 
 /// The largest distance in y between the skeleton and a fitted polynomial.

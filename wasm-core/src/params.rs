@@ -51,11 +51,25 @@ pub struct Refinements {
     /// misses it by more than `LOCAL_FIT_TRIGGER` diameters.
     #[serde(default)]
     pub local_fit: bool,
+    /// The output curve is bent onto the known start point over the stretch before the
+    /// first skeleton point, where it would otherwise be extrapolated.
+    #[serde(default)]
+    pub anchor_start: bool,
+    /// BWP: when none of the n largest lines passes near the start, a smaller line that
+    /// does is taken (`backward::StartAwareChoice`).
+    #[serde(default)]
+    pub start_aware_choice: bool,
 }
 
 impl Refinements {
     /// Every refinement on.
     pub fn all() -> Self {
-        Self { run_candidates: true, connected_candidates: true, local_fit: true }
+        Self {
+            run_candidates: true,
+            connected_candidates: true,
+            local_fit: true,
+            anchor_start: true,
+            start_aware_choice: true,
+        }
     }
 }

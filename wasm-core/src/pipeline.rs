@@ -7,7 +7,7 @@ use crate::geometry::{polyline_length, Point};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
-use crate::propagation::backward::{choose_line, merged_lines, BwpConfig};
+use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
 use crate::segmentation::{color_evidence, same_color, segment_with, ColorEvidence, Frame};
 use serde::{Deserialize, Serialize};
@@ -241,7 +241,12 @@ fn run_bwp(
         cfg.x_max,
     );
     let merged = cache.lines.entry(key).or_insert_with(|| Rc::new(merged_lines(mask, &cfg))).clone();
-    let r = choose_line((*merged).clone(), start, cfg.n_same_color, cable.seed);
+    let start_aware = s.refinements.start_aware_choice.then_some(StartAwareChoice {
+        tolerance: START_AWARE_TOLERANCE_D * s.px_per_d,
+        reach: START_AWARE_REACH_MM * s.px_per_mm,
+        min_share: START_AWARE_MIN_SHARE,
+    });
+    let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, start_aware);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
@@ -297,13 +302,22 @@ fn run_length(mask: &Mask) -> Vec<[u32; 2]> {
     out
 }
 
+/// `Refinements::start_aware_choice`: a line this close to the start (diameters) is taken
+/// from beyond the n largest when none of those is.
+const START_AWARE_TOLERANCE_D: f64 = 2.0;
+/// `Refinements::start_aware_choice`: the line must reach this close to the start's x (mm).
+const START_AWARE_REACH_MM: f64 = 15.0;
+/// `Refinements::start_aware_choice`: and hold this share of the pixels of the smallest of the n.
+const START_AWARE_MIN_SHARE: f64 = 0.4;
+
 /// `Refinements::local_fit`: the polynomial must stay within this many diameters of every skeleton point.
 const LOCAL_FIT_TRIGGER: f64 = 0.5;
 /// `Refinements::local_fit`: half the span of the local regression, diameters.
 const LOCAL_FIT_HALF_WIDTH_D: f64 = 5.0;
 
 /// The fitted curve from the start's x to the skeleton's end, cut at the analysed arc length.
-fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, local_fit: bool) -> Vec<Point> {
+fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, refinements: &Refinements) -> Vec<Point> {
+    let local_fit = refinements.local_fit;
     let half_width = LOCAL_FIT_HALF_WIDTH_D * px_per_d;
     let (Some(fit), Some(last)) = (&a.fit, a.skeleton.iter().map(|p| p.x).reduce(f64::max)) else {
         return vec![];
@@ -326,6 +340,9 @@ fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, local_fit: 
     } else {
         fit.sample(a.x_from, x1, step)
     };
+    if refinements.anchor_start {
+        anchor_at_start(&mut pts, a, cable, px_per_d);
+    }
     if let Some(limit) = cable.length_px {
         let mut acc = 0.0;
         let mut cut = pts.len();
@@ -339,6 +356,26 @@ fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, local_fit: 
         pts.truncate(cut);
     }
     pts
+}
+
+/// `Refinements::anchor_start`: the curve is only extrapolated between the start and the
+/// first skeleton point (an occluded start, or BWP lines that end before the connector); the
+/// start point is known, so that stretch is bent smoothly onto it. Offsets beyond
+/// `ANCHOR_MAX_D` diameters are left alone: the line is then more likely another cable.
+fn anchor_at_start(pts: &mut [Point], a: &Attempt, cable: &CableRequest, px_per_d: f64) {
+    const ANCHOR_MAX_D: f64 = 4.0;
+    const ANCHOR_BLEND_D: f64 = 3.0;
+    let Some(first) = pts.first().copied() else { return };
+    let offset = cable.start[1] - first.y;
+    if offset.abs() > ANCHOR_MAX_D * px_per_d {
+        return;
+    }
+    let first_skeleton = a.skeleton.iter().map(|p| p.x).fold(f64::INFINITY, f64::min).max(first.x);
+    let x_end = first_skeleton + ANCHOR_BLEND_D * px_per_d;
+    for p in pts.iter_mut().filter(|p| p.x < x_end) {
+        let t = ((p.x - first.x) / (x_end - first.x)).clamp(0.0, 1.0);
+        p.y += offset * (1.0 - t * t * (3.0 - 2.0 * t));
+    }
 }
 
 fn to_arr(p: &[Point]) -> Vec<[f64; 2]> {
@@ -439,7 +476,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
     };
     match best {
         Some((_, it, a)) => {
-            let polyline = output_polyline(&a, cable, s.px_per_d, s.refinements.local_fit);
+            let polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
             let status = if polyline.len() < 2 {
                 Status::Failed
             } else if accepted {
@@ -475,4 +512,54 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
 pub fn estimate_length(e: &CableEstimate) -> f64 {
     let pts: Vec<Point> = e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect();
     polyline_length(&pts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn attempt(skeleton: Vec<Point>, fit: Polynomial, x_from: f64) -> Attempt {
+        Attempt {
+            skeleton,
+            fit: Some(fit),
+            x_from,
+            success: true,
+            init_ok: true,
+            mp: 0,
+            mpc: 0,
+            captured: 0,
+            start_error: None,
+            windows: vec![],
+            lines: vec![],
+        }
+    }
+
+    fn request(start: [f64; 2]) -> CableRequest {
+        CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1 }
+    }
+
+    #[test]
+    fn anchor_bends_the_extrapolated_stretch_onto_the_start_and_leaves_the_rest() {
+        // Skeleton from x = 40 (the first 40 px occluded), fitted line y = 50; the start is at y = 56.
+        let skeleton: Vec<Point> = (0..20).map(|i| Point::new(40.0 + 8.0 * i as f64, 50.0)).collect();
+        let fit = fitting::fit_order(&skeleton, 1).unwrap();
+        let a = attempt(skeleton, fit, 0.0);
+        let cable = request([0.0, 56.0]);
+        let plain = output_polyline(&a, &cable, 4.0, &Refinements::default());
+        let anchored = output_polyline(&a, &cable, 4.0, &Refinements { anchor_start: true, ..Refinements::default() });
+        assert!((plain[0].y - 50.0).abs() < 1e-6);
+        assert!((anchored[0].y - 56.0).abs() < 1e-6, "starts at the start point");
+        let y_at =
+            |pts: &[Point], x: f64| pts.iter().min_by(|p, q| (p.x - x).abs().total_cmp(&(q.x - x).abs())).unwrap().y;
+        assert!(y_at(&anchored, 20.0) > 50.0 && y_at(&anchored, 20.0) < 56.0, "blends over the gap");
+        assert!((y_at(&anchored, 60.0) - 50.0).abs() < 1e-6, "beyond the first skeleton point + 3 D: unchanged");
+        // An offset of more than 4 D is another cable's line: no anchoring.
+        let far = output_polyline(
+            &a,
+            &request([0.0, 70.0]),
+            4.0,
+            &Refinements { anchor_start: true, ..Refinements::default() },
+        );
+        assert!((far[0].y - 50.0).abs() < 1e-6);
+    }
 }

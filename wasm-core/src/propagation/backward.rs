@@ -124,6 +124,27 @@ pub fn merged_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<MergedLine> {
 /// Algorithm 2, lines 64–66: of the n merged lines with most pixels (FL), the one whose
 /// fit passes closest to the theoretical start at its x.
 pub fn choose_line(merged: Vec<MergedLine>, start: Point, n_same_color: usize, seed: u64) -> BwpResult {
+    choose_line_with(merged, start, n_same_color, seed, None)
+}
+
+/// Beyond the paper (`Refinements::start_aware_choice`): when none of the n largest lines
+/// passes within `tolerance` px of the start, the largest line further down the list that
+/// does (and reaches to within `reach` px of the start's x) is taken instead. Repeated
+/// colours and same-coloured clutter otherwise hand the cable a neighbour's line.
+#[derive(Debug, Clone, Copy)]
+pub struct StartAwareChoice {
+    pub tolerance: f64,
+    pub reach: f64,
+    pub min_share: f64,
+}
+
+pub fn choose_line_with(
+    merged: Vec<MergedLine>,
+    start: Point,
+    n_same_color: usize,
+    seed: u64,
+    start_aware: Option<StartAwareChoice>,
+) -> BwpResult {
     let mut best: Option<(f64, usize, Polynomial)> = None;
     for (k, m) in merged.iter().enumerate().take(n_same_color) {
         let Some(fit) = fit_cross_validated(&m.points, seed) else {
@@ -132,6 +153,31 @@ pub fn choose_line(merged: Vec<MergedLine>, start: Point, n_same_color: usize, s
         let err = (fit.eval(start.x) - start.y).abs();
         if best.as_ref().is_none_or(|(e, _, _)| err < *e) {
             best = Some((err, k, fit));
+        }
+    }
+    if let Some(rule) = start_aware {
+        if best.as_ref().is_none_or(|(e, _, _)| *e > rule.tolerance) {
+            // Not a fragment: at least `min_share` of the pixels of the smallest of the n.
+            let smallest = merged.iter().take(n_same_color).map(|m| m.captured_count).min().unwrap_or(0);
+            let min_pixels = (smallest as f64 * rule.min_share).ceil() as usize;
+            for (k, m) in merged.iter().enumerate().skip(n_same_color) {
+                if m.captured_count < min_pixels {
+                    break; // sorted by pixels: the rest are smaller still
+                }
+                let reaches =
+                    m.points.iter().map(|p| (p.x - start.x).abs()).fold(f64::INFINITY, f64::min) <= rule.reach;
+                if !reaches {
+                    continue;
+                }
+                let Some(fit) = fit_cross_validated(&m.points, seed) else {
+                    continue;
+                };
+                let err = (fit.eval(start.x) - start.y).abs();
+                if err <= rule.tolerance {
+                    best = Some((err, k, fit));
+                    break;
+                }
+            }
         }
     }
     match best {
@@ -195,6 +241,32 @@ mod tests {
                 assert!((fit.eval(x) - f(x)).abs() < 3.0, "x {x}: {} vs {}", fit.eval(x), f(x));
             }
         }
+    }
+
+    #[test]
+    fn start_aware_choice_passes_over_a_larger_line_away_from_the_start() {
+        // One cable of this colour (n = 1) from y = 30, and a longer same-coloured stroke
+        // elsewhere that holds more pixels.
+        let cable = |x: f64| 30.0 + 0.05 * x;
+        let stroke = |x: f64| 90.0 - 0.02 * x;
+        let mut m = Mask::new(300, 120);
+        draw(&mut m, 0, 200, 4.0, cable);
+        draw(&mut m, 0, 300, 6.0, stroke);
+        let c = bwp_cfg(300, 1);
+        let start = Point::new(0.0, 30.0);
+        let plain = choose_line(merged_lines(&m, &c), start, 1, 1);
+        assert!(plain.start_error > 20.0, "the paper's rule takes the stroke");
+        let rule = StartAwareChoice { tolerance: 8.0, reach: 30.0, min_share: 0.4 };
+        let aware = choose_line_with(merged_lines(&m, &c), start, 1, 1, Some(rule));
+        let (_, fit) = aware.chosen.unwrap();
+        assert!(aware.start_error < 3.0);
+        assert!((fit.eval(150.0) - cable(150.0)).abs() < 2.0);
+        // A fragment (under 40 % of the pixels) near the start is not taken.
+        let mut m2 = Mask::new(300, 120);
+        draw(&mut m2, 0, 30, 4.0, cable);
+        draw(&mut m2, 0, 300, 6.0, stroke);
+        let r = choose_line_with(merged_lines(&m2, &c), start, 1, 1, Some(rule));
+        assert!(r.start_error > 20.0);
     }
 
     #[test]
