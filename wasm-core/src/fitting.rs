@@ -164,14 +164,13 @@ pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64
     let idx = shuffled(points.len(), seed);
     let (mut poly_sse, mut local_sse) = (0.0, 0.0);
     for fold in 0..FOLDS {
-        let (test, train): (Vec<(usize, usize)>, Vec<(usize, usize)>) =
-            idx.iter().copied().enumerate().partition(|(k, _)| k % FOLDS == fold);
-        let train: Vec<Point> = train.iter().map(|&(_, i)| points[i]).collect();
+        let in_test = |k: usize| k % FOLDS == fold;
+        let train: Vec<Point> = idx.iter().enumerate().filter(|&(k, _)| !in_test(k)).map(|(_, &i)| points[i]).collect();
+        let test: Vec<Point> = idx.iter().enumerate().filter(|&(k, _)| in_test(k)).map(|(_, &i)| points[i]).collect();
         let Some(poly) = fit_with(&train, order.min(train.len().saturating_sub(1)), x_center, x_scale, x_range) else {
             return false;
         };
-        for &(_, i) in &test {
-            let q = points[i];
+        for q in test {
             poly_sse += (poly.eval(q.x) - q.y).powi(2);
             local_sse += (local_eval(&train, q.x, half_width).unwrap_or_else(|| poly.eval(q.x)) - q.y).powi(2);
         }
