@@ -56,8 +56,22 @@ describe('driver on synthetic scenes', () => {
   it('records the critique history per cable and reports progress per cable', async () => {
     const sc = await renderScene(easy);
     const seen: string[] = [];
-    const { result } = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 3, onProgress: (p) => seen.push(`${p.done}/${p.total}`) });
+    const iterations: { id: string; iteration: number; problem: string; action: string }[] = [];
+    const { result } = estimateHarness(deps, sc.photo, sc.spec, {
+      algorithm: 'bwp',
+      critique: true,
+      pxPerD: 3,
+      onProgress: (p) => seen.push(`${p.done}/${p.total}`),
+      onIteration: (p) => iterations.push(p),
+    });
     expect(seen).toEqual(['1/5', '2/5', '3/5', '4/5', '5/5']);
+    // Every iteration is reported as it ends, with the problem and action the history records.
+    for (const c of result.cables) {
+      const mine = iterations.filter((i) => i.id === c.id);
+      expect(mine.map((i) => i.iteration)).toEqual(c.history!.map((_, k) => k + 1));
+      expect(mine.map((i) => i.problem || null)).toEqual(c.history!.map((h) => h.problem));
+      expect(mine.map((i) => i.action || null)).toEqual(c.history!.map((h) => h.action));
+    }
     for (const c of result.cables) {
       expect(c.history!.length).toBe(c.iterations);
       expect(c.iterations).toBeGreaterThanOrEqual(1);

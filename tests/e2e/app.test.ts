@@ -250,6 +250,8 @@ describe('browser app', () => {
     await page.getByTestId('run').click();
     await expect.poll(() => page.getByTestId('cancel').isEnabled(), WAIT).toBe(true);
 
+    // Progress arrives per critique iteration, not only per cable.
+    await expect.poll(() => page.getByTestId('progress-text').textContent(), { timeout: 60_000 }).toMatch(/^cable \d+ \/ 11 \(c\d+\): iteration \d/);
     // While the worker estimates, the page handles a click and paints frames.
     const zoomBefore = await page.locator('#zoom-level').textContent();
     await page.getByTestId('zoom-in').click();

@@ -1,9 +1,17 @@
 //! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
-use crate::pipeline::{estimate_cable, CableRequest, Cache, EngineSettings};
+use crate::pipeline::{estimate_cable_observed, CableRequest, Cache, EngineSettings};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen]
+extern "C" {
+    /// A JS object with `iteration(problem, action)`, called after every critique iteration.
+    pub type IterationSink;
+    #[wasm_bindgen(method)]
+    fn iteration(this: &IterationSink, problem: &str, action: &str);
+}
 
 fn err(msg: impl std::fmt::Display) -> JsError {
     JsError::new(&msg.to_string())
@@ -97,13 +105,24 @@ impl Engine {
         Ok(Engine { frame, settings, cache: Cache::default() })
     }
 
-    /// Estimates one cable; returns the `CableEstimate` as JSON.
-    pub fn estimate_cable(&mut self, cable_json: &str) -> Result<String, JsError> {
+    /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
+    /// told about each critique iteration as it ends.
+    pub fn estimate_cable(&mut self, cable_json: &str, progress: Option<IterationSink>) -> Result<String, JsError> {
         let cable: CableRequest = serde_json::from_str(cable_json).map_err(|e| err(format!("cable request: {e}")))?;
         if !(cable.start[0].is_finite() && cable.start[1].is_finite()) {
             return Err(err(format!("cable {}: start point is not finite", cable.id)));
         }
-        let est = estimate_cable(&self.frame, &cable, &self.settings, &mut self.cache);
+        let mut report = |r: &crate::pipeline::IterationRecord| {
+            if let Some(sink) = &progress {
+                // The names the result JSON uses ("P1", "A1.1").
+                let name =
+                    |v: serde_json::Result<String>| v.map(|s| s.trim_matches('"').to_string()).unwrap_or_default();
+                let problem = r.problem.map(|p| name(serde_json::to_string(&p))).unwrap_or_default();
+                let action = r.action.map(|a| name(serde_json::to_string(&a))).unwrap_or_default();
+                sink.iteration(&problem, &action);
+            }
+        };
+        let est = estimate_cable_observed(&self.frame, &cable, &self.settings, &mut self.cache, &mut report);
         serde_json::to_string(&est).map_err(err)
     }
 }

@@ -389,6 +389,18 @@ fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
 
 /// Estimates one cable (Fig. 2), with or without the self-critique.
 pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, cache: &mut Cache) -> CableEstimate {
+    estimate_cable_observed(frame, cable, s, cache, &mut |_| {})
+}
+
+/// As [`estimate_cable`], telling `on_iteration` about every critique iteration as it ends
+/// (the app shows progress per iteration).
+pub fn estimate_cable_observed(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> CableEstimate {
     let n_same_color = cables_of_color(cable.color, &s.all_colors);
     let mut params = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
     let max_iter = if s.critique { critique::MAX_ITERATIONS } else { 1 };
@@ -444,6 +456,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
             // The critique accepts: this iteration is the answer.
             best = Some((q, it, attempt));
             accepted = true;
+            on_iteration(&record);
             iterations.push(record);
             break;
         }
@@ -462,6 +475,7 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
                 params = critique::apply(action, &base, s.px_per_d);
             }
         }
+        on_iteration(&record);
         iterations.push(record);
     }
 

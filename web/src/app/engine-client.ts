@@ -13,7 +13,7 @@ export interface DecodedPhoto {
   rgba: Uint8ClampedArray;
 }
 
-export type Progress = Extract<FromWorker, { type: 'progress' }>;
+export type Progress = Extract<FromWorker, { type: 'progress' } | { type: 'iteration' }>;
 
 export class EngineError extends Error {
   constructor(
@@ -48,7 +48,7 @@ export class EngineClient {
       if (m.type === 'error' && m.job === -1) return failReady(new EngineError(m.message));
       const p = this.pending.get(m.job);
       if (!p) return;
-      if (m.type === 'progress') return p.onProgress?.(m);
+      if (m.type === 'progress' || m.type === 'iteration') return p.onProgress?.(m);
       this.pending.delete(m.job);
       if (m.type === 'error') p.reject(new EngineError(m.message, m.field));
       else p.resolve(m);

@@ -486,6 +486,12 @@ async function runEstimate(): Promise<void> {
   say('');
   try {
     const out = await engine.estimate(spec, options, (p) => {
+      if (p.type === 'iteration') {
+        // Within a cable: a sixth of the bar per critique iteration (at most 6, Section 3.4).
+        progress.value = p.index + Math.min(p.iteration, 6) / 6;
+        $('progress-text').textContent = `cable ${p.index + 1} / ${p.total} (${p.id}): iteration ${p.iteration}${p.problem ? `, ${p.problem} → ${p.action || 'no action'}` : ', no problem found'}`;
+        return;
+      }
       progress.value = p.done;
       $('progress-text').textContent = `cable ${p.done} / ${p.total}: ${p.id} ${p.status} after ${p.iterations} iteration(s)`;
     });

@@ -3,7 +3,7 @@
 import type { HarnessSpec } from '../contract/types.ts';
 import type { EstimateOptions, EstimateOutput } from '../engine/driver.ts';
 
-export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'shouldCancel'>;
+export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'onIteration' | 'shouldCancel'>;
 
 export type ToWorker =
   /** Decodes a photo (EXIF orientation applied, in WASM: the same pixels as the command line) and keeps it for estimation. */
@@ -14,5 +14,7 @@ export type FromWorker =
   | { type: 'ready' }
   | { type: 'decoded'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
   | { type: 'progress'; job: number; done: number; total: number; id: string; status: string; iterations: number }
+  /** A critique iteration of cable number `index` (0-based) has ended. */
+  | { type: 'iteration'; job: number; index: number; total: number; id: string; iteration: number; problem: string; action: string }
   | { type: 'result'; job: number; output: EstimateOutput }
   | { type: 'error'; job: number; message: string; field?: string };

@@ -52,9 +52,11 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
     } else if (msg.type === 'estimate') {
       if (!photo) throw new Error('no photo is loaded');
+      const total = msg.spec.cables.length - new Set(msg.spec.exclude ?? []).size;
       const output = estimateHarness(engine, photo, msg.spec, {
         ...msg.options,
         onProgress: (p) => post({ type: 'progress', job: msg.job, ...p }),
+        onIteration: (p) => post({ type: 'iteration', job: msg.job, total, ...p }),
       });
       post({ type: 'result', job: msg.job, output }, output.debug ? [output.debug.edges.buffer as ArrayBuffer] : []);
     }

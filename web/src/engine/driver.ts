@@ -13,7 +13,7 @@ export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => {
-    estimate_cable(cable: string): string;
+    estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
     free(): void;
   };
 }
@@ -45,6 +45,8 @@ export interface EstimateOptions {
   /** Changes beyond the paper (default: none, the paper's method). */
   refinements?: Partial<Refinements>;
   onProgress?: (p: { done: number; total: number; id: string; status: CableResult['status']; iterations: number }) => void;
+  /** After every critique iteration of a cable (problem and action empty when none). */
+  onIteration?: (p: { id: string; index: number; iteration: number; problem: string; action: string }) => void;
   /** Checked between cables; true stops the run with CancelledError. */
   shouldCancel?: () => boolean;
 }
@@ -167,7 +169,11 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       let est: CoreEstimate;
       const tc = performance.now();
       try {
-        est = JSON.parse(engine.estimate_cable(JSON.stringify(request))) as CoreEstimate;
+        let iteration = 0;
+        const sink = options.onIteration
+          ? { iteration: (problem: string, action: string) => options.onIteration!({ id: c.id, index: k, iteration: ++iteration, problem, action }) }
+          : null;
+        est = JSON.parse(engine.estimate_cable(JSON.stringify(request), sink)) as CoreEstimate;
       } catch (e) {
         cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: (e as Error).message });
         options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: 'failed', iterations: 0 });
