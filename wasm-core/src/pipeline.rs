@@ -125,6 +125,25 @@ struct Attempt {
     lines: Vec<Vec<Point>>,
 }
 
+/// A kept invented tail (it reached the working frame's end) may run past the photo's own
+/// border when the frame is rotated: the part outside the photo is not the cable.
+fn drop_invented_outside_photo(r: &mut crate::propagation::forward::Propagation, frame: &Frame) {
+    let Some(valid) = &frame.valid else { return };
+    let inside = |p: &Point| {
+        let (x, y) = (p.x.round(), p.y.round());
+        x >= 0.0
+            && y >= 0.0
+            && (x as usize) < frame.width
+            && (y as usize) < frame.height
+            && valid[y as usize * frame.width + x as usize]
+    };
+    while r.points.len() > 1 && r.invented.last() == Some(&true) && !inside(r.points.last().expect("non-empty")) {
+        r.points.pop();
+        r.invented.pop();
+        r.windows.pop();
+    }
+}
+
 fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
     let theoretical = Point::new(cable.start[0], cable.start[1]);
     let x_stop = (frame.width - 1) as f64;
@@ -149,12 +168,14 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         mpc_max: p.mpc_max,
         direction: 1.0,
         x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
+        x_stop_is_border: start.x + cable.length_px.unwrap_or(f64::INFINITY) >= x_stop,
         max_arc: cable.length_px.unwrap_or(f64::INFINITY),
         max_turn_deg: MAX_TURN_DEG,
         cable_width: s.px_per_d,
         refinements: s.refinements,
     };
-    let r = propagate(mask, start, &cfg);
+    let mut r = propagate(mask, start, &cfg);
+    drop_invented_outside_photo(&mut r, frame);
     let fit = fit_cross_validated(&r.points, cable.seed);
     Attempt {
         fit,
@@ -224,6 +245,7 @@ fn run_bwp(
             mpc_max: p.mpc_max,
             direction: -1.0,
             x_stop: frame.x_min as f64,
+            x_stop_is_border: true,
             max_arc: f64::INFINITY,
             max_turn_deg: MAX_TURN_DEG,
             cable_width: s.px_per_d,

@@ -36,6 +36,9 @@ pub struct PropagationConfig {
     pub direction: f64,
     /// x at which the analysed region ends (image end or connector column).
     pub x_stop: f64,
+    /// `x_stop` is the image border or the connector (not a length limit): invented points
+    /// that reach it bridge an occlusion there and are kept.
+    pub x_stop_is_border: bool,
     /// Maximum arc length to follow, px (`length_mm`).
     pub max_arc: f64,
     /// A turn larger than this between steps is replaced by the direction point (authors' code: 40°).
@@ -333,8 +336,14 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         out.invented.push(invented);
     }
 
-    // Points invented after the last evidence are an extrapolation, not the cable.
-    while out.points.len() > 1 && *out.invented.last().expect("non-empty") {
+    // Points invented after the last evidence are an extrapolation, not the cable, unless
+    // they carried the propagation to the far end of the image (not its top or bottom, where
+    // a lost propagation drifts to): then they bridge an occlusion there (Section 3.2 keeps
+    // invented points through occlusions).
+    let last = *out.points.last().expect("start point");
+    let reached_end =
+        cfg.x_stop_is_border && out.stop == Some(StopReason::ImageEnd) && cfg.direction * (cfg.x_stop - last.x) < 1.0;
+    while !reached_end && out.points.len() > 1 && *out.invented.last().expect("non-empty") {
         out.points.pop();
         out.invented.pop();
         out.windows.pop();
@@ -374,6 +383,7 @@ pub(crate) mod tests {
             mpc_max: 5,
             direction: 1.0,
             x_stop: (w - 1) as f64,
+            x_stop_is_border: true,
             max_arc: f64::INFINITY,
             max_turn_deg: 40.0,
             cable_width: 4.0,
@@ -429,6 +439,23 @@ pub(crate) mod tests {
         let last = r.points.last().unwrap();
         assert!(last.x <= 100.0 && last.x >= 90.0, "last {last:?}");
         assert!(!r.invented.last().unwrap());
+    }
+
+    #[test]
+    fn keeps_the_invented_points_that_bridge_an_occlusion_at_the_image_end() {
+        // The cable is hidden over its last 20 px, up to the image border.
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 0, 180, 4.0, |_| 30.0);
+        let r = propagate(&m, Point::new(2.0, 30.0), &cfg(200));
+        assert_eq!(r.stop, Some(StopReason::ImageEnd));
+        assert!(*r.invented.last().unwrap());
+        assert!(r.points.last().unwrap().x >= 198.0);
+        // The same when x_stop is only a length limit: the tail is an extrapolation, dropped.
+        let mut c = cfg(200);
+        c.x_stop_is_border = false;
+        let r = propagate(&m, Point::new(2.0, 30.0), &c);
+        assert!(!r.invented.last().unwrap());
+        assert!(r.points.last().unwrap().x <= 180.0);
     }
 
     #[test]
