@@ -55,3 +55,41 @@ mod tests {
         assert!((polyline_length(&p) - 7.0).abs() < 1e-12);
     }
 }
+
+/// `x.round() as i64` without the libm call `f64::round` becomes in WASM (which has no
+/// round-half-away-from-zero instruction): the same value for every finite x.
+#[inline]
+pub fn round_i64(x: f64) -> i64 {
+    let t = x.trunc();
+    (if (x - t).abs() >= 0.5 { t + x.signum() } else { t }) as i64
+}
+
+#[cfg(test)]
+mod round_tests {
+    use super::round_i64;
+
+    #[test]
+    fn round_i64_matches_f64_round() {
+        for x in [
+            -3.5,
+            -2.5,
+            -2.4999,
+            -0.5,
+            -0.49999999999999994,
+            0.0,
+            0.49999999999999994,
+            0.5,
+            1.5,
+            2.5,
+            1e15 + 0.5,
+            123.456,
+        ] {
+            assert_eq!(round_i64(x), x.round() as i64, "{x}");
+        }
+        let mut v = 0.123_f64;
+        for _ in 0..10_000 {
+            v = (v * 7.31).rem_euclid(2000.0) - 1000.0;
+            assert_eq!(round_i64(v), v.round() as i64, "{v}");
+        }
+    }
+}

@@ -72,16 +72,23 @@ pub fn remove_repeated_lines(mut lines: Vec<Line>) -> Vec<Line> {
     for l in lines {
         counts.clear();
         counts.resize(kept.len(), 0);
-        for &px in &l.captured {
-            let mut n = head[px as usize];
-            while n != NONE {
-                let (owner, next) = nodes[n as usize];
+        let n = l.captured.len().max(1) as f64;
+        // The smallest shared count that makes the line a repeat: stop counting there.
+        let repeat_at = (REPEATED_SHARE * n).ceil() as u32;
+        let mut repeated = false;
+        'pixels: for &px in &l.captured {
+            let mut node = head[px as usize];
+            while node != NONE {
+                let (owner, next) = nodes[node as usize];
                 counts[owner as usize] += 1;
-                n = next;
+                if counts[owner as usize] >= repeat_at && (counts[owner as usize] as f64) / n >= REPEATED_SHARE {
+                    repeated = true;
+                    break 'pixels;
+                }
+                node = next;
             }
         }
-        let n = l.captured.len().max(1) as f64;
-        if counts.iter().all(|&c| (c as f64) / n < REPEATED_SHARE) {
+        if !repeated {
             let k = kept.len() as u32;
             for &px in &l.captured {
                 nodes.push((k, head[px as usize]));

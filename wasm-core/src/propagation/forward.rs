@@ -3,7 +3,7 @@
 //! direction point. BWP reuses it with `direction = -1` (the paper mirrors the image;
 //! stepping towards −x is the same thing without the copy).
 
-use crate::geometry::{angle_diff, Point};
+use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
 use crate::params::Refinements;
 use serde::Serialize;
@@ -156,8 +156,8 @@ struct WindowReach {
 
 impl WindowReach {
     fn contains(&self, c: &Point, p: (i64, i64), hh: i64, dir: i64) -> bool {
-        let k = dir * (c.x.round() as i64 - p.0);
-        let r = c.y.round() as i64 - p.1 + hh;
+        let k = dir * (round_i64(c.x) - p.0);
+        let r = round_i64(c.y) - p.1 + hh;
         k >= 0 && k < self.width && r >= 0 && r <= 2 * hh && self.seen[(r * self.width + k) as usize]
     }
 }
@@ -209,7 +209,7 @@ fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
     (1..=n)
         .filter(|&i| {
             let t = i as f64 / n as f64;
-            mask.get((a.x + t * (b.x - a.x)).round() as i64, (a.y + t * (b.y - a.y)).round() as i64)
+            mask.get(round_i64(a.x + t * (b.x - a.x)), round_i64(a.y + t * (b.y - a.y)))
         })
         .count()
 }
@@ -256,7 +256,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
 
     loop {
         let p = *out.points.last().expect("start point");
-        let pi = (p.x.round() as i64, p.y.round() as i64);
+        let pi = (round_i64(p.x), round_i64(p.y));
         let ahead = cfg.direction * (cfg.x_stop - p.x);
         if ahead < 1.0 || pi.1 <= 0 || pi.1 >= mask.height as i64 - 1 {
             out.stop = Some(StopReason::ImageEnd);
@@ -322,7 +322,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
             break;
         }
         // Captured pixels: the window's columns between the two points.
-        let (x_lo, x_hi) = if dir > 0 { (pi.0 + 1, next.x.round() as i64) } else { (next.x.round() as i64, pi.0 - 1) };
+        let (x_lo, x_hi) = if dir > 0 { (pi.0 + 1, round_i64(next.x)) } else { (round_i64(next.x), pi.0 - 1) };
         for x in x_lo..=x_hi {
             for y in pi.1 - hh..=pi.1 + hh {
                 if mask.get(x, y) {
