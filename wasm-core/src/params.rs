@@ -59,6 +59,10 @@ pub struct Refinements {
     /// does is taken (`backward::StartAwareChoice`).
     #[serde(default)]
     pub start_aware_choice: bool,
+    /// Algorithm 1's thr2 also rejects pixels closer to one of the background's own colours
+    /// (`segmentation::background_palette`) than to the cable's.
+    #[serde(default)]
+    pub background_colors: bool,
 }
 
 impl Refinements {
@@ -70,6 +74,7 @@ impl Refinements {
             local_fit: true,
             anchor_start: true,
             start_aware_choice: true,
+            background_colors: true,
         }
     }
 }

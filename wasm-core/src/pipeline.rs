@@ -9,7 +9,7 @@ use crate::mask::Mask;
 use crate::params::{Params, Refinements};
 use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
-use crate::segmentation::{color_evidence, same_color, segment_with, ColorEvidence, Frame};
+use crate::segmentation::{background_palette, color_evidence, same_color, segment_with, ColorEvidence, Frame};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -197,6 +197,8 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
 /// the mask alone, reuse them; results are identical to recomputing.
 #[derive(Default)]
 pub struct Cache {
+    /// `Refinements::background_colors`: the background's colours, once per image.
+    background: Option<Vec<[u8; 3]>>,
     evidence: HashMap<ColorKey, Rc<ColorEvidence>>,
     masks: HashMap<(ColorKey, [u64; 3]), Rc<Mask>>,
     lines: HashMap<(ColorKey, [u64; 7], usize), Rc<Vec<MergedLine>>>,
@@ -217,11 +219,13 @@ impl Cache {
         // A2.2 / A3.3 raise thr1 by 1.2 at most once per iteration.
         let initial = s.initial.map_or(Params::initial(s.px_per_d).thr1, |i| i.thr1);
         let limit = initial * 1.2f64.powi(critique::MAX_ITERATIONS as i32) + 1.0;
-        let ev = self
-            .evidence
-            .entry(color)
-            .or_insert_with(|| Rc::new(color_evidence(frame, color, &s.all_colors, limit)))
-            .clone();
+        let others: Vec<[u8; 3]> = if s.refinements.background_colors {
+            let bg = self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d));
+            s.all_colors.iter().chain(bg.iter()).copied().collect()
+        } else {
+            s.all_colors.clone()
+        };
+        let ev = self.evidence.entry(color).or_insert_with(|| Rc::new(color_evidence(frame, color, &others, limit))).clone();
         let m = Rc::new(segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d));
         self.masks.insert(key, m.clone());
         m

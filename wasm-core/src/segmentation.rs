@@ -57,6 +57,68 @@ pub fn color_filter(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1:
     out
 }
 
+/// Beyond the paper (`Refinements::background_colors`): the main colours of the background,
+/// to be rejected by thr2 like another harness colour (Algorithm 1, line 17). Pixels more
+/// than one diameter from any edge cannot be inside a cable (a cable is one diameter wide,
+/// between two edges), so they sample the background; a deterministic k-means (k ≤ 5,
+/// farthest-point start) gives its colours, each kept when it holds ≥ 3 % of the samples.
+pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
+    const K: usize = 5;
+    const MAX_SAMPLES: usize = 20_000;
+    const MIN_SHARE: f64 = 0.03;
+    let far = px_per_d as f32;
+    let candidates: Vec<usize> = (0..frame.width * frame.height)
+        .filter(|&i| i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i]))
+        .collect();
+    if candidates.len() < 100 {
+        return vec![];
+    }
+    let stride = candidates.len().div_ceil(MAX_SAMPLES);
+    let samples: Vec<[f64; 3]> = candidates
+        .iter()
+        .step_by(stride)
+        .map(|&i| [frame.rgb[3 * i] as f64, frame.rgb[3 * i + 1] as f64, frame.rgb[3 * i + 2] as f64])
+        .collect();
+    let mean = samples.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / samples.len() as f64);
+    let mut centres = vec![mean];
+    while centres.len() < K {
+        let far_point = samples
+            .iter()
+            .max_by(|a, b| nearest(&centres, a).1.total_cmp(&nearest(&centres, b).1))
+            .copied()
+            .expect("samples");
+        if nearest(&centres, &far_point).1 < SAME_COLOR_TOLERANCE {
+            break;
+        }
+        centres.push(far_point);
+    }
+    let mut counts = vec![0usize; centres.len()];
+    for _ in 0..10 {
+        let mut sums = vec![[0.0; 3]; centres.len()];
+        counts.iter_mut().for_each(|c| *c = 0);
+        for p in &samples {
+            let (k, _) = nearest(&centres, p);
+            counts[k] += 1;
+            (0..3).for_each(|c| sums[k][c] += p[c]);
+        }
+        for (k, c) in centres.iter_mut().enumerate() {
+            if counts[k] > 0 {
+                *c = sums[k].map(|v| v / counts[k] as f64);
+            }
+        }
+    }
+    centres
+        .iter()
+        .zip(&counts)
+        .filter(|(_, &n)| n as f64 >= MIN_SHARE * samples.len() as f64)
+        .map(|(c, _)| c.map(|v| v.round().clamp(0.0, 255.0) as u8))
+        .collect()
+}
+
+fn nearest(centres: &[[f64; 3]], p: &[f64; 3]) -> (usize, f64) {
+    centres.iter().enumerate().map(|(k, c)| (k, rgb_dif(*p, *c))).min_by(|a, b| a.1.total_cmp(&b.1)).expect("a centre")
+}
+
 /// What the colour filter needs from each pixel for one reference colour, computed once:
 /// the largest channel difference (tested against thr1) and the ratio of the distance to
 /// the reference over the distance to the closest other harness colour (tested against
@@ -154,6 +216,32 @@ mod tests {
             }
         }
         Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 0 }
+    }
+
+    #[test]
+    fn background_palette_finds_the_background_and_not_the_cables() {
+        // A grey background with two blocks of a second colour, and a thin red cable with edges around it.
+        let (w, h) = (120, 80);
+        let mut rgb = vec![0u8; w * h * 3];
+        let mut edge_dist = vec![100.0f32; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                let c: [u8; 3] = if (38..42).contains(&y) {
+                    [200, 30, 30]
+                } else if x > 80 {
+                    [40, 90, 160]
+                } else {
+                    [190, 190, 185]
+                };
+                rgb[3 * i..3 * i + 3].copy_from_slice(&c);
+                edge_dist[i] = (y as f32 - 37.5).abs().min((y as f32 - 42.5).abs());
+            }
+        }
+        let f = Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 0 };
+        let mut p = background_palette(&f, 4.0);
+        p.sort();
+        assert_eq!(p, vec![[40, 90, 160], [190, 190, 185]]);
     }
 
     #[test]
