@@ -63,6 +63,10 @@ pub struct Refinements {
     /// (`segmentation::background_palette`) than to the cable's.
     #[serde(default)]
     pub background_colors: bool,
+    /// BWP succeeds only when its line also reaches 70 % of the analysed length, so the
+    /// critique retunes lines that stop early.
+    #[serde(default)]
+    pub bwp_reach: bool,
 }
 
 impl Refinements {
@@ -75,6 +79,7 @@ impl Refinements {
             anchor_start: true,
             start_aware_choice: true,
             background_colors: true,
+            bwp_reach: true,
         }
     }
 }

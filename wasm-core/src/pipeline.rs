@@ -225,7 +225,8 @@ impl Cache {
         } else {
             s.all_colors.clone()
         };
-        let ev = self.evidence.entry(color).or_insert_with(|| Rc::new(color_evidence(frame, color, &others, limit))).clone();
+        let ev =
+            self.evidence.entry(color).or_insert_with(|| Rc::new(color_evidence(frame, color, &others, limit))).clone();
         let m = Rc::new(segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d));
         self.masks.insert(key, m.clone());
         m
@@ -277,7 +278,12 @@ fn run_bwp(
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
         Some((line, fit)) => Attempt {
-            success: r.start_error <= tolerance,
+            // Beyond the paper (`Refinements::bwp_reach`): like FWP's success (Section 3.2,
+            // 70 % of the analysed length), the line must also reach that far.
+            success: r.start_error <= tolerance
+                && (!s.refinements.bwp_reach
+                    || line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x
+                        >= 0.7 * (x_max - start.x)),
             init_ok: true,
             mp: line.invented.iter().filter(|&&v| v).count() as u32,
             mpc: 0,

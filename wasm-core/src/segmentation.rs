@@ -68,7 +68,9 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
     const MIN_SHARE: f64 = 0.03;
     let far = px_per_d as f32;
     let candidates: Vec<usize> = (0..frame.width * frame.height)
-        .filter(|&i| i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i]))
+        .filter(|&i| {
+            i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i])
+        })
         .collect();
     if candidates.len() < 100 {
         return vec![];
@@ -79,7 +81,8 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
         .step_by(stride)
         .map(|&i| [frame.rgb[3 * i] as f64, frame.rgb[3 * i + 1] as f64, frame.rgb[3 * i + 2] as f64])
         .collect();
-    let mean = samples.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / samples.len() as f64);
+    let mean =
+        samples.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / samples.len() as f64);
     let mut centres = vec![mean];
     while centres.len() < K {
         let far_point = samples

@@ -59,9 +59,10 @@ export interface Refinements {
   anchor_start: boolean;
   start_aware_choice: boolean;
   background_colors: boolean;
+  bwp_reach: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true };
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
@@ -145,7 +146,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, anchor_start: false, start_aware_choice: false, background_colors: false, ...options.refinements },
+    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, anchor_start: false, start_aware_choice: false, background_colors: false, bwp_reach: false, ...options.refinements },
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
