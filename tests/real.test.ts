@@ -24,7 +24,7 @@ const FLOORS = [
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 14 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
   { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 13 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 14 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 15 },
 ] as const;
 
 describe.skipIf(!present)('shared real photos', () => {

@@ -67,6 +67,10 @@ pub struct Refinements {
     /// critique retunes lines that stop early.
     #[serde(default)]
     pub bwp_reach: bool,
+    /// BWP: a line that ends short of the image border is continued forward through an
+    /// occlusion when that reaches the border (`pipeline::extend_to_border`).
+    #[serde(default)]
+    pub extend_to_border: bool,
 }
 
 impl Refinements {
@@ -80,6 +84,7 @@ impl Refinements {
             start_aware_choice: true,
             background_colors: true,
             bwp_reach: true,
+            extend_to_border: true,
         }
     }
 }

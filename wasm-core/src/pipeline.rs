@@ -277,24 +277,31 @@ fn run_bwp(
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
-        Some((line, fit)) => Attempt {
-            // Beyond the paper (`Refinements::bwp_reach`): like FWP's success (Section 3.2,
-            // 70 % of the analysed length), the line must also reach that far.
-            success: r.start_error <= tolerance
-                && (!s.refinements.bwp_reach
-                    || line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x
-                        >= 0.7 * (x_max - start.x)),
-            init_ok: true,
-            mp: line.invented.iter().filter(|&&v| v).count() as u32,
-            mpc: 0,
-            captured: r.captured,
-            start_error: Some(r.start_error),
-            windows: vec![],
-            lines,
-            fit: Some(fit),
-            x_from: start.x,
-            skeleton: line.points,
-        },
+        Some((line, fit)) => {
+            // The line's reach is judged before any extension (bwp_reach).
+            let reach = line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x;
+            let (skeleton, fit) =
+                if s.refinements.extend_to_border && frame.valid.is_none() && x_max >= (frame.width - 1) as f64 {
+                    extend_to_border(mask, line.points, fit, x_max, &cfg.propagation, cable.seed)
+                } else {
+                    (line.points, fit)
+                };
+            Attempt {
+                // Beyond the paper (`Refinements::bwp_reach`): like FWP's success (Section 3.2,
+                // 70 % of the analysed length), the line must also reach that far.
+                success: r.start_error <= tolerance && (!s.refinements.bwp_reach || reach >= 0.7 * (x_max - start.x)),
+                init_ok: true,
+                mp: line.invented.iter().filter(|&&v| v).count() as u32,
+                mpc: 0,
+                captured: r.captured,
+                start_error: Some(r.start_error),
+                windows: vec![],
+                lines,
+                fit: Some(fit),
+                x_from: start.x,
+                skeleton,
+            }
+        }
         None => Attempt {
             skeleton: vec![],
             fit: None,
@@ -308,6 +315,38 @@ fn run_bwp(
             windows: vec![],
             lines,
         },
+    }
+}
+
+/// `Refinements::extend_to_border`: a BWP line starts at its farthest seed, so a cable hidden
+/// over its last stretch before the image border ends early. From the line's far end the
+/// propagation continues forward (inventing through the occlusion, Section 3.2); only when
+/// it reaches the image border is the extension kept, and the curve refitted. Only for
+/// axis-aligned frames, whose x end is the photo's border.
+fn extend_to_border(
+    mask: &Mask,
+    points: Vec<Point>,
+    fit: Polynomial,
+    x_max: f64,
+    backward: &PropagationConfig,
+    seed: u64,
+) -> (Vec<Point>, Polynomial) {
+    let Some(&far_end) = points.last() else { return (points, fit) };
+    if x_max - far_end.x < 1.0 {
+        return (points, fit);
+    }
+    let cfg = PropagationConfig { direction: 1.0, x_stop: x_max, x_stop_is_border: true, ..backward.clone() };
+    let ext = propagate(mask, far_end, &cfg);
+    let reached = ext.stop == Some(crate::propagation::forward::StopReason::ImageEnd)
+        && ext.points.last().is_some_and(|p| x_max - p.x < 1.0);
+    if !reached || ext.points.len() < 2 {
+        return (points, fit);
+    }
+    let mut extended = points;
+    extended.extend_from_slice(&ext.points[1..]);
+    match fit_cross_validated(&extended, seed) {
+        Some(refit) => (extended, refit),
+        None => (extended, fit),
     }
 }
 
@@ -582,6 +621,26 @@ mod tests {
 
     fn request(start: [f64; 2]) -> CableRequest {
         CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1 }
+    }
+
+    #[test]
+    fn extend_to_border_continues_a_line_hidden_before_the_border_and_nothing_else() {
+        use crate::propagation::forward::tests::{cfg, draw};
+        let f = |x: f64| 30.0 + 0.05 * x;
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 0, 180, 4.0, f); // hidden over the last 20 px
+        let line: Vec<Point> = (0..23).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect();
+        let fit = fitting::fit_order(&line, 1).unwrap();
+        let mut back = cfg(200);
+        back.direction = -1.0;
+        let (ext, refit) = extend_to_border(&m, line.clone(), fit.clone(), 199.0, &back, 1);
+        assert!(ext.last().unwrap().x >= 198.0, "reaches the border");
+        assert!((refit.eval(195.0) - f(195.0)).abs() < 1.0);
+        // When the cable simply ends well before the border, nothing is added.
+        let mut short = Mask::new(300, 60);
+        draw(&mut short, 0, 180, 4.0, f);
+        let (same, _) = extend_to_border(&short, line.clone(), fit, 299.0, &back, 1);
+        assert_eq!(same.len(), line.len());
     }
 
     #[test]

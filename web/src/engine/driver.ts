@@ -60,9 +60,10 @@ export interface Refinements {
   start_aware_choice: boolean;
   background_colors: boolean;
   bwp_reach: boolean;
+  extend_to_border: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true };
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
@@ -146,7 +147,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, anchor_start: false, start_aware_choice: false, background_colors: false, bwp_reach: false, ...options.refinements },
+    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, anchor_start: false, start_aware_choice: false, background_colors: false, bwp_reach: false, extend_to_border: false, ...options.refinements },
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
