@@ -9,7 +9,9 @@ use crate::mask::Mask;
 use crate::params::{Params, Refinements};
 use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
-use crate::segmentation::{background_palette, color_evidence, same_color, segment_with, ColorEvidence, Frame};
+use crate::segmentation::{
+    background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -216,17 +218,25 @@ impl Cache {
         if let Some(m) = self.masks.get(&key) {
             return m.clone();
         }
-        // A2.2 / A3.3 raise thr1 by 1.2 at most once per iteration.
-        let initial = s.initial.map_or(Params::initial(s.px_per_d).thr1, |i| i.thr1);
-        let limit = initial * 1.2f64.powi(critique::MAX_ITERATIONS as i32) + 1.0;
-        let others: Vec<[u8; 3]> = if s.refinements.background_colors {
-            let bg = self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d));
-            s.all_colors.iter().chain(bg.iter()).copied().collect()
-        } else {
-            s.all_colors.clone()
+        // Evidence is computed for the thresholds in use and recomputed only when an action
+        // (A2.2, A2.3, A3.3) raises thr1 or thr3 beyond what it covers.
+        let radius = dilation_radius(p.thr3, s.px_per_d) as f32;
+        let ev = match self.evidence.get(&color) {
+            Some(ev) if ev.thr1_limit >= p.thr1 && ev.edge_limit >= radius => ev.clone(),
+            previous => {
+                let (t1, r) =
+                    previous.map_or((p.thr1, radius), |ev| (ev.thr1_limit.max(p.thr1), ev.edge_limit.max(radius)));
+                let others: Vec<[u8; 3]> = if s.refinements.background_colors {
+                    let bg = self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d));
+                    s.all_colors.iter().chain(bg.iter()).copied().collect()
+                } else {
+                    s.all_colors.clone()
+                };
+                let ev = Rc::new(color_evidence(frame, color, &others, t1, r));
+                self.evidence.insert(color, ev.clone());
+                ev
+            }
         };
-        let ev =
-            self.evidence.entry(color).or_insert_with(|| Rc::new(color_evidence(frame, color, &others, limit))).clone();
         let m = Rc::new(segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d));
         self.masks.insert(key, m.clone());
         m

@@ -90,7 +90,7 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
             .max_by(|a, b| nearest(&centres, a).1.total_cmp(&nearest(&centres, b).1))
             .copied()
             .expect("samples");
-        if nearest(&centres, &far_point).1 < SAME_COLOR_TOLERANCE {
+        if nearest(&centres, &far_point).1 < SAME_COLOR_TOLERANCE * SAME_COLOR_TOLERANCE {
             break;
         }
         centres.push(far_point);
@@ -118,8 +118,10 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
         .collect()
 }
 
+/// The nearest centre and the squared distance to it (squared: the same order, no root).
 fn nearest(centres: &[[f64; 3]], p: &[f64; 3]) -> (usize, f64) {
-    centres.iter().enumerate().map(|(k, c)| (k, rgb_dif(*p, *c))).min_by(|a, b| a.1.total_cmp(&b.1)).expect("a centre")
+    let d2 = |c: &[f64; 3]| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+    centres.iter().enumerate().map(|(k, c)| (k, d2(c))).min_by(|a, b| a.1.total_cmp(&b.1)).expect("a centre")
 }
 
 /// What the colour filter needs from each pixel for one reference colour, computed once:
@@ -134,18 +136,35 @@ pub struct ColorEvidence {
     pub dist2: Vec<u32>,
     /// Squared RGB distance to the closest other harness colour (u32::MAX when there is none).
     pub others_dist2: Vec<u32>,
+    /// The limits it was computed for: valid for any thr1 ≤ `thr1_limit` and dilation
+    /// radius ≤ `edge_limit`.
+    pub thr1_limit: f64,
+    pub edge_limit: f32,
 }
 
-/// `thr1_limit`: no iteration will use a thr1 above it, so pixels at or beyond it never
-/// pass and their distances are not computed.
-pub fn color_evidence(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1_limit: f64) -> ColorEvidence {
-    let others: Vec<[u8; 3]> = all_colors.iter().copied().filter(|&o| !same_color(o, color)).collect();
+/// `thr1_limit` / `edge_limit`: no iteration will use a thr1 or a dilation radius above
+/// them, so pixels at or beyond either never pass and their distances are not computed.
+pub fn color_evidence(
+    frame: &Frame,
+    color: [u8; 3],
+    all_colors: &[[u8; 3]],
+    thr1_limit: f64,
+    edge_limit: f32,
+) -> ColorEvidence {
+    let mut others: Vec<[u8; 3]> = all_colors.iter().copied().filter(|&o| !same_color(o, color)).collect();
+    // Repeated cable colours give the same distance: each is measured once.
+    others.sort_unstable();
+    others.dedup();
     let n = frame.width * frame.height;
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];
     let mut others_dist2 = vec![u32::MAX; n];
     let d2 = |p: &[u8], c: [u8; 3]| (0..3).map(|k| (p[k].abs_diff(c[k]) as u32).pow(2)).sum::<u32>();
     for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
+        if frame.edge_dist[i] > edge_limit {
+            max_channel_diff.push(u8::MAX); // never within thr1 ≤ 255 of anything that can pass
+            continue;
+        }
         let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
         max_channel_diff.push(d);
         if (d as f64) < thr1_limit {
@@ -153,7 +172,7 @@ pub fn color_evidence(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr
             others_dist2[i] = others.iter().map(|&o| d2(px, o)).min().unwrap_or(u32::MAX);
         }
     }
-    ColorEvidence { max_channel_diff, dist2, others_dist2 }
+    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit }
 }
 
 /// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the
@@ -292,9 +311,14 @@ mod tests {
         let edge_dist: Vec<f32> = (0..w * h).map(|_| next() as f32 / 40.0).collect();
         let f = Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 3 };
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
-        let ev = color_evidence(&f, colors[0], &colors, 256.0);
+        let ev = color_evidence(&f, colors[0], &colors, 256.0, f32::INFINITY);
         for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5), (255.0, 10.0, 3.0)] {
             assert_eq!(segment_with(&f, &ev, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
+        }
+        // Limited to what the thresholds can reach: the same masks within the limits.
+        let limited = color_evidence(&f, colors[0], &colors, 91.0, dilation_radius(1.5, 4.0) as f32);
+        for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5)] {
+            assert_eq!(segment_with(&f, &limited, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
         }
     }
 

@@ -148,37 +148,84 @@ fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, 
     out
 }
 
-/// Segmented pixels of the window reachable from the current point (8-connected).
-struct WindowReach {
-    seen: Vec<bool>,
-    width: i64,
+/// Segmented pixels of the window reachable from the current point (8-connected): per
+/// window column (k = 0..=depth along the direction) a bit per row (dy + hh), or, for
+/// windows taller than 128 rows, a flag per pixel.
+enum WindowReach {
+    Bits(Vec<u128>),
+    Pixels { seen: Vec<bool>, width: i64 },
 }
 
 impl WindowReach {
     fn contains(&self, c: &Point, p: (i64, i64), hh: i64, dir: i64) -> bool {
         let k = dir * (round_i64(c.x) - p.0);
         let r = round_i64(c.y) - p.1 + hh;
-        k >= 0 && k < self.width && r >= 0 && r <= 2 * hh && self.seen[(r * self.width + k) as usize]
+        if k < 0 || !(0..=2 * hh).contains(&r) {
+            return false;
+        }
+        match self {
+            WindowReach::Bits(columns) => (k as usize) < columns.len() && (columns[k as usize] >> r) & 1 == 1,
+            WindowReach::Pixels { seen, width } => k < *width && seen[(r * width + k) as usize],
+        }
     }
 }
 
-fn connected_in_window(
-    mask: &Mask,
-    p: (i64, i64),
-    depth: i64,
-    hh: i64,
-    dir: i64,
-    reuse: WindowReach,
-    stack: &mut Vec<(i64, i64)>,
-) -> WindowReach {
+/// The connected component of the seeds (the current point's column, |dy| ≤ 2) inside the
+/// window, by sweeps over column bit masks until nothing changes: the same set as a
+/// pixel-by-pixel flood fill, at a fraction of the cost.
+fn connected_in_window(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, reuse: WindowReach) -> WindowReach {
+    let rows = 2 * hh + 1;
+    if rows > 128 {
+        return connected_in_window_by_pixels(mask, p, depth, hh, dir);
+    }
+    let width = (depth + 1) as usize;
+    let column =
+        |k: i64| (0..rows).fold(0u128, |bits, r| bits | (u128::from(mask.get(p.0 + dir * k, p.1 + r - hh)) << r));
+    let cols: Vec<u128> = (0..width as i64).map(column).collect();
+    let fill = |mut r: u128, col: u128| loop {
+        let grown = (r | (r << 1) | (r >> 1)) & col;
+        if grown == r {
+            return r;
+        }
+        r = grown;
+    };
+    let seeds = (-2i64..=2).filter(|dy| dy.abs() <= hh).fold(0u128, |b, dy| b | 1 << (dy + hh));
+    let mut reach = match reuse {
+        WindowReach::Bits(v) => v,
+        WindowReach::Pixels { .. } => Vec::new(),
+    };
+    reach.clear();
+    reach.resize(width, 0);
+    reach[0] = fill(cols[0] & seeds, cols[0]);
+    loop {
+        let mut changed = false;
+        let mut spread = |reach: &mut Vec<u128>, from: usize, to: usize| {
+            let f = reach[from];
+            let n = fill(reach[to] | ((f | (f << 1) | (f >> 1)) & cols[to]), cols[to]);
+            if n != reach[to] {
+                reach[to] = n;
+                changed = true;
+            }
+        };
+        for k in 1..width {
+            spread(&mut reach, k - 1, k);
+        }
+        for k in (0..width - 1).rev() {
+            spread(&mut reach, k + 1, k);
+        }
+        if !changed {
+            return WindowReach::Bits(reach);
+        }
+    }
+}
+
+/// The flood fill pixel by pixel: windows taller than 128 rows, and the tests' reference.
+fn connected_in_window_by_pixels(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64) -> WindowReach {
     let width = depth + 1;
-    let mut seen = reuse.seen;
-    seen.clear();
-    seen.resize((width * (2 * hh + 1)) as usize, false);
-    stack.clear();
-    // Start from the current point, or the segmented pixels of its column next to it.
-    for dy in [0, -1, 1, -2, 2] {
-        if mask.get(p.0, p.1 + dy) {
+    let mut seen = vec![false; (width * (2 * hh + 1)) as usize];
+    let mut stack: Vec<(i64, i64)> = Vec::new();
+    for dy in [0i64, -1, 1, -2, 2] {
+        if dy.abs() <= hh && mask.get(p.0, p.1 + dy) {
             stack.push((0, dy));
         }
     }
@@ -200,7 +247,7 @@ fn connected_in_window(
             }
         }
     }
-    WindowReach { seen, width }
+    WindowReach::Pixels { seen, width }
 }
 
 /// Segmented pixels on the straight segment from `a` to `b` (first-step score).
@@ -251,8 +298,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     let mut run = 0u32;
     let mut arc = 0.0;
     // Scratch buffers reused across steps.
-    let mut reach = WindowReach { seen: Vec::new(), width: 0 };
-    let mut stack: Vec<(i64, i64)> = Vec::new();
+    let mut reach = WindowReach::Bits(Vec::new());
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -280,7 +326,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
             cands = inside_candidates(mask, pi, step_depth, step_hh, dir, max_run);
         }
         if cfg.refinements.connected_candidates && cands.len() > 1 {
-            reach = connected_in_window(mask, pi, step_depth, step_hh, dir, reach, &mut stack);
+            reach = connected_in_window(mask, pi, step_depth, step_hh, dir, reach);
             if cands.iter().any(|c| reach.contains(c, pi, step_hh, dir)) {
                 cands.retain(|c| reach.contains(c, pi, step_hh, dir));
             }
@@ -439,6 +485,38 @@ pub(crate) mod tests {
         let last = r.points.last().unwrap();
         assert!(last.x <= 100.0 && last.x >= 90.0, "last {last:?}");
         assert!(!r.invented.last().unwrap());
+    }
+
+    #[test]
+    fn window_connectivity_by_bits_equals_the_pixel_flood_fill() {
+        // Random masks, windows in both directions: the same reachable set.
+        let mut state = 12345u64;
+        let mut rnd = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u32
+        };
+        for trial in 0..300 {
+            let mut m = Mask::new(60, 60);
+            let density = 30 + trial % 50;
+            for i in 0..m.data.len() {
+                m.data[i] = rnd() % 100 < density;
+            }
+            let (depth, hh, dir) =
+                (4 + (trial % 9) as i64, 2 + (trial % 7) as i64, if trial % 2 == 0 { 1 } else { -1 });
+            let p = (30, 30);
+            let bits = connected_in_window(&m, p, depth, hh, dir, WindowReach::Bits(Vec::new()));
+            let pixels = connected_in_window_by_pixels(&m, p, depth, hh, dir);
+            for k in 0..=depth {
+                for r in 0..=2 * hh {
+                    let c = Point::new((p.0 + dir * k) as f64, (p.1 + r - hh) as f64);
+                    assert_eq!(
+                        bits.contains(&c, p, hh, dir),
+                        pixels.contains(&c, p, hh, dir),
+                        "trial {trial} k {k} r {r}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
