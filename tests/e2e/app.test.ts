@@ -202,6 +202,30 @@ describe('browser app', () => {
     await context.close();
   });
 
+  it('the spec library keeps a harness type in the browser and applies it again', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    page.once('dialog', (d) => void d.accept('demo harness'));
+    await page.getByTestId('library-save').click();
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('kept "demo harness" in the library');
+    // Edit the annotation, then take the kept spec back from the library.
+    await page.getByTestId('cable-remove').first().click();
+    await page.getByTestId('cable-remove').first().click();
+    expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length - 2);
+    await page.getByTestId('library').selectOption('demo harness');
+    await expect.poll(() => page.getByTestId('cable-row').count(), WAIT).toBe(demoSpec.cables.length);
+    const spec = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(spec.cables.map((c) => c.color_rgb)).toEqual(demoSpec.cables.map((c) => c.color_rgb));
+    expect(spec.connector).toEqual(demoSpec.connector);
+    // Loading from the library is one undoable step.
+    await page.getByTestId('undo').click();
+    expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length - 2);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
   it('bad input gets a specific message and nothing entered is lost', async () => {
     const { context, page } = await newPage();
     await page.goto(server.url);
