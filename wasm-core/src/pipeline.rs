@@ -146,23 +146,30 @@ fn drop_invented_outside_photo(r: &mut crate::propagation::forward::Propagation,
     }
 }
 
-fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
-    let theoretical = Point::new(cable.start[0], cable.start[1]);
-    let x_stop = (frame.width - 1) as f64;
-    let Some(start) = locate_start(mask, theoretical, START_SEARCH_DIAMETERS * s.px_per_d) else {
-        return Attempt {
+impl Attempt {
+    /// No estimate: FWP found no start (`init_ok` false), or BWP no line.
+    fn nothing(x_from: f64, init_ok: bool, lines: Vec<Vec<Point>>) -> Self {
+        Attempt {
             skeleton: vec![],
             fit: None,
-            x_from: theoretical.x,
+            x_from,
             success: false,
-            init_ok: false,
+            init_ok,
             mp: 0,
             mpc: 0,
             captured: 0,
             start_error: None,
             windows: vec![],
-            lines: vec![],
-        };
+            lines,
+        }
+    }
+}
+
+fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
+    let theoretical = Point::new(cable.start[0], cable.start[1]);
+    let x_stop = (frame.width - 1) as f64;
+    let Some(start) = locate_start(mask, theoretical, START_SEARCH_DIAMETERS * s.px_per_d) else {
+        return Attempt::nothing(theoretical.x, false, vec![]);
     };
     let cfg = PropagationConfig {
         depth: p.ws_depth,
@@ -312,19 +319,7 @@ fn run_bwp(
                 skeleton,
             }
         }
-        None => Attempt {
-            skeleton: vec![],
-            fit: None,
-            x_from: start.x,
-            success: false,
-            init_ok: true,
-            mp: 0,
-            mpc: 0,
-            captured: 0,
-            start_error: None,
-            windows: vec![],
-            lines,
-        },
+        None => Attempt::nothing(start.x, true, lines),
     }
 }
 
@@ -614,19 +609,7 @@ mod tests {
     use super::*;
 
     fn attempt(skeleton: Vec<Point>, fit: Polynomial, x_from: f64) -> Attempt {
-        Attempt {
-            skeleton,
-            fit: Some(fit),
-            x_from,
-            success: true,
-            init_ok: true,
-            mp: 0,
-            mpc: 0,
-            captured: 0,
-            start_error: None,
-            windows: vec![],
-            lines: vec![],
-        }
+        Attempt { skeleton, fit: Some(fit), success: true, ..Attempt::nothing(x_from, true, vec![]) }
     }
 
     fn request(start: [f64; 2]) -> CableRequest {
