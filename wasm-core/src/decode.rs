@@ -98,6 +98,29 @@ mod tests {
     }
 
     #[test]
+    fn refuses_an_absurd_size_before_decoding() {
+        // A PNG whose header claims 10 000 × 6 000 pixels (60 MP): refused from the header.
+        let mut png = encode_png(4, 4, &[0; 48]).unwrap();
+        png[16..20].copy_from_slice(&10_000u32.to_be_bytes());
+        png[20..24].copy_from_slice(&6_000u32.to_be_bytes());
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+        let err = decode(&png).unwrap_err();
+        assert!(err.contains("10000×6000") && err.contains("limit is 50 megapixels"), "{err}");
+    }
+
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            }
+        }
+        !c
+    }
+
+    #[test]
     fn rejects_garbage_with_a_sentence() {
         assert!(decode(b"").unwrap_err().contains("empty"));
         assert!(decode(b"hello world, not an image").unwrap_err().contains("JPEG, PNG or WebP"));
