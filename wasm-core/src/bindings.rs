@@ -54,6 +54,12 @@ pub fn decode_image(bytes: &[u8]) -> Result<DecodedPhoto, JsError> {
     Ok(DecodedPhoto { width: d.width, height: d.height, orientation: d.orientation, rgb: d.rgb })
 }
 
+/// RGB to opaque RGBA for display (one pass in the core, not per pixel in JS).
+#[wasm_bindgen]
+pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
+    crate::decode::rgb_to_rgba(rgb)
+}
+
 /// Encodes RGB as PNG.
 #[wasm_bindgen]
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, JsError> {

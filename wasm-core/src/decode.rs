@@ -68,6 +68,15 @@ pub fn decode(bytes: &[u8]) -> Result<DecodedImage, String> {
 }
 
 /// Encodes RGB as PNG (the synthetic generator's output).
+/// Interleaved RGB to opaque RGBA (what a canvas `ImageData` holds).
+pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(rgb.len() / 3 * 4);
+    for px in rgb.chunks_exact(3) {
+        out.extend_from_slice(&[px[0], px[1], px[2], 255]);
+    }
+    out
+}
+
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
     let img = image::RgbImage::from_raw(width, height, rgb.to_vec()).ok_or("RGB buffer does not match the size")?;
     let mut out = Vec::new();
@@ -95,6 +104,12 @@ mod tests {
         let d = decode(&png).unwrap();
         assert_eq!((d.width, d.height, d.orientation), (3, 2, 1));
         assert_eq!(d.rgb, rgb);
+    }
+
+    #[test]
+    fn rgba_is_rgb_with_opaque_alpha() {
+        assert_eq!(rgb_to_rgba(&[1, 2, 3, 4, 5, 6]), vec![1, 2, 3, 255, 4, 5, 6, 255]);
+        assert!(rgb_to_rgba(&[]).is_empty());
     }
 
     #[test]

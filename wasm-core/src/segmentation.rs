@@ -142,8 +142,8 @@ pub struct ColorEvidence {
     pub edge_limit: f32,
 }
 
-/// `thr1_limit` / `edge_limit`: no iteration will use a thr1 or a dilation radius above
-/// them, so pixels at or beyond either never pass and their distances are not computed.
+/// Only pixels that some thr1 ≤ `thr1_limit` and dilation radius ≤ `edge_limit` can let
+/// through get their distances computed; the result serves any thresholds within both.
 pub fn color_evidence(
     frame: &Frame,
     color: [u8; 3],

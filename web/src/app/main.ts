@@ -200,16 +200,8 @@ function renderPanel(a: Annotation): void {
         ev.dataTransfer!.setData('text/x-cable-index', String(index));
         ev.dataTransfer!.effectAllowed = 'move';
       });
-      tr.addEventListener('dragover', (ev) => {
-        if (!ev.dataTransfer?.types.includes('text/x-cable-index')) return;
-        ev.preventDefault();
-        tr.classList.add('drop-target');
-      });
-      tr.addEventListener('dragleave', () => tr.classList.remove('drop-target'));
-      tr.addEventListener('drop', (ev) => {
-        ev.preventDefault();
-        tr.classList.remove('drop-target');
-        const from = Number(ev.dataTransfer!.getData('text/x-cable-index'));
+      dropZone(tr, 'text/x-cable-index', 'drop-target', (data) => {
+        const from = Number(data.getData('text/x-cable-index'));
         if (Number.isInteger(from)) history.apply(moveCable(from, index));
       });
       return tr;
@@ -240,6 +232,22 @@ function renderDetails(): void {
     ${res.error ? `<div class="status-failed">${escapeHtml(res.error)}</div>` : ''}
     <div>problems: ${res.problems.length ? res.problems.map(escapeHtml).join(', ') : 'none'}</div>
     <table class="history"><tr><th>#</th><th>problem</th><th>action</th><th>thr1</th><th>thr2</th><th>thr3</th><th>depth</th><th>mp/mpc</th><th>lkh</th><th></th></tr>${rows}</table>`;
+}
+
+/** Accepts drops carrying `type`, marking the element with `cls` while something hovers. */
+function dropZone(el: HTMLElement, type: string, cls: string, onDrop: (data: DataTransfer) => void): void {
+  el.addEventListener('dragover', (ev) => {
+    if (!ev.dataTransfer?.types.includes(type)) return;
+    ev.preventDefault();
+    el.classList.add(cls);
+  });
+  el.addEventListener('dragleave', () => el.classList.remove(cls));
+  el.addEventListener('drop', (ev) => {
+    if (!ev.dataTransfer?.types.includes(type)) return;
+    ev.preventDefault();
+    el.classList.remove(cls);
+    onDrop(ev.dataTransfer);
+  });
 }
 
 const escapeHtml = (s: string) => s.replace(/[&<>"']/g, (ch) => `&#${ch.charCodeAt(0)};`);
@@ -756,16 +764,8 @@ window.addEventListener('keydown', (ev) => {
 });
 
 // Drag and drop, paste.
-stage.addEventListener('dragover', (ev) => {
-  if (!ev.dataTransfer?.types.includes('Files')) return;
-  ev.preventDefault();
-  stage.classList.add('dragover');
-});
-stage.addEventListener('dragleave', () => stage.classList.remove('dragover'));
-stage.addEventListener('drop', (ev) => {
-  ev.preventDefault();
-  stage.classList.remove('dragover');
-  const f = ev.dataTransfer?.files[0];
+dropZone(stage, 'Files', 'dragover', (data) => {
+  const f = data.files[0];
   if (f) void (f.name.endsWith('.json') ? openSpecFile(f) : openFile(f));
 });
 window.addEventListener('paste', (ev) => {

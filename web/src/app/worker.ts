@@ -66,13 +66,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
   }
 };
 
-function toRgba(p: Photo): Uint8ClampedArray {
-  const out = new Uint8ClampedArray(p.width * p.height * 4);
-  for (let i = 0, j = 0; i < p.rgb.length; i += 3, j += 4) {
-    out[j] = p.rgb[i]!;
-    out[j + 1] = p.rgb[i + 1]!;
-    out[j + 2] = p.rgb[i + 2]!;
-    out[j + 3] = 255;
-  }
-  return out;
+function toRgba(p: Photo): Uint8ClampedArray<ArrayBuffer> {
+  const rgba = glue.rgb_to_rgba(p.rgb);
+  return new Uint8ClampedArray(rgba.buffer as ArrayBuffer, rgba.byteOffset, rgba.byteLength);
 }
