@@ -20,7 +20,7 @@ export class UsageError extends Error {}
 const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
          [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
-         [--enhanced | --refine run_candidates,connected_candidates,local_fit,anchor_start,start_aware_choice,background_colors,bwp_reach,extend_to_border]   (changes beyond the paper)
+         [--enhanced | --refine ${Object.keys(ALL_REFINEMENTS).join(',')}]   (changes beyond the paper)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readText(path: string, what: string): string {

@@ -65,6 +65,9 @@ export interface Refinements {
 
 export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true };
 
+/** The paper's method: every refinement off (the result records each switch). */
+export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
+
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
 export class CancelledError extends Error {
@@ -147,7 +150,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: { run_candidates: false, connected_candidates: false, local_fit: false, anchor_start: false, start_aware_choice: false, background_colors: false, bwp_reach: false, extend_to_border: false, ...options.refinements },
+    refinements: { ...NO_REFINEMENTS, ...options.refinements },
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
