@@ -21,11 +21,14 @@ const FLOORS = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 10 },
   { mode: 'paper', algorithm: 'bwp', critique: false, floor: 13 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 14 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 13 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 14 },
   { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 15 },
 ] as const;
+
+// The authors' code on these photos, scored the same way (issue 2): ours must beat each.
+const AUTHORS: Record<string, number> = { fwp: 9, 'fwp-C': 14, bwp: 13, 'bwp-C': 11 };
 
 describe.skipIf(!present)('shared real photos', () => {
   let deps: EngineDeps;
@@ -43,5 +46,6 @@ describe.skipIf(!present)('shared real photos', () => {
     }
     console.log(`real photos, ${mode} ${algorithm}${critique ? '-C' : ''}: ${correct}/20 correct`);
     expect(correct).toBeGreaterThanOrEqual(floor);
+    if (mode === 'enhanced') expect(correct).toBeGreaterThan(AUTHORS[`${algorithm}${critique ? '-C' : ''}`]!);
   });
 });

@@ -71,6 +71,11 @@ pub struct Refinements {
     /// occlusion when that reaches the border (`pipeline::extend_to_border`).
     #[serde(default)]
     pub extend_to_border: bool,
+    /// Algorithm 1's thr2 measures the distance to each harness colour's shading ray (the
+    /// colour scaled by `segmentation::SHADING_RANGE`), so a shadowed pixel of one cable is
+    /// not taken for a darker cable of another hue.
+    #[serde(default)]
+    pub shading_rays: bool,
 }
 
 impl Refinements {
@@ -85,6 +90,7 @@ impl Refinements {
             background_colors: true,
             bwp_reach: true,
             extend_to_border: true,
+            shading_rays: true,
         }
     }
 }

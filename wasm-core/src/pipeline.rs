@@ -10,7 +10,7 @@ use crate::params::{Params, Refinements};
 use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
 use crate::segmentation::{
-    background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame,
+    background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame, Rivals,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -233,13 +233,13 @@ impl Cache {
             previous => {
                 let (t1, r) =
                     previous.map_or((p.thr1, radius), |ev| (ev.thr1_limit.max(p.thr1), ev.edge_limit.max(radius)));
-                let others: Vec<[u8; 3]> = if s.refinements.background_colors {
-                    let bg = self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d));
-                    s.all_colors.iter().chain(bg.iter()).copied().collect()
+                let background: &[[u8; 3]] = if s.refinements.background_colors {
+                    self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d))
                 } else {
-                    s.all_colors.clone()
+                    &[]
                 };
-                let ev = Rc::new(color_evidence(frame, color, &others, t1, r));
+                let rivals = Rivals { harness: &s.all_colors, background, shading_rays: s.refinements.shading_rays };
+                let ev = Rc::new(color_evidence(frame, color, &rivals, t1, r));
                 self.evidence.insert(color, ev.clone());
                 ev
             }

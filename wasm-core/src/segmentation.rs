@@ -142,24 +142,53 @@ pub struct ColorEvidence {
     pub edge_limit: f32,
 }
 
+/// What thr2 compares a pixel with (Algorithm 1, lines 13–17): the other harness colours
+/// and, with `Refinements::background_colors`, the background's.
+#[derive(Debug, Clone, Default)]
+pub struct Rivals<'a> {
+    pub harness: &'a [[u8; 3]],
+    pub background: &'a [[u8; 3]],
+    /// `Refinements::shading_rays`: distances to harness colours are taken to their shading rays.
+    pub shading_rays: bool,
+}
+
+/// `Refinements::shading_rays`: a cable in shadow or highlight keeps its hue and scales its
+/// brightness, so each harness colour stands for the segment t · c, t in this range.
+pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
+
+/// Squared distance from `p` to colour `c`, or to its shading segment.
+#[inline]
+fn color_d2(p: &[u8], c: [u8; 3], shading: bool) -> u32 {
+    if !shading {
+        return (0..3).map(|k| (p[k].abs_diff(c[k]) as u32).pow(2)).sum::<u32>();
+    }
+    let (pf, cf) = ([p[0] as f32, p[1] as f32, p[2] as f32], c.map(f32::from));
+    let cc = cf[0] * cf[0] + cf[1] * cf[1] + cf[2] * cf[2];
+    let t = if cc > 0.0 { (pf[0] * cf[0] + pf[1] * cf[1] + pf[2] * cf[2]) / cc } else { 1.0 };
+    let t = t.clamp(SHADING_RANGE.0, SHADING_RANGE.1);
+    (0..3).map(|k| (pf[k] - t * cf[k]).powi(2)).sum::<f32>().round() as u32
+}
+
 /// Only pixels that some thr1 ≤ `thr1_limit` and dilation radius ≤ `edge_limit` can let
 /// through get their distances computed; the result serves any thresholds within both.
 pub fn color_evidence(
     frame: &Frame,
     color: [u8; 3],
-    all_colors: &[[u8; 3]],
+    rivals: &Rivals,
     thr1_limit: f64,
     edge_limit: f32,
 ) -> ColorEvidence {
-    let mut others: Vec<[u8; 3]> = all_colors.iter().copied().filter(|&o| !same_color(o, color)).collect();
+    let mut others: Vec<[u8; 3]> = rivals.harness.iter().copied().filter(|&o| !same_color(o, color)).collect();
     // Repeated cable colours give the same distance: each is measured once.
     others.sort_unstable();
     others.dedup();
+    // A background colour as close as another pick of the cable's own colour is the cable.
+    let background: Vec<[u8; 3]> = rivals.background.iter().copied().filter(|&o| !same_color(o, color)).collect();
+    let shading = rivals.shading_rays;
     let n = frame.width * frame.height;
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];
     let mut others_dist2 = vec![u32::MAX; n];
-    let d2 = |p: &[u8], c: [u8; 3]| (0..3).map(|k| (p[k].abs_diff(c[k]) as u32).pow(2)).sum::<u32>();
     for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
         if frame.edge_dist[i] > edge_limit {
             max_channel_diff.push(u8::MAX); // never within thr1 ≤ 255 of anything that can pass
@@ -168,8 +197,10 @@ pub fn color_evidence(
         let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
         max_channel_diff.push(d);
         if (d as f64) < thr1_limit {
-            dist2[i] = d2(px, color);
-            others_dist2[i] = others.iter().map(|&o| d2(px, o)).min().unwrap_or(u32::MAX);
+            dist2[i] = color_d2(px, color, shading);
+            let harness = others.iter().map(|&o| color_d2(px, o, shading));
+            let background = background.iter().map(|&o| color_d2(px, o, false));
+            others_dist2[i] = harness.chain(background).min().unwrap_or(u32::MAX);
         }
     }
     ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit }
@@ -311,15 +342,31 @@ mod tests {
         let edge_dist: Vec<f32> = (0..w * h).map(|_| next() as f32 / 40.0).collect();
         let f = Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 3 };
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
-        let ev = color_evidence(&f, colors[0], &colors, 256.0, f32::INFINITY);
+        let rivals = Rivals { harness: &colors, ..Rivals::default() };
+        let ev = color_evidence(&f, colors[0], &rivals, 256.0, f32::INFINITY);
         for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5), (255.0, 10.0, 3.0)] {
             assert_eq!(segment_with(&f, &ev, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
         }
         // Limited to what the thresholds can reach: the same masks within the limits.
-        let limited = color_evidence(&f, colors[0], &colors, 91.0, dilation_radius(1.5, 4.0) as f32);
+        let limited = color_evidence(&f, colors[0], &rivals, 91.0, dilation_radius(1.5, 4.0) as f32);
         for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5)] {
             assert_eq!(segment_with(&f, &limited, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
         }
+    }
+
+    #[test]
+    fn shading_rays_keep_a_shadowed_blue_out_of_the_green_mask() {
+        let (green, blue) = ([50, 108, 43], [48, 99, 157]);
+        let shadowed_blue = [31, 64, 102]; // 0.65 × blue: within thr1 = 60 of green in every channel
+        let lit_green = [62, 130, 52];
+        let f = frame_of(2, 1, |x, _| if x == 0 { shadowed_blue } else { lit_green }, vec![0.0; 2]);
+        let harness = [green, blue];
+        let mask = |shading_rays| {
+            let rivals = Rivals { harness: &harness, background: &[], shading_rays };
+            segment_with(&f, &color_evidence(&f, green, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+        };
+        assert_eq!(mask(false), vec![true, true]); // Algorithm 1 as written takes the blue pixel
+        assert_eq!(mask(true), vec![false, true]);
     }
 
     #[test]
