@@ -76,6 +76,10 @@ pub struct Refinements {
     /// not taken for a darker cable of another hue.
     #[serde(default)]
     pub shading_rays: bool,
+    /// BWP: a line that begins well after the start is reached from the start by FWP and
+    /// spliced (`pipeline::bridge_from_start`) instead of extrapolated to the connector.
+    #[serde(default)]
+    pub bridge_start: bool,
 }
 
 impl Refinements {
@@ -91,6 +95,7 @@ impl Refinements {
             bwp_reach: true,
             extend_to_border: true,
             shading_rays: true,
+            bridge_start: true,
         }
     }
 }

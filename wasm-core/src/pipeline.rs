@@ -297,21 +297,32 @@ fn run_bwp(
         Some((line, fit)) => {
             // The line's reach is judged before any extension (bwp_reach).
             let reach = line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x;
+            let (points, fit, start_error) = match s
+                .refinements
+                .bridge_start
+                .then(|| bridge_from_start(mask, start, &line.points, &cfg.propagation, s.px_per_d, cable.seed))
+            {
+                Some(Some((points, fit))) => {
+                    let err = (fit.eval(start.x) - start.y).abs();
+                    (points, fit, err)
+                }
+                _ => (line.points, fit, r.start_error),
+            };
             let (skeleton, fit) =
                 if s.refinements.extend_to_border && frame.valid.is_none() && x_max >= (frame.width - 1) as f64 {
-                    extend_to_border(mask, line.points, fit, x_max, &cfg.propagation, cable.seed)
+                    extend_to_border(mask, points, fit, x_max, &cfg.propagation, cable.seed)
                 } else {
-                    (line.points, fit)
+                    (points, fit)
                 };
             Attempt {
                 // Beyond the paper (`Refinements::bwp_reach`): like FWP's success (Section 3.2,
                 // 70 % of the analysed length), the line must also reach that far.
-                success: r.start_error <= tolerance && (!s.refinements.bwp_reach || reach >= 0.7 * (x_max - start.x)),
+                success: start_error <= tolerance && (!s.refinements.bwp_reach || reach >= 0.7 * (x_max - start.x)),
                 init_ok: true,
                 mp: line.invented.iter().filter(|&&v| v).count() as u32,
                 mpc: 0,
                 captured: r.captured,
-                start_error: Some(r.start_error),
+                start_error: Some(start_error),
                 windows: vec![],
                 lines,
                 fit: Some(fit),
@@ -321,6 +332,60 @@ fn run_bwp(
         }
         None => Attempt::nothing(start.x, true, lines),
     }
+}
+
+/// `Refinements::bridge_start`: how far past the line's first point the bridge may meet it (diameters).
+const BRIDGE_REACH_D: f64 = 25.0;
+/// `Refinements::bridge_start`: the bridge meets the line when it passes this close (diameters).
+const BRIDGE_MEET_D: f64 = 0.5;
+
+/// `Refinements::bridge_start`: a BWP line that begins well after the start leaves the
+/// stretch to the connector to the polynomial's extrapolation, which can land on another
+/// slot. The start is known, so FWP (Section 3.2) is run from it; when its skeleton meets
+/// the line within `BRIDGE_REACH_D` of the line's beginning, the two are spliced there and
+/// refitted. Otherwise the line is left as it was.
+fn bridge_from_start(
+    mask: &Mask,
+    start: Point,
+    line: &[Point],
+    backward: &PropagationConfig,
+    px_per_d: f64,
+    seed: u64,
+) -> Option<(Vec<Point>, Polynomial)> {
+    let first = *line.first()?;
+    let from = locate_start(mask, start, START_SEARCH_DIAMETERS * px_per_d)?;
+    let x_stop = first.x.max(start.x) + BRIDGE_REACH_D * px_per_d;
+    let cfg = PropagationConfig { direction: 1.0, x_stop, x_stop_is_border: false, ..backward.clone() };
+    let bridge = propagate(mask, from, &cfg);
+    let head: Vec<Point> = line.iter().copied().take_while(|q| q.x <= x_stop).collect();
+    let meet = BRIDGE_MEET_D * px_per_d;
+    let (k, j) = bridge
+        .points
+        .iter()
+        .enumerate()
+        .find_map(|(k, &p)| nearest_segment(&head, p).and_then(|(j, d)| (d <= meet).then_some((k, j))))?;
+    let joint = bridge.points[k];
+    let mut spliced: Vec<Point> = bridge.points[..=k].to_vec();
+    spliced.extend(line[j..].iter().copied().filter(|q| q.x > joint.x));
+    let fit = fit_cross_validated(&spliced, seed)?;
+    Some((spliced, fit))
+}
+
+/// Index of the segment of `pl` closest to `p` and the distance to it.
+fn nearest_segment(pl: &[Point], p: Point) -> Option<(usize, f64)> {
+    if pl.len() == 1 {
+        return Some((0, pl[0].dist(p)));
+    }
+    pl.windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let (a, b) = (w[0], w[1]);
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            let len2 = dx * dx + dy * dy;
+            let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            (i, p.dist(Point::new(a.x + t * dx, a.y + t * dy)))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// `Refinements::extend_to_border`: a BWP line starts at its farthest seed, so a cable hidden
@@ -634,6 +699,27 @@ mod tests {
         draw(&mut short, 0, 180, 4.0, f);
         let (same, _) = extend_to_border(&short, line.clone(), fit, 299.0, &back, 1);
         assert_eq!(same.len(), line.len());
+    }
+
+    #[test]
+    fn bridge_replaces_a_wrong_head_by_the_path_from_the_start_and_leaves_an_unmet_line() {
+        use crate::propagation::forward::tests::{cfg, draw};
+        // The cable runs along y = 30 from the start at x = 0; the BWP line reached the
+        // connector along a wrong diagonal from (0, 50) and joins the cable at x = 40.
+        let mut m = Mask::new(300, 80);
+        draw(&mut m, 0, 300, 4.0, |_| 30.0);
+        let mut line: Vec<Point> = (0..6).map(|i| Point::new(i as f64 * 8.0, 50.0 - 0.5 * i as f64 * 8.0)).collect();
+        line.extend((6..37).map(|i| Point::new(i as f64 * 8.0, 30.0)));
+        let mut back = cfg(300);
+        back.direction = -1.0;
+        let start = Point::new(0.0, 30.0);
+        let (spliced, fit) = bridge_from_start(&m, start, &line, &back, 4.0, 1).expect("the bridge meets the line");
+        assert!(spliced.iter().all(|p| (p.y - 30.0).abs() < 1.0), "the diagonal head is gone");
+        assert!(spliced.windows(2).all(|w| w[0].x < w[1].x));
+        assert!((fit.eval(0.0) - 30.0).abs() < 1.0);
+        // A line the path from the start never meets (another cable) is left alone.
+        let other: Vec<Point> = (0..37).map(|i| Point::new(i as f64 * 8.0, 60.0)).collect();
+        assert!(bridge_from_start(&m, start, &other, &back, 4.0, 1).is_none());
     }
 
     #[test]
