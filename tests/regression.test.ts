@@ -16,8 +16,8 @@ import { REGRESSION } from './bench/set.ts';
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 54 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 54 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 59 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 58 },
 ];
 
 let deps: EngineDeps;

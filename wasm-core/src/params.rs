@@ -71,9 +71,9 @@ pub struct Refinements {
     /// occlusion when that reaches the border (`pipeline::extend_to_border`).
     #[serde(default)]
     pub extend_to_border: bool,
-    /// Algorithm 1's thr2 measures the distance to each harness colour's shading ray (the
-    /// colour scaled by `segmentation::SHADING_RANGE`), so a shadowed pixel of one cable is
-    /// not taken for a darker cable of another hue.
+    /// Algorithm 1's thr2 measures distances to each colour's shading ray (the colour scaled
+    /// by `segmentation::SHADING_RANGE`), so a shadowed pixel of one cable, or a cable's
+    /// shadow on the background, is not taken for a darker cable of another hue.
     #[serde(default)]
     pub shading_rays: bool,
     /// BWP: a line that begins well after the start is reached from the start by FWP and

@@ -336,6 +336,9 @@ fn run_bwp(
 
 /// `Refinements::bridge_start`: how far past the line's first point the bridge may meet it (diameters).
 const BRIDGE_REACH_D: f64 = 25.0;
+/// `Refinements::bridge_start`: the cable must be segmented this close to the start (diameters);
+/// FWP's wider search (`START_SEARCH_DIAMETERS`) finds a neighbour when the start is hidden.
+const BRIDGE_START_D: f64 = 1.5;
 /// `Refinements::bridge_start`: the bridge meets the line when it passes this close (diameters).
 const BRIDGE_MEET_D: f64 = 0.5;
 
@@ -353,7 +356,7 @@ fn bridge_from_start(
     seed: u64,
 ) -> Option<(Vec<Point>, Polynomial)> {
     let first = *line.first()?;
-    let from = locate_start(mask, start, START_SEARCH_DIAMETERS * px_per_d)?;
+    let from = locate_start(mask, start, BRIDGE_START_D * px_per_d)?;
     let x_stop = first.x.max(start.x) + BRIDGE_REACH_D * px_per_d;
     let cfg = PropagationConfig { direction: 1.0, x_stop, x_stop_is_border: false, ..backward.clone() };
     let bridge = propagate(mask, from, &cfg);

@@ -148,12 +148,12 @@ pub struct ColorEvidence {
 pub struct Rivals<'a> {
     pub harness: &'a [[u8; 3]],
     pub background: &'a [[u8; 3]],
-    /// `Refinements::shading_rays`: distances to harness colours are taken to their shading rays.
+    /// `Refinements::shading_rays`: distances are taken to each colour's shading ray.
     pub shading_rays: bool,
 }
 
-/// `Refinements::shading_rays`: a cable in shadow or highlight keeps its hue and scales its
-/// brightness, so each harness colour stands for the segment t · c, t in this range.
+/// `Refinements::shading_rays`: a surface in shadow or highlight keeps its hue and scales its
+/// brightness, so each colour (cable or background) stands for the segment t · c, t in this range.
 pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
 
 /// Squared distance from `p` to colour `c`, or to its shading segment.
@@ -199,7 +199,7 @@ pub fn color_evidence(
         if (d as f64) < thr1_limit {
             dist2[i] = color_d2(px, color, shading);
             let harness = others.iter().map(|&o| color_d2(px, o, shading));
-            let background = background.iter().map(|&o| color_d2(px, o, false));
+            let background = background.iter().map(|&o| color_d2(px, o, shading));
             others_dist2[i] = harness.chain(background).min().unwrap_or(u32::MAX);
         }
     }
