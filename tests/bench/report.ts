@@ -88,7 +88,7 @@ function plot(cells: CellLike[]): string {
   return svg;
 }
 
-export function renderReport(deps: EngineDeps, json: { generated: string; per_group: number }, cells: CellLike[], failures: FailureCrop[], outDir: string): string {
+export function renderReport(deps: EngineDeps, json: { generated: string; per_group: number; first_scene: number }, cells: CellLike[], failures: FailureCrop[], outDir: string): string {
   const failDir = join(outDir, 'failures');
   mkdirSync(failDir, { recursive: true });
   const modes = [...new Set(cells.map((c) => c.mode))];
@@ -97,7 +97,7 @@ export function renderReport(deps: EngineDeps, json: { generated: string; per_gr
   const pxs = [...new Set(cells.map((c) => c.px_per_d))];
   let html = `<!doctype html><meta charset="utf-8"><title>dlo-shape benchmark</title>
 <style>body{font:14px system-ui,sans-serif;margin:24px;max-width:1200px}table{border-collapse:collapse;margin:12px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f4f4f4}.f{display:inline-block;margin:6px;vertical-align:top;font-size:12px}.f img{display:block;max-width:420px;border:1px solid #999}</style>
-<h1>dlo-shape: Table 4 reproduced</h1><p>Generated ${esc(json.generated)}; ${json.per_group} synthetic scenes per group. Accuracy is the mean over images of the share of cables strictly correct (coverage and precision ≥ 95 % within one diameter), ± standard error; time is the median per harness, decoding excluded.</p>`;
+<h1>dlo-shape: Table 4 reproduced</h1><p>Generated ${esc(json.generated)}; ${json.per_group} synthetic scenes per group (indices ${json.first_scene}–${json.first_scene + json.per_group - 1}${json.first_scene >= 5 ? ', held out: not looked at while the refinements were developed' : ''}). Accuracy is the mean over images of the share of cables strictly correct (coverage and precision ≥ 95 % within one diameter), ± standard error; time is the median per harness, decoding excluded.</p>`;
   for (const mode of modes) {
     html += `<h2>${esc(mode)}</h2><table><tr><th>group</th><th>px/D</th>${configs.map((c) => `<th>${c}</th>`).join('')}</tr>`;
     for (const g of groups)

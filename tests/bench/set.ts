@@ -61,8 +61,10 @@ export function scene(group: Group, index: number): SceneSpec {
   return s;
 }
 
-export function benchmarkSet(perGroup: number): SceneSpec[] {
-  return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => scene(g, i)));
+/** `perGroup` scenes per group, indices from `first`: scenes 0–4 of each group were looked at
+ * while the refinements were developed, so `first` ≥ 5 gives a held-out set. */
+export function benchmarkSet(perGroup: number, first = 0): SceneSpec[] {
+  return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => scene(g, first + i)));
 }
 
 /** The regression gate: two scenes per group. */

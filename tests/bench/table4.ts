@@ -1,7 +1,8 @@
 // Table 4 reproduced and measured: accuracy ± standard error and time for FWP, FWP-C,
 // BWP, BWP-C at 2, 3 and 4 px/D, per group of the synthetic set and on the shared real
 // photos (when present), in the paper's method and with our refinements.
-//   npm run bench [-- --per-group N --modes paper,enhanced --out bench-out]
+//   npm run bench [-- --per-group N --first K --modes paper,enhanced --out bench-out]
+// (--first 5 skips the scenes looked at while developing the refinements: a held-out set.)
 // Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
 // estimate for every cable that is not correct).
 
@@ -16,8 +17,9 @@ import { benchmarkSet, GROUPS } from './set.ts';
 import { estimateAndScore, loadScene, type LoadedScene } from './run-set.ts';
 import { renderReport, type FailureCrop } from './report.ts';
 
-const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, modes: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
+const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
 const perGroup = Number(values['per-group'] ?? 6);
+const first = Number(values.first ?? 0);
 const modes = (values.modes ?? 'paper,enhanced').split(',') as ('paper' | 'enhanced')[];
 const pxList = (values['px-per-d'] ?? '2,3,4').split(',').map(Number);
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
@@ -35,7 +37,7 @@ const deps = await loadEngine();
 const t0 = performance.now();
 const scenes: (LoadedScene & { group: string })[] = [];
 process.stdout.write(`rendering ${perGroup * GROUPS.length} synthetic scenes into ${sceneDir} `);
-for (const s of benchmarkSet(perGroup)) {
+for (const s of benchmarkSet(perGroup, first)) {
   scenes.push({ ...(await loadScene(deps, sceneDir, s)), group: s.group });
   process.stdout.write('.');
 }
@@ -141,7 +143,7 @@ for (const mode of modes) {
   console.log(`centreline error at 4 px/D (synthetic), mean / p95 in D: ${at4.map((c) => `${c.config} ${c.mean_error_d.toFixed(2)} / ${c.p95_error_d.toFixed(2)}`).join(', ')}`);
 }
 
-const json = { generated: new Date().toISOString(), per_group: perGroup, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };
+const json = { generated: new Date().toISOString(), per_group: perGroup, first_scene: first, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };
 writeFileSync(join(outDir, 'table4.json'), JSON.stringify(json, null, 1));
 const html = renderReport(deps, json, cells, failures, outDir);
 console.log(`\nwrote ${join(outDir, 'table4.json')} and ${html} in ${((performance.now() - t0) / 1000).toFixed(0)} s`);
