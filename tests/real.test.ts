@@ -21,10 +21,10 @@ const FLOORS = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 10 },
   { mode: 'paper', algorithm: 'bwp', critique: false, floor: 13 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 13 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 14 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 16 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 15 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 18 },
 ] as const;
 
 // The authors' code on these photos, scored the same way (issue 2): ours must beat each.

@@ -80,6 +80,11 @@ pub struct Refinements {
     /// spliced (`pipeline::bridge_from_start`) instead of extrapolated to the connector.
     #[serde(default)]
     pub bridge_start: bool,
+    /// Algorithm 1's thr2 also rejects pixels closer to a blend of two rival colours (the
+    /// blurred border of another cable over the background or over a third cable) than to
+    /// the cable's colour (`segmentation::Rivals::mixed_pixels`).
+    #[serde(default)]
+    pub mixed_pixels: bool,
 }
 
 impl Refinements {
@@ -96,6 +101,7 @@ impl Refinements {
             extend_to_border: true,
             shading_rays: true,
             bridge_start: true,
+            mixed_pixels: true,
         }
     }
 }

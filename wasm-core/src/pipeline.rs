@@ -215,6 +215,9 @@ pub struct Cache {
 
 type ColorKey = [u8; 3];
 
+/// Colour evidence serves thr2 up to this multiple of the value in use: six A2.1 steps (× 1.2).
+const EVIDENCE_THR2_HEADROOM: f64 = 3.0;
+
 fn mask_key(color: [u8; 3], p: &Params) -> (ColorKey, [u64; 3]) {
     (color, [p.thr1.to_bits(), p.thr2.to_bits(), p.thr3.to_bits()])
 }
@@ -229,16 +232,24 @@ impl Cache {
         // (A2.2, A2.3, A3.3) raises thr1 or thr3 beyond what it covers.
         let radius = dilation_radius(p.thr3, s.px_per_d) as f32;
         let ev = match self.evidence.get(&color) {
-            Some(ev) if ev.thr1_limit >= p.thr1 && ev.edge_limit >= radius => ev.clone(),
+            Some(ev) if ev.thr1_limit >= p.thr1 && ev.edge_limit >= radius && ev.thr2_limit >= p.thr2 => ev.clone(),
             previous => {
                 let (t1, r) =
                     previous.map_or((p.thr1, radius), |ev| (ev.thr1_limit.max(p.thr1), ev.edge_limit.max(radius)));
+                // Room for the critique's thr2 increases (A2.1, A2.3) without recomputing.
+                let t2 = previous.map_or(0.0, |ev| ev.thr2_limit).max(p.thr2 * EVIDENCE_THR2_HEADROOM);
                 let background: &[[u8; 3]] = if s.refinements.background_colors {
                     self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d))
                 } else {
                     &[]
                 };
-                let rivals = Rivals { harness: &s.all_colors, background, shading_rays: s.refinements.shading_rays };
+                let rivals = Rivals {
+                    harness: &s.all_colors,
+                    background,
+                    shading_rays: s.refinements.shading_rays,
+                    mixed_pixels: s.refinements.mixed_pixels,
+                    thr2_limit: Some(t2),
+                };
                 let ev = Rc::new(color_evidence(frame, color, &rivals, t1, r));
                 self.evidence.insert(color, ev.clone());
                 ev

@@ -140,6 +140,8 @@ pub struct ColorEvidence {
     /// radius ≤ `edge_limit`.
     pub thr1_limit: f64,
     pub edge_limit: f32,
+    /// And for thr2 ≤ `thr2_limit` (`Rivals::thr2_limit`).
+    pub thr2_limit: f64,
 }
 
 /// What thr2 compares a pixel with (Algorithm 1, lines 13–17): the other harness colours
@@ -150,23 +152,52 @@ pub struct Rivals<'a> {
     pub background: &'a [[u8; 3]],
     /// `Refinements::shading_rays`: distances are taken to each colour's shading ray.
     pub shading_rays: bool,
+    /// `Refinements::mixed_pixels`: blends of two rival colours (another cable's border over
+    /// the background or over a third cable) are rivals too.
+    pub mixed_pixels: bool,
+    /// Blends are measured only where they can change the mask for some thr2 ≤ this
+    /// (None: everywhere); the evidence then serves thr2 up to it.
+    pub thr2_limit: Option<f64>,
+}
+
+/// `Refinements::mixed_pixels`: the colour segment from `a` to `b`, with what the distance
+/// to it needs precomputed.
+#[derive(Debug, Clone, Copy)]
+struct Blend {
+    a: [f32; 3],
+    ab: [f32; 3],
+    inv_len2: f32,
+}
+
+impl Blend {
+    fn new(a: [f32; 3], b: [f32; 3]) -> Self {
+        let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+        Blend { a, ab, inv_len2: if len2 > 0.0 { 1.0 / len2 } else { 0.0 } }
+    }
+
+    /// Squared distance from `p` to the segment.
+    #[inline]
+    fn d2(&self, p: [f32; 3]) -> f32 {
+        let ap = [p[0] - self.a[0], p[1] - self.a[1], p[2] - self.a[2]];
+        let t = ((ap[0] * self.ab[0] + ap[1] * self.ab[1] + ap[2] * self.ab[2]) * self.inv_len2).clamp(0.0, 1.0);
+        (0..3).map(|k| (ap[k] - t * self.ab[k]).powi(2)).sum()
+    }
 }
 
 /// `Refinements::shading_rays`: a surface in shadow or highlight keeps its hue and scales its
 /// brightness, so each colour (cable or background) stands for the segment t · c, t in this range.
 pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
 
-/// Squared distance from `p` to colour `c`, or to its shading segment.
-#[inline]
-fn color_d2(p: &[u8], c: [u8; 3], shading: bool) -> u32 {
-    if !shading {
-        return (0..3).map(|k| (p[k].abs_diff(c[k]) as u32).pow(2)).sum::<u32>();
+/// What a reference colour stands for: the colour itself, or with `shading_rays` its
+/// shading segment (a point is a segment of length zero).
+fn reference(c: [u8; 3], shading: bool) -> Blend {
+    let c = c.map(f32::from);
+    if shading {
+        Blend::new(c.map(|v| v * SHADING_RANGE.0), c.map(|v| v * SHADING_RANGE.1))
+    } else {
+        Blend::new(c, c)
     }
-    let (pf, cf) = ([p[0] as f32, p[1] as f32, p[2] as f32], c.map(f32::from));
-    let cc = cf[0] * cf[0] + cf[1] * cf[1] + cf[2] * cf[2];
-    let t = if cc > 0.0 { (pf[0] * cf[0] + pf[1] * cf[1] + pf[2] * cf[2]) / cc } else { 1.0 };
-    let t = t.clamp(SHADING_RANGE.0, SHADING_RANGE.1);
-    (0..3).map(|k| (pf[k] - t * cf[k]).powi(2)).sum::<f32>().round() as u32
 }
 
 /// Only pixels that some thr1 ≤ `thr1_limit` and dilation radius ≤ `edge_limit` can let
@@ -185,6 +216,19 @@ pub fn color_evidence(
     // A background colour as close as another pick of the cable's own colour is the cable.
     let background: Vec<[u8; 3]> = rivals.background.iter().copied().filter(|&o| !same_color(o, color)).collect();
     let shading = rivals.shading_rays;
+    let t2_limit_sq = rivals.thr2_limit.map_or(f64::INFINITY, |t| t * t);
+    let own = reference(color, shading);
+    let plain: Vec<Blend> = others.iter().chain(&background).map(|&c| reference(c, shading)).collect();
+    let rival_colors: Vec<[f32; 3]> = others.iter().chain(&background).map(|c| c.map(f32::from)).collect();
+    let blends: Vec<Blend> = if rivals.mixed_pixels {
+        (0..rival_colors.len())
+            .flat_map(|i| (i + 1..rival_colors.len()).map(move |j| (i, j)))
+            .map(|(i, j)| Blend::new(rival_colors[i], rival_colors[j]))
+            .collect()
+    } else {
+        vec![]
+    };
+    let nearest_of = |set: &[Blend], p: [f32; 3]| set.iter().map(|b| b.d2(p)).fold(f32::INFINITY, f32::min);
     let n = frame.width * frame.height;
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];
@@ -197,13 +241,22 @@ pub fn color_evidence(
         let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
         max_channel_diff.push(d);
         if (d as f64) < thr1_limit {
-            dist2[i] = color_d2(px, color, shading);
-            let harness = others.iter().map(|&o| color_d2(px, o, shading));
-            let background = background.iter().map(|&o| color_d2(px, o, shading));
-            others_dist2[i] = harness.chain(background).min().unwrap_or(u32::MAX);
+            let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
+            // Integer distances are exact in f32 (< 2^24), so without the refinements this is
+            // Algorithm 1's arithmetic exactly.
+            dist2[i] = own.d2(pf).round() as u32;
+            let mut nearest = nearest_of(&plain, pf);
+            // Rejected for every thr2 up to the limit already, or exactly the colour: blends
+            // cannot change the mask.
+            let decided = dist2[i] == 0 || (nearest.round() as f64) * t2_limit_sq < dist2[i] as f64;
+            if !blends.is_empty() && !decided {
+                nearest = nearest.min(nearest_of(&blends, pf));
+            }
+            others_dist2[i] = if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX };
         }
     }
-    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit }
+    let thr2_limit = rivals.thr2_limit.unwrap_or(f64::INFINITY);
+    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit }
 }
 
 /// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the
@@ -362,11 +415,47 @@ mod tests {
         let f = frame_of(2, 1, |x, _| if x == 0 { shadowed_blue } else { lit_green }, vec![0.0; 2]);
         let harness = [green, blue];
         let mask = |shading_rays| {
-            let rivals = Rivals { harness: &harness, background: &[], shading_rays };
+            let rivals = Rivals { harness: &harness, shading_rays, ..Rivals::default() };
             segment_with(&f, &color_evidence(&f, green, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
         };
         assert_eq!(mask(false), vec![true, true]); // Algorithm 1 as written takes the blue pixel
         assert_eq!(mask(true), vec![false, true]);
+    }
+
+    #[test]
+    fn mixed_pixels_keep_a_blue_border_over_the_background_out_of_the_grey_mask() {
+        let (grey, blue, background) = ([160, 160, 165], [60, 110, 190], [200, 200, 195]);
+        let border = [130, 155, 193]; // blue blurred into the background: nearest to grey of the three
+        let f = frame_of(2, 1, |x, _| if x == 0 { border } else { grey }, vec![0.0; 2]);
+        let harness = [grey, blue];
+        let mask = |mixed_pixels| {
+            let rivals = Rivals { harness: &harness, background: &[background], mixed_pixels, ..Rivals::default() };
+            segment_with(&f, &color_evidence(&f, grey, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+        };
+        assert_eq!(mask(false), vec![true, true]);
+        assert_eq!(mask(true), vec![false, true]);
+    }
+
+    #[test]
+    fn a_thr2_limit_changes_no_mask_up_to_the_limit() {
+        let mut state = 11u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u8
+        };
+        let (w, h) = (40, 30);
+        let rgb: Vec<u8> = (0..w * h * 3).map(|_| next()).collect();
+        let f = Frame { width: w, height: h, rgb, edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
+        let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
+        let bg = [[200, 190, 180], [40, 40, 40]];
+        let all =
+            Rivals { harness: &colors, background: &bg, shading_rays: true, mixed_pixels: true, thr2_limit: None };
+        let limited = Rivals { thr2_limit: Some(2.5), ..all.clone() };
+        let (a, b) =
+            (color_evidence(&f, colors[0], &all, 256.0, 1.0), color_evidence(&f, colors[0], &limited, 256.0, 1.0));
+        for t2 in [1.0, 1.5, 2.0, 2.5] {
+            assert_eq!(segment_with(&f, &a, 255.0, t2, 1.0, 4.0), segment_with(&f, &b, 255.0, t2, 1.0, 4.0));
+        }
     }
 
     #[test]
