@@ -85,6 +85,10 @@ pub struct Refinements {
     /// the cable's colour (`segmentation::Rivals::mixed_pixels`).
     #[serde(default)]
     pub mixed_pixels: bool,
+    /// BWP: a line whose fit passes closer to another same-coloured cable's start than to
+    /// this one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
+    #[serde(default)]
+    pub exclusive_lines: bool,
 }
 
 impl Refinements {
@@ -102,6 +106,7 @@ impl Refinements {
             shading_rays: true,
             bridge_start: true,
             mixed_pixels: true,
+            exclusive_lines: true,
         }
     }
 }

@@ -7,7 +7,7 @@ use crate::geometry::{polyline_length, Point};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
-use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, StartAwareChoice};
+use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, ChoiceRules, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
 use crate::segmentation::{
     background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame, Rivals,
@@ -33,6 +33,10 @@ pub struct EngineSettings {
     /// The reference colour of every cable in the harness, excluded ones too (Algorithm 1, c_all;
     /// also gives n, the number of cables of each colour).
     pub all_colors: Vec<[u8; 3]>,
+    /// The theoretical start of every cable, working frame, in the order of `all_colors`
+    /// (`Refinements::exclusive_lines`).
+    #[serde(default)]
+    pub all_starts: Vec<[f64; 2]>,
     /// Return masks, windows and skeletons per iteration.
     #[serde(default)]
     pub debug: bool,
@@ -301,7 +305,18 @@ fn run_bwp(
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
-    let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, start_aware);
+    let other_starts = if s.refinements.exclusive_lines {
+        s.all_colors
+            .iter()
+            .zip(&s.all_starts)
+            .filter(|(&c, o)| same_color(c, cable.color) && Point::new(o[0], o[1]).dist(start) > 0.5)
+            .map(|(_, o)| Point::new(o[0], o[1]))
+            .collect()
+    } else {
+        vec![]
+    };
+    let rules = ChoiceRules { start_aware, other_starts };
+    let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, &rules);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {

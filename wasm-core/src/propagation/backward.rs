@@ -131,7 +131,7 @@ pub fn merged_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<MergedLine> {
 /// Algorithm 2, lines 64–66: of the n merged lines with most pixels (FL), the one whose
 /// fit passes closest to the theoretical start at its x.
 pub fn choose_line(merged: Vec<MergedLine>, start: Point, n_same_color: usize, seed: u64) -> BwpResult {
-    choose_line_with(merged, start, n_same_color, seed, None)
+    choose_line_with(merged, start, n_same_color, seed, &ChoiceRules::default())
 }
 
 /// Beyond the paper (`Refinements::start_aware_choice`): when none of the n largest lines
@@ -145,24 +145,43 @@ pub struct StartAwareChoice {
     pub min_share: f64,
 }
 
+/// How a cable's line is picked from the merged lines, beyond Algorithm 2's rule.
+#[derive(Debug, Clone, Default)]
+pub struct ChoiceRules {
+    pub start_aware: Option<StartAwareChoice>,
+    /// `Refinements::exclusive_lines`: the starts of the other cables of this colour. A line
+    /// whose fit passes closer to one of them than to this start is theirs, and is taken
+    /// only when every one of the n largest is.
+    pub other_starts: Vec<Point>,
+}
+
 pub fn choose_line_with(
     merged: Vec<MergedLine>,
     start: Point,
     n_same_color: usize,
     seed: u64,
-    start_aware: Option<StartAwareChoice>,
+    rules: &ChoiceRules,
 ) -> BwpResult {
+    let error_at = |fit: &Polynomial, p: Point| (fit.eval(p.x) - p.y).abs();
+    let claimed = |fit: &Polynomial, err: f64| rules.other_starts.iter().any(|&o| error_at(fit, o) < err);
     let mut best: Option<(f64, usize, Polynomial)> = None;
+    let mut best_unclaimed: Option<(f64, usize, Polynomial)> = None;
     for (k, m) in merged.iter().enumerate().take(n_same_color) {
         let Some(fit) = fit_cross_validated(&m.points, seed) else {
             continue;
         };
-        let err = (fit.eval(start.x) - start.y).abs();
+        let err = error_at(&fit, start);
+        if !claimed(&fit, err) && best_unclaimed.as_ref().is_none_or(|(e, _, _)| err < *e) {
+            best_unclaimed = Some((err, k, fit.clone()));
+        }
         if best.as_ref().is_none_or(|(e, _, _)| err < *e) {
             best = Some((err, k, fit));
         }
     }
-    if let Some(rule) = start_aware {
+    if best_unclaimed.is_some() {
+        best = best_unclaimed;
+    }
+    if let Some(rule) = rules.start_aware {
         if best.as_ref().is_none_or(|(e, _, _)| *e > rule.tolerance) {
             // Not a fragment: at least `min_share` of the pixels of the smallest of the n.
             let smallest = merged.iter().take(n_same_color).map(|m| m.captured_count).min().unwrap_or(0);
@@ -179,8 +198,8 @@ pub fn choose_line_with(
                 let Some(fit) = fit_cross_validated(&m.points, seed) else {
                     continue;
                 };
-                let err = (fit.eval(start.x) - start.y).abs();
-                if err <= rule.tolerance {
+                let err = error_at(&fit, start);
+                if err <= rule.tolerance && !claimed(&fit, err) {
                     best = Some((err, k, fit));
                     break;
                 }
@@ -264,7 +283,13 @@ mod tests {
         let plain = choose_line(merged_lines(&m, &c), start, 1, 1);
         assert!(plain.start_error > 20.0, "the paper's rule takes the stroke");
         let rule = StartAwareChoice { tolerance: 8.0, reach: 30.0, min_share: 0.4 };
-        let aware = choose_line_with(merged_lines(&m, &c), start, 1, 1, Some(rule));
+        let aware = choose_line_with(
+            merged_lines(&m, &c),
+            start,
+            1,
+            1,
+            &ChoiceRules { start_aware: Some(rule), ..ChoiceRules::default() },
+        );
         let (_, fit) = aware.chosen.unwrap();
         assert!(aware.start_error < 3.0);
         assert!((fit.eval(150.0) - cable(150.0)).abs() < 2.0);
@@ -272,8 +297,35 @@ mod tests {
         let mut m2 = Mask::new(300, 120);
         draw(&mut m2, 0, 30, 4.0, cable);
         draw(&mut m2, 0, 300, 6.0, stroke);
-        let r = choose_line_with(merged_lines(&m2, &c), start, 1, 1, Some(rule));
+        let r = choose_line_with(
+            merged_lines(&m2, &c),
+            start,
+            1,
+            1,
+            &ChoiceRules { start_aware: Some(rule), ..ChoiceRules::default() },
+        );
         assert!(r.start_error > 20.0);
+    }
+
+    #[test]
+    fn exclusive_lines_leave_a_line_to_the_cable_whose_start_it_passes() {
+        let line = |y: f64, pixels: usize| {
+            let points: Vec<Point> = (0..30).map(|i| Point::new(i as f64 * 8.0, y)).collect();
+            MergedLine { invented: vec![false; points.len()], points, captured_count: pixels, members: vec![0] }
+        };
+        // Two cables of one colour start 10 px apart; the other cable's line (y = 58) passes
+        // 8 px from this start, this cable's own line (y = 40) 10 px.
+        let (start, other) = (Point::new(0.0, 50.0), Point::new(0.0, 60.0));
+        let merged = vec![line(58.0, 300), line(40.0, 200)];
+        let paper = choose_line(merged.clone(), start, 2, 1);
+        assert!((paper.chosen.unwrap().0.points[0].y - 58.0).abs() < 1e-9);
+        let rules = ChoiceRules { other_starts: vec![other], ..ChoiceRules::default() };
+        let exclusive = choose_line_with(merged.clone(), start, 2, 1, &rules);
+        assert!((exclusive.chosen.unwrap().0.points[0].y - 40.0).abs() < 1e-9);
+        // When every candidate is another cable's, Algorithm 2's choice stands.
+        let rules = ChoiceRules { other_starts: vec![other, Point::new(0.0, 41.0)], ..ChoiceRules::default() };
+        let fallback = choose_line_with(merged, start, 2, 1, &rules);
+        assert!((fallback.chosen.unwrap().0.points[0].y - 58.0).abs() < 1e-9);
     }
 
     #[test]

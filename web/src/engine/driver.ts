@@ -64,9 +64,10 @@ export interface Refinements {
   shading_rays: boolean;
   bridge_start: boolean;
   mixed_pixels: boolean;
+  exclusive_lines: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true };
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
@@ -145,12 +146,14 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 
+  const starts = startPoints(spec);
   const settings = {
     px_per_d: pxPerD,
     px_per_mm: plan.pxPerMm,
     algorithm: options.algorithm,
     critique: options.critique,
     all_colors: spec.cables.map((c) => c.color_rgb),
+    all_starts: spec.cables.map((c) => applyAffine(plan.toWorking, starts.get(c.id)!)),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
     refinements: { ...NO_REFINEMENTS, ...options.refinements },
@@ -158,7 +161,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
   const toOriginal = invertAffine(plan.toWorking);
-  const starts = startPoints(spec);
   const excluded = new Set(spec.exclude ?? []);
   const targets = spec.cables.filter((c) => !excluded.has(c.id));
   const cables: CableResult[] = [];
