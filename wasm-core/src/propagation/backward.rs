@@ -76,12 +76,20 @@ pub fn remove_repeated_lines(mut lines: Vec<Line>) -> Vec<Line> {
         // The smallest shared count that makes the line a repeat: stop counting there.
         let repeat_at = (REPEATED_SHARE * n).ceil() as u32;
         let mut repeated = false;
-        'pixels: for &px in &l.captured {
+        let mut most = 0u32;
+        let total = l.captured.len() as u32;
+        'pixels: for (seen, &px) in l.captured.iter().enumerate() {
+            // No kept line can reach the share any more: the line is not a repeat.
+            if most + (total - seen as u32) < repeat_at {
+                break;
+            }
             let mut node = head[px as usize];
             while node != NONE {
                 let (owner, next) = nodes[node as usize];
-                counts[owner as usize] += 1;
-                if counts[owner as usize] >= repeat_at && (counts[owner as usize] as f64) / n >= REPEATED_SHARE {
+                let c = &mut counts[owner as usize];
+                *c += 1;
+                most = most.max(*c);
+                if *c >= repeat_at && (*c as f64) / n >= REPEATED_SHARE {
                     repeated = true;
                     break 'pixels;
                 }

@@ -123,29 +123,23 @@ fn run_midpoints(pixels: impl Iterator<Item = ((i64, i64), bool)>, max_run: f64,
 
 /// Candidates on the window border: the far edge, and the side edges over the second
 /// half of the depth (authors' code).
-fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64) -> Vec<Point> {
-    let mut out = Vec::new();
+fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64, out: &mut Vec<Point>) {
+    out.clear();
     let far = p.0 + dir * depth;
-    run_midpoints((-hh..=hh).map(|dy| ((far, p.1 + dy), mask.get(far, p.1 + dy))), max_run, &mut out);
+    run_midpoints((-hh..=hh).map(|dy| ((far, p.1 + dy), mask.get(far, p.1 + dy))), max_run, out);
     for y in [p.1 - hh, p.1 + hh] {
         // The far corner belongs to the far edge already.
-        run_midpoints(
-            ((depth + 1) / 2..depth).map(|k| ((p.0 + dir * k, y), mask.get(p.0 + dir * k, y))),
-            max_run,
-            &mut out,
-        );
+        run_midpoints(((depth + 1) / 2..depth).map(|k| ((p.0 + dir * k, y), mask.get(p.0 + dir * k, y))), max_run, out);
     }
-    out
 }
 
 /// Fallback when the border is empty: candidates strictly inside the window, column by column.
-fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64) -> Vec<Point> {
-    let mut out = Vec::new();
+fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64, out: &mut Vec<Point>) {
+    out.clear();
     for k in 1..depth {
         let x = p.0 + dir * k;
-        run_midpoints((-(hh - 1)..hh).map(|dy| ((x, p.1 + dy), mask.get(x, p.1 + dy))), max_run, &mut out);
+        run_midpoints((-(hh - 1)..hh).map(|dy| ((x, p.1 + dy), mask.get(x, p.1 + dy))), max_run, out);
     }
-    out
 }
 
 /// Segmented pixels of the window reachable from the current point (8-connected): per
@@ -299,6 +293,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     let mut arc = 0.0;
     // Scratch buffers reused across steps.
     let mut reach = WindowReach::Bits(Vec::new());
+    let mut cands: Vec<Point> = Vec::new();
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -321,9 +316,9 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
 
         // Without the run refinement every run is split into its pixels (the paper's candidates).
         let max_run = if cfg.refinements.run_candidates { 1.5 * cfg.cable_width } else { 0.0 };
-        let mut cands = border_candidates(mask, pi, step_depth, step_hh, dir, max_run);
+        border_candidates(mask, pi, step_depth, step_hh, dir, max_run, &mut cands);
         if cands.is_empty() {
-            cands = inside_candidates(mask, pi, step_depth, step_hh, dir, max_run);
+            inside_candidates(mask, pi, step_depth, step_hh, dir, max_run, &mut cands);
         }
         if cfg.refinements.connected_candidates && cands.len() > 1 {
             reach = connected_in_window(mask, pi, step_depth, step_hh, dir, reach);
@@ -354,7 +349,16 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
                     })
                     .expect("non-empty")
             } else {
-                *cands.iter().min_by(|a, b| a.dist2(dp).total_cmp(&b.dist2(dp))).expect("non-empty")
+                // The first of the closest, as `min_by` would, without its comparator's cost.
+                let mut best = cands[0];
+                let mut best_d = best.dist2(dp);
+                for c in &cands[1..] {
+                    let d = c.dist2(dp);
+                    if d < best_d {
+                        (best, best_d) = (*c, d);
+                    }
+                }
+                best
             }
         };
         if !first_step && !invented {
@@ -369,10 +373,16 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         }
         // Captured pixels: the window's columns between the two points.
         let (x_lo, x_hi) = if dir > 0 { (pi.0 + 1, round_i64(next.x)) } else { (round_i64(next.x), pi.0 - 1) };
-        for x in x_lo..=x_hi {
-            for y in pi.1 - hh..=pi.1 + hh {
-                if mask.get(x, y) {
-                    captured.push(mask.idx(x as usize, y as usize) as u32);
+        // Row by row over the part inside the image: contiguous memory (the order of the
+        // captured pixels does not matter to anything that uses them).
+        let (cx0, cx1) = (x_lo.max(0), x_hi.min(mask.width as i64 - 1));
+        if cx0 <= cx1 {
+            for y in (pi.1 - hh).max(0)..=(pi.1 + hh).min(mask.height as i64 - 1) {
+                let row = y as usize * mask.width;
+                for x in cx0 as usize..=cx1 as usize {
+                    if mask.data[row + x] {
+                        captured.push((row + x) as u32);
+                    }
                 }
             }
         }
