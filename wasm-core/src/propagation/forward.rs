@@ -244,9 +244,14 @@ fn connected_in_window_by_pixels(mask: &Mask, p: (i64, i64), depth: i64, hh: i64
     WindowReach::Pixels { seen, width }
 }
 
+/// Pixels sampled on the straight segment from `a` to `b`.
+fn segment_samples(a: Point, b: Point) -> usize {
+    (b.x - a.x).abs().max((b.y - a.y).abs()).ceil().max(1.0) as usize
+}
+
 /// Segmented pixels on the straight segment from `a` to `b` (first-step score).
 fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
-    let n = (b.x - a.x).abs().max((b.y - a.y).abs()).ceil().max(1.0) as usize;
+    let n = segment_samples(a, b);
     (1..=n)
         .filter(|&i| {
             let t = i as f64 / n as f64;
@@ -341,13 +346,24 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         } else {
             run = 0;
             if first_step {
-                let support = |c: &Point| segment_support(mask, p, *c);
-                *cands
-                    .iter()
-                    .max_by(|a, b| {
-                        support(a).cmp(&support(b)).then_with(|| (b.y - p.y).abs().total_cmp(&(a.y - p.y).abs()))
-                    })
-                    .expect("non-empty")
+                // Most support, ties to the smaller offset, the last of equals (as `max_by`);
+                // each candidate's support counted once, and not at all when its segment is
+                // too short to beat the best (support ≤ its number of samples).
+                let mut best = cands[0];
+                let mut best_support = segment_support(mask, p, best);
+                for &c in &cands[1..] {
+                    if segment_samples(p, c) < best_support {
+                        continue;
+                    }
+                    let support = segment_support(mask, p, c);
+                    let order = best_support
+                        .cmp(&support)
+                        .then_with(|| (c.y - p.y).abs().total_cmp(&(best.y - p.y).abs()));
+                    if order != std::cmp::Ordering::Greater {
+                        (best, best_support) = (c, support);
+                    }
+                }
+                best
             } else {
                 // The first of the closest, as `min_by` would, without its comparator's cost.
                 let mut best = cands[0];
