@@ -13,6 +13,14 @@ fn main() {
         Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: meta["x_min"].as_u64().unwrap() as usize };
     let settings: EngineSettings = serde_json::from_value(meta["settings"].clone()).unwrap();
     let cables: Vec<CableRequest> = serde_json::from_value(meta["cables"].clone()).unwrap();
+    {
+        let mut cache = Cache::default();
+        for c in &cables {
+            let t = Instant::now();
+            let e = estimate_cable(&frame, c, &settings, &mut cache);
+            eprintln!("{} {:.1} ms iters {}", c.id, t.elapsed().as_secs_f64() * 1e3, e.iterations.len());
+        }
+    }
     for _ in 0..60 {
         let mut cache = Cache::default();
         let t = Instant::now();
@@ -24,3 +32,5 @@ fn main() {
 }
 #[allow(dead_code)]
 fn stages() {}
+#[allow(dead_code)]
+fn per_cable() {}

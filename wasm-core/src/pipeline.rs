@@ -214,7 +214,21 @@ pub struct Cache {
     background: Option<Vec<[u8; 3]>>,
     evidence: HashMap<ColorKey, Rc<ColorEvidence>>,
     masks: HashMap<(ColorKey, [u64; 3]), Rc<Mask>>,
-    lines: HashMap<(ColorKey, [u64; 7], usize), Rc<Vec<MergedLine>>>,
+    /// Every distinct mask once, by content: parameters that segment the same pixels (a thr2
+    /// change with no rival colour near) share one mask, and so its BWP lines.
+    distinct: HashMap<u64, Vec<Rc<Mask>>>,
+    /// BWP's merged lines per distinct mask (its address), window and n.
+    lines: HashMap<(usize, [u64; 4], usize), Rc<Vec<MergedLine>>>,
+}
+
+/// A fingerprint of a mask's pixels (equal masks, equal fingerprints; equality is checked).
+fn fingerprint(mask: &Mask) -> u64 {
+    let mut h = 0x9e37_79b9_7f4a_7c15u64 ^ mask.data.len() as u64;
+    for chunk in mask.data.chunks(8) {
+        let word = chunk.iter().enumerate().fold(0u64, |w, (k, &b)| w | (u64::from(b) << (8 * k)));
+        h = (h ^ word).wrapping_mul(0x0100_0000_01b3).rotate_left(23);
+    }
+    h
 }
 
 type ColorKey = [u8; 3];
@@ -259,12 +273,22 @@ impl Cache {
                 ev
             }
         };
-        let m = Rc::new(segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d));
+        let m = segment_with(frame, &ev, p.thr1, p.thr2, p.thr3, s.px_per_d);
+        let same = self.distinct.entry(fingerprint(&m)).or_default();
+        let m = match same.iter().find(|k| k.data == m.data) {
+            Some(known) => known.clone(),
+            None => {
+                let m = Rc::new(m);
+                same.push(m.clone());
+                m
+            }
+        };
         self.masks.insert(key, m.clone());
         m
     }
 }
 
+/// BWP (Section 3.3, Algorithm 2) on `mask`, which must be one of `cache`'s masks.
 fn run_bwp(
     mask: &Mask,
     frame: &Frame,
@@ -293,10 +317,11 @@ fn run_bwp(
         n_same_color: cables_of_color(cable.color, &s.all_colors),
         px_per_mm: s.px_per_mm,
     };
-    let (mk, pk) = mask_key(cable.color, p);
+    // The mask is the cache's own (one per distinct content), so its address names it; the
+    // rest of `cfg` is the same for every cable of the image.
     let key = (
-        mk,
-        [pk[0], pk[1], pk[2], p.ws_depth.to_bits(), p.ws_half_height.to_bits(), u64::from(p.mpc_max), 0],
+        mask as *const Mask as usize,
+        [p.ws_depth.to_bits(), p.ws_half_height.to_bits(), u64::from(p.mpc_max), cfg.n_same_color as u64],
         cfg.x_max,
     );
     let merged = cache.lines.entry(key).or_insert_with(|| Rc::new(merged_lines(mask, &cfg))).clone();

@@ -356,9 +356,8 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
                         continue;
                     }
                     let support = segment_support(mask, p, c);
-                    let order = best_support
-                        .cmp(&support)
-                        .then_with(|| (c.y - p.y).abs().total_cmp(&(best.y - p.y).abs()));
+                    let order =
+                        best_support.cmp(&support).then_with(|| (c.y - p.y).abs().total_cmp(&(best.y - p.y).abs()));
                     if order != std::cmp::Ordering::Greater {
                         (best, best_support) = (c, support);
                     }
