@@ -260,6 +260,24 @@ fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
         .count()
 }
 
+/// Whether the step `v` turns more than `max` radians from the direction `d`. The cosine
+/// settles all but the cases within 1e-9 of the limit without two `atan2`s; those take the
+/// angles, so the answer is exactly the angle comparison's.
+fn sharp_turn(v: (f64, f64), d: (f64, f64), max: f64) -> bool {
+    let norms = (v.0.hypot(v.1)) * (d.0.hypot(d.1));
+    if norms > 0.0 {
+        let cos = (v.0 * d.0 + v.1 * d.1) / norms;
+        let limit = max.cos();
+        if cos > limit + 1e-9 {
+            return false;
+        }
+        if cos < limit - 1e-9 {
+            return true;
+        }
+    }
+    angle_diff(v.1.atan2(v.0), d.1.atan2(d.0)) > max
+}
+
 /// Direction point: where the ray from `p` along `d` leaves the window (Section 3.2).
 fn direction_point(p: Point, d: (f64, f64), depth: f64, hh: f64) -> Point {
     let tx = if d.0.abs() > 1e-9 { depth / d.0.abs() } else { f64::INFINITY };
@@ -376,11 +394,8 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
                 best
             }
         };
-        if !first_step && !invented {
-            let turn = angle_diff((next.y - p.y).atan2(next.x - p.x), d.1.atan2(d.0));
-            if turn > cfg.max_turn_deg.to_radians() {
-                next = dp; // Authors' code: a sharp turn is replaced by the direction point.
-            }
+        if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, cfg.max_turn_deg.to_radians()) {
+            next = dp; // Authors' code: a sharp turn is replaced by the direction point.
         }
         if cfg.direction * (next.x - p.x) < 0.5 {
             out.stop = Some(StopReason::Stalled);
