@@ -482,6 +482,26 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn the_turn_check_agrees_with_the_angle_comparison() {
+        let max = 40f64.to_radians();
+        let mut state = 3u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let by_angles = |v: (f64, f64), d: (f64, f64)| angle_diff(v.1.atan2(v.0), d.1.atan2(d.0)) > max;
+        for _ in 0..20_000 {
+            let (v, d) = ((next() * 9.0, next() * 9.0), (next(), next()));
+            assert_eq!(sharp_turn(v, d, max), by_angles(v, d), "{v:?} {d:?}");
+        }
+        // At the limit itself, both ways.
+        for a in [max - 1e-12, max, max + 1e-12] {
+            let v = (a.cos() * 8.0, a.sin() * 8.0);
+            assert_eq!(sharp_turn(v, (1.0, 0.0), max), by_angles(v, (1.0, 0.0)));
+        }
+    }
+
+    #[test]
     fn follows_a_straight_cable_to_the_image_end() {
         let mut m = Mask::new(200, 60);
         draw(&mut m, 0, 200, 4.0, |_| 30.0);
