@@ -263,11 +263,11 @@ fn segment_support(mask: &Mask, a: Point, b: Point) -> usize {
 /// Whether the step `v` turns more than `max` radians from the direction `d`. The cosine
 /// settles all but the cases within 1e-9 of the limit without two `atan2`s; those take the
 /// angles, so the answer is exactly the angle comparison's.
-fn sharp_turn(v: (f64, f64), d: (f64, f64), max: f64) -> bool {
-    let norms = (v.0.hypot(v.1)) * (d.0.hypot(d.1));
+fn sharp_turn(v: (f64, f64), d: (f64, f64), max: f64, cos_max: f64) -> bool {
+    let norms = ((v.0 * v.0 + v.1 * v.1) * (d.0 * d.0 + d.1 * d.1)).sqrt();
     if norms > 0.0 {
         let cos = (v.0 * d.0 + v.1 * d.1) / norms;
-        let limit = max.cos();
+        let limit = cos_max;
         if cos > limit + 1e-9 {
             return false;
         }
@@ -317,6 +317,8 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     // Scratch buffers reused across steps.
     let mut reach = WindowReach::Bits(Vec::new());
     let mut cands: Vec<Point> = Vec::new();
+    let max_turn = cfg.max_turn_deg.to_radians();
+    let cos_max_turn = max_turn.cos();
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -394,7 +396,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
                 best
             }
         };
-        if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, cfg.max_turn_deg.to_radians()) {
+        if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, max_turn, cos_max_turn) {
             next = dp; // Authors' code: a sharp turn is replaced by the direction point.
         }
         if cfg.direction * (next.x - p.x) < 0.5 {
@@ -492,12 +494,12 @@ pub(crate) mod tests {
         let by_angles = |v: (f64, f64), d: (f64, f64)| angle_diff(v.1.atan2(v.0), d.1.atan2(d.0)) > max;
         for _ in 0..20_000 {
             let (v, d) = ((next() * 9.0, next() * 9.0), (next(), next()));
-            assert_eq!(sharp_turn(v, d, max), by_angles(v, d), "{v:?} {d:?}");
+            assert_eq!(sharp_turn(v, d, max, max.cos()), by_angles(v, d), "{v:?} {d:?}");
         }
         // At the limit itself, both ways.
         for a in [max - 1e-12, max, max + 1e-12] {
             let v = (a.cos() * 8.0, a.sin() * 8.0);
-            assert_eq!(sharp_turn(v, (1.0, 0.0), max), by_angles(v, (1.0, 0.0)));
+            assert_eq!(sharp_turn(v, (1.0, 0.0), max, max.cos()), by_angles(v, (1.0, 0.0)));
         }
     }
 
