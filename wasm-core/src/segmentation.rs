@@ -383,9 +383,9 @@ mod tests {
         assert_eq!(m.data, vec![true, true, false]); // radius 2 at 4 px/D
     }
 
-    #[test]
-    fn precomputed_evidence_gives_exactly_algorithm_1() {
-        let mut state = 7u64;
+    /// A 40 × 30 frame of random colours and edge distances (0–6.4 px), from `seed`.
+    fn noise_frame(seed: u64) -> Frame {
+        let mut state = seed;
         let mut next = || {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 33) as u8
@@ -393,7 +393,13 @@ mod tests {
         let (w, h) = (40, 30);
         let rgb: Vec<u8> = (0..w * h * 3).map(|_| next()).collect();
         let edge_dist: Vec<f32> = (0..w * h).map(|_| next() as f32 / 40.0).collect();
-        let f = Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 3 };
+        Frame { width: w, height: h, rgb, edge_dist, valid: None, x_min: 0 }
+    }
+
+    #[test]
+    fn precomputed_evidence_gives_exactly_algorithm_1() {
+        let mut f = noise_frame(7);
+        f.x_min = 3;
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
         let rivals = Rivals { harness: &colors, ..Rivals::default() };
         let ev = color_evidence(&f, colors[0], &rivals, 256.0, f32::INFINITY);
@@ -438,14 +444,8 @@ mod tests {
 
     #[test]
     fn a_thr2_limit_changes_no_mask_up_to_the_limit() {
-        let mut state = 11u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) as u8
-        };
-        let (w, h) = (40, 30);
-        let rgb: Vec<u8> = (0..w * h * 3).map(|_| next()).collect();
-        let f = Frame { width: w, height: h, rgb, edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
+        let mut f = noise_frame(11);
+        f.edge_dist.iter_mut().for_each(|d| *d = 0.0);
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
         let bg = [[200, 190, 180], [40, 40, 40]];
         let all =
