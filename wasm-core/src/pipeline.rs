@@ -330,16 +330,8 @@ fn run_bwp(
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
-    let other_starts = if s.refinements.exclusive_lines {
-        s.all_colors
-            .iter()
-            .zip(&s.all_starts)
-            .filter(|(&c, o)| same_color(c, cable.color) && Point::new(o[0], o[1]).dist(start) > 0.5)
-            .map(|(_, o)| Point::new(o[0], o[1]))
-            .collect()
-    } else {
-        vec![]
-    };
+    let other_starts =
+        if s.refinements.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
     let rules = ChoiceRules { start_aware, other_starts };
     let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, &rules);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
@@ -348,16 +340,17 @@ fn run_bwp(
         Some((line, fit)) => {
             // The line's reach is judged before any extension (bwp_reach).
             let reach = line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x;
-            let (points, fit, start_error) = match s
-                .refinements
-                .bridge_start
-                .then(|| bridge_from_start(mask, start, &line.points, &cfg.propagation, s.px_per_d, cable.seed))
-            {
-                Some(Some((points, fit))) => {
+            let bridged = if s.refinements.bridge_start {
+                bridge_from_start(mask, start, &line.points, &cfg.propagation, s.px_per_d, cable.seed)
+            } else {
+                None
+            };
+            let (points, fit, start_error) = match bridged {
+                Some((points, fit)) => {
                     let err = (fit.eval(start.x) - start.y).abs();
                     (points, fit, err)
                 }
-                _ => (line.points, fit, r.start_error),
+                None => (line.points, fit, r.start_error),
             };
             let (skeleton, fit) =
                 if s.refinements.extend_to_border && frame.valid.is_none() && x_max >= (frame.width - 1) as f64 {
@@ -383,6 +376,17 @@ fn run_bwp(
         }
         None => Attempt::nothing(start.x, true, lines),
     }
+}
+
+/// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
+fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
+    s.all_colors
+        .iter()
+        .zip(&s.all_starts)
+        .map(|(&c, o)| (c, Point::new(o[0], o[1])))
+        .filter(|&(c, o)| same_color(c, color) && o.dist(own) > 0.5)
+        .map(|(_, o)| o)
+        .collect()
 }
 
 /// `Refinements::bridge_start`: how far past the line's first point the bridge may meet it (diameters).
