@@ -142,6 +142,9 @@ pub struct ColorEvidence {
     pub edge_limit: f32,
     /// And for thr2 ≤ `thr2_limit` (`Rivals::thr2_limit`).
     pub thr2_limit: f64,
+    /// The pixels some thresholds within the limits can let through (right of the connector,
+    /// from the photo, near an edge, within thr1): the only ones a mask needs to test.
+    pub candidates: Vec<u32>,
 }
 
 /// What thr2 compares a pixel with (Algorithm 1, lines 13–17): the other harness colours
@@ -233,6 +236,7 @@ pub fn color_evidence(
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];
     let mut others_dist2 = vec![u32::MAX; n];
+    let mut candidates = Vec::new();
     for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
         if frame.edge_dist[i] > edge_limit {
             max_channel_diff.push(u8::MAX); // never within thr1 ≤ 255 of anything that can pass
@@ -241,6 +245,9 @@ pub fn color_evidence(
         let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
         max_channel_diff.push(d);
         if (d as f64) < thr1_limit {
+            if i % frame.width >= frame.x_min && frame.valid.as_ref().is_none_or(|v| v[i]) {
+                candidates.push(i as u32);
+            }
             let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
             // Integer distances are exact in f32 (< 2^24), so without the refinements this is
             // Algorithm 1's arithmetic exactly.
@@ -256,7 +263,7 @@ pub fn color_evidence(
         }
     }
     let thr2_limit = rivals.thr2_limit.unwrap_or(f64::INFINITY);
-    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit }
+    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit, candidates }
 }
 
 /// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the
@@ -265,15 +272,13 @@ pub fn segment_with(frame: &Frame, ev: &ColorEvidence, thr1: f64, thr2: f64, thr
     let r = dilation_radius(thr3, px_per_d) as f32;
     let t22 = thr2 * thr2;
     let mut m = Mask::new(frame.width, frame.height);
-    for y in 0..frame.height {
-        for x in frame.x_min..frame.width {
-            let i = y * frame.width + x;
-            // cd2 · thr2 ≥ cd for every other colour  ⟺  min(cd2)² · thr2² ≥ cd².
-            m.data[i] = (ev.max_channel_diff[i] as f64) < thr1
-                && (ev.others_dist2[i] == u32::MAX || ev.others_dist2[i] as f64 * t22 >= ev.dist2[i] as f64)
-                && frame.edge_dist[i] <= r
-                && frame.valid.as_ref().is_none_or(|v| v[i]);
-        }
+    // Only the evidence's candidates can pass (x ≥ x_min and the photo's own pixels among them).
+    for &i in &ev.candidates {
+        let i = i as usize;
+        // cd2 · thr2 ≥ cd for every other colour  ⟺  min(cd2)² · thr2² ≥ cd².
+        m.data[i] = (ev.max_channel_diff[i] as f64) < thr1
+            && (ev.others_dist2[i] == u32::MAX || ev.others_dist2[i] as f64 * t22 >= ev.dist2[i] as f64)
+            && frame.edge_dist[i] <= r;
     }
     m
 }
@@ -400,6 +405,7 @@ mod tests {
     fn precomputed_evidence_gives_exactly_algorithm_1() {
         let mut f = noise_frame(7);
         f.x_min = 3;
+        f.valid = Some((0..f.width * f.height).map(|i| i % 7 != 0).collect());
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
         let rivals = Rivals { harness: &colors, ..Rivals::default() };
         let ev = color_evidence(&f, colors[0], &rivals, 256.0, f32::INFINITY);
