@@ -4,14 +4,12 @@
 //   npm run bench:ablation [-- --algorithm bwp|fwp --per-group N --first K --out bench-out]
 // Defaults: BWP-C at 4 px/D on the held-out scenes 5–11 of each group.
 
-import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { validateHarnessSpec, validateTruth } from '../../web/src/contract/validate.ts';
-import { ALL_REFINEMENTS, decodePhoto, type Algorithm, type Refinements } from '../../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, type Algorithm, type Refinements } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
-import { estimateAndScore, loadScene, type LoadedScene } from './run-set.ts';
+import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 
 const { values } = parseArgs({ options: { algorithm: { type: 'string' }, 'per-group': { type: 'string' }, first: { type: 'string' }, out: { type: 'string' } } });
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
@@ -23,18 +21,7 @@ const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
 const deps = await loadEngine();
 const synthetic: LoadedScene[] = [];
 for (const s of benchmarkSet(perGroup, first)) synthetic.push(await loadScene(deps, join(outDir, 'scenes'), s));
-const realDir = join(import.meta.dirname, '..', '..', '..', 'shared', 'data', 'real');
-const real: LoadedScene[] = [];
-for (const n of ['wh1_pinkblue', 'wh1_multicolor']) {
-  if (!existsSync(join(realDir, `${n}.truth.json`))) {
-    console.log(`(no ${n} in ${realDir}: the real photos are left out)`);
-    continue;
-  }
-  const harness = validateHarnessSpec(JSON.parse(readFileSync(join(realDir, `${n}.harness.json`), 'utf8')));
-  const truth = validateTruth(JSON.parse(readFileSync(join(realDir, `${n}.truth.json`), 'utf8')));
-  const imagePath = join(realDir, `${n}.jpeg`);
-  real.push({ spec: { name: n, group: 'homogeneous', config: {} }, harness, truth, photo: decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath))), imagePath });
-}
+const real = loadRealPhotos(deps);
 
 const correct = (scenes: LoadedScene[], refinements: Refinements) => {
   let ok = 0;

@@ -29,6 +29,25 @@ export async function loadScene(deps: EngineDeps, dir: string, s: SceneSpec): Pr
   return { spec: s, harness, truth, photo, imagePath };
 }
 
+/** The shared real photos with their truth, those present in ../shared/data/real/; a line
+ * says which are missing. */
+export function loadRealPhotos(deps: EngineDeps): LoadedScene[] {
+  const realDir = join(import.meta.dirname, '..', '..', '..', 'shared', 'data', 'real');
+  const out: LoadedScene[] = [];
+  for (const n of ['wh1_pinkblue', 'wh1_multicolor']) {
+    if (!existsSync(join(realDir, `${n}.truth.json`))) {
+      console.log(`(no ${n} in ${realDir}: the real photos are left out)`);
+      continue;
+    }
+    const harness = validateHarnessSpec(JSON.parse(readFileSync(join(realDir, `${n}.harness.json`), 'utf8')));
+    const truth = validateTruth(JSON.parse(readFileSync(join(realDir, `${n}.truth.json`), 'utf8')));
+    const imagePath = join(realDir, `${n}.jpeg`);
+    const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath)));
+    out.push({ spec: { name: n, group: 'homogeneous', config: {} }, harness, truth, photo, imagePath });
+  }
+  return out;
+}
+
 export interface Scored {
   result: ResultFile;
   score: ImageScore;

@@ -6,15 +6,14 @@
 // Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
 // estimate for every cable that is not correct).
 
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { percentile } from '../../web/src/contract/scoring.ts';
-import { validateHarnessSpec, validateTruth } from '../../web/src/contract/validate.ts';
-import { ALL_REFINEMENTS, decodePhoto, type Algorithm } from '../../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet, GROUPS } from './set.ts';
-import { estimateAndScore, loadScene, type LoadedScene } from './run-set.ts';
+import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 import { renderReport, type FailureCrop } from './report.ts';
 
 const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
@@ -42,18 +41,7 @@ for (const s of benchmarkSet(perGroup, first)) {
   process.stdout.write('.');
 }
 console.log(` ${((performance.now() - t0) / 1000).toFixed(1)} s`);
-const realDir = join(import.meta.dirname, '..', '..', '..', 'shared', 'data', 'real');
-for (const n of ['wh1_pinkblue', 'wh1_multicolor']) {
-  if (!existsSync(join(realDir, `${n}.truth.json`))) {
-    console.log(`(no ${n} in ${realDir}: the real group is left out)`);
-    continue;
-  }
-  const harness = validateHarnessSpec(JSON.parse(readFileSync(join(realDir, `${n}.harness.json`), 'utf8')));
-  const truth = validateTruth(JSON.parse(readFileSync(join(realDir, `${n}.truth.json`), 'utf8')));
-  const imagePath = join(realDir, `${n}.jpeg`);
-  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath)));
-  scenes.push({ spec: { name: n, group: 'homogeneous', config: {} }, harness, truth, photo, imagePath, group: 'real' });
-}
+for (const r of loadRealPhotos(deps)) scenes.push({ ...r, group: 'real' });
 
 export interface Cell {
   mode: string;
