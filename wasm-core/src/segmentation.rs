@@ -163,20 +163,20 @@ pub struct Rivals<'a> {
     pub thr2_limit: Option<f64>,
 }
 
-/// `Refinements::mixed_pixels`: the colour segment from `a` to `b`, with what the distance
-/// to it needs precomputed.
+/// A segment in RGB from `a` to `b` (a shading ray, a blend of two colours, or a point),
+/// with what the distance to it needs precomputed.
 #[derive(Debug, Clone, Copy)]
-struct Blend {
+struct ColorSegment {
     a: [f32; 3],
     ab: [f32; 3],
     inv_len2: f32,
 }
 
-impl Blend {
+impl ColorSegment {
     fn new(a: [f32; 3], b: [f32; 3]) -> Self {
         let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-        Blend { a, ab, inv_len2: if len2 > 0.0 { 1.0 / len2 } else { 0.0 } }
+        ColorSegment { a, ab, inv_len2: if len2 > 0.0 { 1.0 / len2 } else { 0.0 } }
     }
 
     /// Squared distance from `p` to the segment.
@@ -194,12 +194,12 @@ pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
 
 /// What a reference colour stands for: the colour itself, or with `shading_rays` its
 /// shading segment (a point is a segment of length zero).
-fn reference(c: [u8; 3], shading: bool) -> Blend {
+fn reference(c: [u8; 3], shading: bool) -> ColorSegment {
     let c = c.map(f32::from);
     if shading {
-        Blend::new(c.map(|v| v * SHADING_RANGE.0), c.map(|v| v * SHADING_RANGE.1))
+        ColorSegment::new(c.map(|v| v * SHADING_RANGE.0), c.map(|v| v * SHADING_RANGE.1))
     } else {
-        Blend::new(c, c)
+        ColorSegment::new(c, c)
     }
 }
 
@@ -221,17 +221,17 @@ pub fn color_evidence(
     let shading = rivals.shading_rays;
     let t2_limit_sq = rivals.thr2_limit.map_or(f64::INFINITY, |t| t * t);
     let own = reference(color, shading);
-    let plain: Vec<Blend> = others.iter().chain(&background).map(|&c| reference(c, shading)).collect();
+    let plain: Vec<ColorSegment> = others.iter().chain(&background).map(|&c| reference(c, shading)).collect();
     let rival_colors: Vec<[f32; 3]> = others.iter().chain(&background).map(|c| c.map(f32::from)).collect();
-    let blends: Vec<Blend> = if rivals.mixed_pixels {
+    let blends: Vec<ColorSegment> = if rivals.mixed_pixels {
         (0..rival_colors.len())
             .flat_map(|i| (i + 1..rival_colors.len()).map(move |j| (i, j)))
-            .map(|(i, j)| Blend::new(rival_colors[i], rival_colors[j]))
+            .map(|(i, j)| ColorSegment::new(rival_colors[i], rival_colors[j]))
             .collect()
     } else {
         vec![]
     };
-    let nearest_of = |set: &[Blend], p: [f32; 3]| set.iter().map(|b| b.d2(p)).fold(f32::INFINITY, f32::min);
+    let nearest_of = |set: &[ColorSegment], p: [f32; 3]| set.iter().map(|b| b.d2(p)).fold(f32::INFINITY, f32::min);
     let n = frame.width * frame.height;
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];

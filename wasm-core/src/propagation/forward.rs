@@ -267,11 +267,10 @@ fn sharp_turn(v: (f64, f64), d: (f64, f64), max: f64, cos_max: f64) -> bool {
     let norms = ((v.0 * v.0 + v.1 * v.1) * (d.0 * d.0 + d.1 * d.1)).sqrt();
     if norms > 0.0 {
         let cos = (v.0 * d.0 + v.1 * d.1) / norms;
-        let limit = cos_max;
-        if cos > limit + 1e-9 {
+        if cos > cos_max + 1e-9 {
             return false;
         }
-        if cos < limit - 1e-9 {
+        if cos < cos_max - 1e-9 {
             return true;
         }
     }
