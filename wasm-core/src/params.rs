@@ -89,6 +89,11 @@ pub struct Refinements {
     /// this one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
     #[serde(default)]
     pub exclusive_lines: bool,
+    /// BWP with repeated colours: the n largest lines are shared out among the cables of
+    /// the colour by the assignment with the least total start error
+    /// (`backward::jointly_assigned_line`); overrides `exclusive_lines`' rule.
+    #[serde(default)]
+    pub assigned_lines: bool,
 }
 
 impl Refinements {
@@ -107,6 +112,7 @@ impl Refinements {
             bridge_start: true,
             mixed_pixels: true,
             exclusive_lines: true,
+            assigned_lines: true,
         }
     }
 }

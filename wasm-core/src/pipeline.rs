@@ -330,9 +330,19 @@ fn run_bwp(
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
-    let other_starts =
-        if s.refinements.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
-    let rules = ChoiceRules { start_aware, other_starts };
+    let other_starts = if s.refinements.exclusive_lines || s.refinements.assigned_lines {
+        other_starts_of_color(cable.color, start, s)
+    } else {
+        vec![]
+    };
+    let rules = ChoiceRules {
+        start_aware,
+        other_starts,
+        assign_jointly: s
+            .refinements
+            .assigned_lines
+            .then_some((ASSIGN_HEAD_D * s.px_per_d, ASSIGN_UNPAIRED_D * s.px_per_d)),
+    };
     let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, &rules);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
@@ -377,6 +387,11 @@ fn run_bwp(
         None => Attempt::nothing(start.x, true, lines),
     }
 }
+
+/// `Refinements::assigned_lines`: length of a line's head extended to the starts (diameters).
+const ASSIGN_HEAD_D: f64 = 10.0;
+/// `Refinements::assigned_lines`: cost of leaving a start without a line (diameters).
+const ASSIGN_UNPAIRED_D: f64 = 5.0;
 
 /// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
 fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
