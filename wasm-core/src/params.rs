@@ -94,6 +94,10 @@ pub struct Refinements {
     /// (`backward::jointly_assigned_line`); overrides `exclusive_lines`' rule.
     #[serde(default)]
     pub assigned_lines: bool,
+    /// BWP: the line choice judges each line without the points before its first run of
+    /// segmented points (`backward::trim_invented_head`); the chosen line is kept whole.
+    #[serde(default)]
+    pub real_heads: bool,
 }
 
 impl Refinements {
@@ -113,6 +117,7 @@ impl Refinements {
             mixed_pixels: true,
             exclusive_lines: true,
             assigned_lines: true,
+            real_heads: true,
         }
     }
 }

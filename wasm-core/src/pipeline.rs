@@ -338,6 +338,7 @@ fn run_bwp(
     let rules = ChoiceRules {
         start_aware,
         other_starts,
+        real_head_run: s.refinements.real_heads.then_some(REAL_HEAD_RUN),
         assign_jointly: s
             .refinements
             .assigned_lines
@@ -387,6 +388,9 @@ fn run_bwp(
         None => Attempt::nothing(start.x, true, lines),
     }
 }
+
+/// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
+const REAL_HEAD_RUN: usize = 3;
 
 /// `Refinements::assigned_lines`: length of a line's head extended to the starts (diameters).
 const ASSIGN_HEAD_D: f64 = 10.0;

@@ -168,6 +168,26 @@ pub struct ChoiceRules {
     /// the starts (a whole-line polynomial can swing far off over that stretch), and the
     /// cost of leaving a start without a line, px.
     pub assign_jointly: Option<(f64, f64)>,
+    /// `Refinements::real_heads`: the choice judges lines without the points before their
+    /// first run of this many consecutive segmented (not invented) points.
+    pub real_head_run: Option<usize>,
+}
+
+/// `Refinements::real_heads`: a line's head toward the connector, where BWP invents through
+/// hidden stretches, may drift onto a neighbour's pixels; the points before the first run
+/// of `run` consecutive points that found segmented pixels are dropped, so the choice rests
+/// on the cable's own pixels (a line with no such run is left whole).
+pub fn trim_invented_head(line: &mut MergedLine, run: usize) {
+    let mut streak = 0;
+    let Some(first) = line.invented.iter().position(|&inv| {
+        streak = if inv { 0 } else { streak + 1 };
+        streak >= run
+    }) else {
+        return;
+    };
+    let from = first + 1 - run;
+    line.points.drain(..from);
+    line.invented.drain(..from);
 }
 
 /// Most cables of one colour the exhaustive assignment handles (8! orders at worst).
@@ -256,6 +276,12 @@ pub fn choose_line_with(
     seed: u64,
     rules: &ChoiceRules,
 ) -> BwpResult {
+    // The lines the choice looks at; the chosen line is returned whole.
+    let whole = merged;
+    let mut merged = whole.clone();
+    if let Some(run) = rules.real_head_run {
+        merged.iter_mut().for_each(|m| trim_invented_head(m, run));
+    }
     let error_at = |fit: &Polynomial, p: Point| (fit.eval(p.x) - p.y).abs();
     let claimed = |fit: &Polynomial, err: f64| rules.other_starts.iter().any(|&o| error_at(fit, o) < err);
     let mut best: Option<(f64, usize, Polynomial)> = None;
@@ -307,10 +333,21 @@ pub fn choose_line_with(
     }
     match best {
         Some((err, k, fit)) => {
-            let chosen = merged[k].clone();
-            BwpResult { captured: chosen.captured_count, chosen: Some((chosen, fit)), start_error: err, merged }
+            let chosen = whole[k].clone();
+            let (fit, err) = if chosen.points.len() == merged[k].points.len() {
+                (fit, err)
+            } else {
+                match fit_cross_validated(&chosen.points, seed) {
+                    Some(f) => {
+                        let e = error_at(&f, start);
+                        (f, e)
+                    }
+                    None => (fit, err),
+                }
+            };
+            BwpResult { captured: chosen.captured_count, chosen: Some((chosen, fit)), start_error: err, merged: whole }
         }
-        None => BwpResult { chosen: None, start_error: f64::INFINITY, merged, captured: 0 },
+        None => BwpResult { chosen: None, start_error: f64::INFINITY, merged: whole, captured: 0 },
     }
 }
 
@@ -450,6 +487,25 @@ mod tests {
             let r = choose_line_with(merged.clone(), Point::new(0.0, own), 2, 1, &rules);
             assert!((r.chosen.unwrap().0.points[0].y - y).abs() < 1e-9, "start {own}");
         }
+    }
+
+    #[test]
+    fn real_heads_drop_an_invented_drift_before_the_cable_is_found() {
+        let pts: Vec<Point> = (0..8).map(|i| Point::new(i as f64 * 8.0, 10.0)).collect();
+        let invented = vec![true, false, false, true, false, false, false, true];
+        let mut m = MergedLine { points: pts.clone(), invented, captured_count: 10, members: vec![0] };
+        trim_invented_head(&mut m, 3);
+        assert_eq!(m.points, pts[4..].to_vec());
+        assert_eq!(m.invented, vec![false, false, false, true]);
+        // No run long enough: the line stays whole.
+        let mut short = MergedLine {
+            points: pts[..3].to_vec(),
+            invented: vec![true, false, true],
+            captured_count: 1,
+            members: vec![0],
+        };
+        trim_invented_head(&mut short, 3);
+        assert_eq!(short.points.len(), 3);
     }
 
     #[test]
