@@ -98,6 +98,10 @@ pub struct Refinements {
     /// segmented points (`backward::trim_invented_head`); the chosen line is kept whole.
     #[serde(default)]
     pub real_heads: bool,
+    /// BWP: FWP is also run from the start on the returned iteration's mask, and taken when
+    /// it succeeds and captures clearly more pixels (`pipeline::forward_check_prefers`).
+    #[serde(default)]
+    pub forward_check: bool,
 }
 
 impl Refinements {
@@ -118,6 +122,7 @@ impl Refinements {
             exclusive_lines: true,
             assigned_lines: true,
             real_heads: true,
+            forward_check: true,
         }
     }
 }

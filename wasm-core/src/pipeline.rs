@@ -497,6 +497,19 @@ fn extend_to_border(
     }
 }
 
+/// `Refinements::forward_check`: FWP must capture this share more pixels than BWP's line.
+const FORWARD_CHECK_MARGIN: f64 = 0.05;
+
+/// `Refinements::forward_check`: BWP's chosen line against FWP (Section 3.2) run from the
+/// known start on the same mask. A line that captures fewer of the mask's pixels than the
+/// propagation from the start, which must succeed on its own terms, has left the cable
+/// somewhere (a neighbour's head, a swap at a crossing).
+fn forward_check_prefers(forward: &Attempt, backward: &Attempt) -> bool {
+    forward.success
+        && forward.fit.is_some()
+        && forward.captured as f64 > (1.0 + FORWARD_CHECK_MARGIN) * backward.captured as f64
+}
+
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
 /// success dominates, then how far along the analysed length the skeleton reached, then
 /// the line likelihood.
@@ -706,6 +719,14 @@ pub fn estimate_cable_observed(
         }
         v
     };
+    if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.refinements.forward_check) {
+        let p = iterations[*it].params;
+        let mask = cache.mask(frame, cable.color, &p, s);
+        let forward = run_fwp(&mask, frame, cable, &p, s);
+        if forward_check_prefers(&forward, a) {
+            *a = forward;
+        }
+    }
     match best {
         Some((_, it, a)) => {
             let polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
@@ -797,6 +818,22 @@ mod tests {
         // A line the path from the start never meets (another cable) is left alone.
         let other: Vec<Point> = (0..37).map(|i| Point::new(i as f64 * 8.0, 60.0)).collect();
         assert!(bridge_from_start(&m, start, &other, &back, 4.0, 1).is_none());
+    }
+
+    #[test]
+    fn forward_check_takes_fwp_only_when_it_succeeds_and_captures_clearly_more() {
+        let line: Vec<Point> = (0..10).map(|i| Point::new(i as f64 * 8.0, 20.0)).collect();
+        let fit = fitting::fit_order(&line, 1).unwrap();
+        let with =
+            |captured: usize, success: bool| Attempt { captured, success, ..attempt(line.clone(), fit.clone(), 0.0) };
+        let backward = with(500, true);
+        assert!(forward_check_prefers(&with(600, true), &backward));
+        assert!(!forward_check_prefers(&with(510, true), &backward), "within the margin: BWP stays");
+        assert!(!forward_check_prefers(&with(900, false), &backward), "FWP that did not succeed is no check");
+        assert!(!forward_check_prefers(
+            &Attempt { captured: 900, success: true, ..Attempt::nothing(0.0, true, vec![]) },
+            &backward
+        ));
     }
 
     #[test]
