@@ -17,7 +17,7 @@ const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: 
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 59 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 60 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 61 },
 ];
 
 let deps: EngineDeps;
