@@ -10,7 +10,10 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { ALL_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { estimateAndScore, loadScene, type LoadedScene } from './bench/run-set.ts';
-import { REGRESSION } from './bench/set.ts';
+import { REGRESSION, scene } from './bench/set.ts';
+import { scoreResult } from '../web/src/contract/scoring.ts';
+import type { ResultFile, TruthFile } from '../web/src/contract/types.ts';
+import { mmPerPx } from '../web/src/engine/preprocess.ts';
 
 /** Cables strictly correct (contract scoring) over the subset, at 4 px/D. */
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
@@ -50,4 +53,27 @@ describe('synthetic regression gate', () => {
       console.log(`${f.mode} ${f.algorithm}${f.critique ? '-C' : ''}: ${correct}/${total} (${perScene.join(', ')})`);
       expect(correct).toBeGreaterThanOrEqual(f.floor);
     });
+});
+
+describe('distinct_lines', () => {
+  it('two cables of one colour that took one line get separate curves, the thief its own', async () => {
+    // Benchmark scene complex-03: without the rule, violet c6 takes c3's line (its start
+    // error is far larger than c3's) and both come out on one curve.
+    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-distinct-')), scene('complex', 3));
+    const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
+    const run = (distinct_lines: boolean) =>
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, distinct_lines } });
+    const shared = (r: ReturnType<typeof run>) => {
+      const [a, b] = ['c3', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
+      return scoreResult({ cables: [a!] } as ResultFile, { cables: [{ id: a!.id, polyline: b!.polyline }] } as TruthFile, D).cables[0]!.coverage;
+    };
+    const correct = (r: ReturnType<typeof run>, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
+    const before = run(false);
+    expect(shared(before)).toBeGreaterThan(0.9);
+    expect(correct(before, 'c6')).toBe(false);
+    const after = run(true);
+    expect(shared(after)).toBeLessThan(0.5);
+    expect(correct(after, 'c3')).toBe(true);
+    expect(correct(after, 'c6')).toBe(true);
+  });
 });

@@ -1,7 +1,8 @@
 //! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
-use crate::pipeline::{estimate_cable_observed, CableRequest, Cache, EngineSettings};
+use crate::geometry::Point;
+use crate::pipeline::{estimate_cable_observed, share_near, CableRequest, Cache, EngineSettings, SHARED_SHARE};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -130,6 +131,13 @@ impl Engine {
         };
         let est = estimate_cable_observed(&self.frame, &cable, &self.settings, &mut self.cache, &mut report);
         serde_json::to_string(&est).map_err(err)
+    }
+
+    /// `Refinements::distinct_lines`: whether the working-frame polyline `points` (x, y
+    /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within one diameter).
+    pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {
+        let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
+        share_near(&pts(points), &pts(other), self.settings.px_per_d) > SHARED_SHARE
     }
 }
 

@@ -102,6 +102,12 @@ pub struct Refinements {
     /// it succeeds and captures clearly more pixels (`pipeline::forward_check_prefers`).
     #[serde(default)]
     pub forward_check: bool,
+    /// BWP with repeated colours: when two cables of one colour come out following one
+    /// curve, each is estimated again with the other's curve to avoid, and the better of the
+    /// two re-estimates (more pixels captured) replaces its first estimate (the driver's
+    /// `resolveSharedCurves`; `pipeline::CableRequest::avoid`).
+    #[serde(default)]
+    pub distinct_lines: bool,
 }
 
 impl Refinements {
@@ -123,6 +129,7 @@ impl Refinements {
             assigned_lines: true,
             real_heads: true,
             forward_check: true,
+            distinct_lines: true,
         }
     }
 }

@@ -59,6 +59,31 @@ pub struct CableRequest {
     /// Seed for the cross-validation split.
     #[serde(default)]
     pub seed: u64,
+    /// `Refinements::distinct_lines`: other cables' estimates (working frame) this cable's
+    /// must not follow.
+    #[serde(default)]
+    pub avoid: Vec<Vec<[f64; 2]>>,
+}
+
+/// `Refinements::distinct_lines`: a curve follows another when this share of its points lies
+/// within one diameter of it.
+pub const SHARED_SHARE: f64 = 0.5;
+
+/// Share of `points` within `tolerance` of the polyline `other`.
+pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
+    if points.is_empty() || other.is_empty() {
+        return 0.0;
+    }
+    let near = points.iter().filter(|&&p| nearest_segment(other, p).is_some_and(|(_, d)| d <= tolerance)).count();
+    near as f64 / points.len() as f64
+}
+
+/// Whether `points` follows one of `cable.avoid` (`Refinements::distinct_lines`).
+fn follows_avoided(points: &[Point], cable: &CableRequest, px_per_d: f64) -> bool {
+    cable.avoid.iter().any(|a| {
+        let other: Vec<Point> = a.iter().map(|q| Point::new(q[0], q[1])).collect();
+        share_near(points, &other, px_per_d) > SHARED_SHARE
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -113,6 +138,8 @@ pub struct CableEstimate {
     pub iterations: Vec<IterationRecord>,
     /// Index into `iterations` of the estimate returned.
     pub chosen_iteration: Option<usize>,
+    /// Segmented pixels captured by the estimate returned.
+    pub captured: usize,
     pub problems: Vec<Problem>,
 }
 
@@ -344,7 +371,12 @@ fn run_bwp(
             .assigned_lines
             .then_some((ASSIGN_HEAD_D * s.px_per_d, ASSIGN_UNPAIRED_D * s.px_per_d)),
     };
-    let r = choose_line_with((*merged).clone(), start, cfg.n_same_color, cable.seed, &rules);
+    let candidates: Vec<MergedLine> = if cable.avoid.is_empty() {
+        (*merged).clone()
+    } else {
+        merged.iter().filter(|m| !follows_avoided(&m.points, cable, s.px_per_d)).cloned().collect()
+    };
+    let r = choose_line_with(candidates, start, cfg.n_same_color, cable.seed, &rules);
     let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
     let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
     match r.chosen {
@@ -723,7 +755,7 @@ pub fn estimate_cable_observed(
         let p = iterations[*it].params;
         let mask = cache.mask(frame, cable.color, &p, s);
         let forward = run_fwp(&mask, frame, cable, &p, s);
-        if forward_check_prefers(&forward, a) {
+        if forward_check_prefers(&forward, a) && !follows_avoided(&forward.skeleton, cable, s.px_per_d) {
             *a = forward;
         }
     }
@@ -745,6 +777,7 @@ pub fn estimate_cable_observed(
                 model: a.fit,
                 iterations,
                 chosen_iteration: Some(it),
+                captured: a.captured,
                 problems,
             }
         }
@@ -756,6 +789,7 @@ pub fn estimate_cable_observed(
             model: None,
             iterations,
             chosen_iteration: None,
+            captured: 0,
             problems,
         },
     }
@@ -776,7 +810,7 @@ mod tests {
     }
 
     fn request(start: [f64; 2]) -> CableRequest {
-        CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1 }
+        CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1, avoid: vec![] }
     }
 
     #[test]
@@ -818,6 +852,21 @@ mod tests {
         // A line the path from the start never meets (another cable) is left alone.
         let other: Vec<Point> = (0..37).map(|i| Point::new(i as f64 * 8.0, 60.0)).collect();
         assert!(bridge_from_start(&m, start, &other, &back, 4.0, 1).is_none());
+    }
+
+    #[test]
+    fn share_near_measures_how_much_of_a_curve_follows_another() {
+        let along = |y: f64, n: usize| (0..n).map(|i| Point::new(i as f64 * 8.0, y)).collect::<Vec<_>>();
+        let other = along(20.0, 10);
+        assert_eq!(share_near(&along(22.0, 10), &other, 4.0), 1.0);
+        assert_eq!(share_near(&along(30.0, 10), &other, 4.0), 0.0);
+        // Half of a twice-as-long curve runs beside it: a share of one half, not "follows".
+        let half = share_near(&along(21.0, 20), &other, 4.0);
+        assert!((half - 0.5).abs() < 0.06, "{half}");
+        let mut cable = request([0.0, 20.0]);
+        cable.avoid = vec![other.iter().map(|p| [p.x, p.y]).collect()];
+        assert!(follows_avoided(&along(21.0, 10), &cable, 4.0));
+        assert!(!follows_avoided(&along(40.0, 10), &cable, 4.0));
     }
 
     #[test]

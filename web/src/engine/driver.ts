@@ -12,10 +12,14 @@ import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, P
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; take_rgb(): Uint8Array; free(): void };
-  Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => {
-    estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
-    free(): void;
-  };
+  Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
+}
+
+export interface CoreEngine {
+  estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
+  /** Whether a working-frame polyline (x, y pairs) follows another. */
+  follows(points: Float64Array, other: Float64Array): boolean;
+  free(): void;
 }
 
 export interface EngineDeps {
@@ -65,12 +69,13 @@ export interface Refinements {
   bridge_start: boolean;
   mixed_pixels: boolean;
   exclusive_lines: boolean;
+  distinct_lines: boolean;
   assigned_lines: boolean;
   real_heads: boolean;
   forward_check: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, assigned_lines: true, real_heads: true, forward_check: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, assigned_lines: true, real_heads: true, forward_check: true, distinct_lines: true };
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
@@ -127,7 +132,48 @@ interface CoreEstimate {
   model: FittedModel | null;
   iterations: (IterationSummary & { debug?: IterationDebug })[];
   chosen_iteration: number | null;
+  captured: number;
   problems: string[];
+}
+
+interface CableRequest {
+  id: string;
+  color: [number, number, number];
+  start: Vec2;
+  length_px: number | null;
+  seed: number;
+  avoid?: Vec2[][];
+}
+
+const flat = (pl: Vec2[]) => Float64Array.from(pl.flat());
+
+/** BWP's start error of an estimate's returned iteration, working px. */
+const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.start_error ?? Infinity;
+
+/**
+ * `Refinements::distinct_lines`: two cables of one colour whose curves follow each other
+ * cannot both be right: one took the other's line. When one's line passes clearly farther
+ * from its start (by more than `margin`, one diameter), that one is estimated again with the
+ * other's curve to avoid, and the new estimate replaces it if it no longer follows that
+ * curve. When the two start errors are as close as that, neither is judged and both stay.
+ * Returns the ids of the cables estimated again.
+ */
+function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>, sameColor: (a: string, b: string) => boolean, margin: number): Set<string> {
+  const changed = new Set<string>();
+  const follows = (a: CoreEstimate, b: CoreEstimate) => engine.follows(flat(a.polyline), flat(b.polyline)) || engine.follows(flat(b.polyline), flat(a.polyline));
+  for (let i = 0; i < requests.length; i++)
+    for (let j = i + 1; j < requests.length; j++) {
+      const [ri, rj] = [requests[i]!, requests[j]!];
+      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
+      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !sameColor(ri.id, rj.id) || !follows(ei, ej)) continue;
+      const [si, sj] = [startError(ei), startError(ej)];
+      if (!(Math.abs(si - sj) > margin)) continue;
+      const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
+      const again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [...(thief.avoid ?? []), owner.polyline] }))) as CoreEstimate;
+      changed.add(thief.id);
+      if (again.status !== 'failed' && !follows(again, owner)) estimates.set(thief.id, again);
+    }
+  return changed;
 }
 
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
@@ -169,52 +215,70 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const cables: CableResult[] = [];
   const debugCables: CableDebug[] = [];
   const tCables = performance.now();
+  const requests: CableRequest[] = [];
+  const estimates = new Map<string, CoreEstimate>();
+  const failures = new Map<string, string>();
+  const elapsed = new Map<string, number>();
   try {
     targets.forEach((c, k) => {
       if (options.shouldCancel?.()) throw new CancelledError();
-      const start = applyAffine(plan.toWorking, starts.get(c.id)!);
-      const request = {
+      const request: CableRequest = {
         id: c.id,
         color: c.color_rgb,
-        start,
+        start: applyAffine(plan.toWorking, starts.get(c.id)!),
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
         seed: k + 1,
       };
-      let est: CoreEstimate;
+      requests.push(request);
       const tc = performance.now();
       try {
         let iteration = 0;
         const sink = options.onIteration
           ? { iteration: (problem: string, action: string) => options.onIteration!({ id: c.id, index: k, iteration: ++iteration, problem, action }) }
           : null;
-        est = JSON.parse(engine.estimate_cable(JSON.stringify(request), sink)) as CoreEstimate;
+        const est = JSON.parse(engine.estimate_cable(JSON.stringify(request), sink)) as CoreEstimate;
+        estimates.set(c.id, est);
+        options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: est.status, iterations: est.iterations.length });
       } catch (e) {
-        cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: (e as Error).message });
+        failures.set(c.id, (e as Error).message);
         options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: 'failed', iterations: 0 });
-        return;
       }
-      const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
-      cables.push({
-        id: c.id,
-        label: c.label,
-        status: est.status,
-        polyline: est.status === 'failed' ? [] : polyline.map(round3),
-        iterations: est.iterations.length,
-        problems: est.problems,
-        model: est.model,
-        elapsed_ms: round3v(performance.now() - tc),
-        history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
-      });
-      if (options.debug)
-        debugCables.push({
-          id: c.id,
-          iterations: est.iterations.map((i) => i.debug!).filter(Boolean),
-          skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))),
-        });
-      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: est.status, iterations: est.iterations.length });
+      elapsed.set(c.id, performance.now() - tc);
     });
+    if (settings.refinements.distinct_lines && options.algorithm === 'bwp') {
+      const color = new Map(targets.map((c) => [c.id, c.color_rgb.join()]));
+      const tr = performance.now();
+      const changed = resolveSharedCurves(engine, requests, estimates, (a, b) => color.get(a) === color.get(b), pxPerD);
+      // The second estimates' time is shared out among the cables estimated again.
+      for (const id of changed) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / changed.size);
+    }
   } finally {
     engine.free();
+  }
+  for (const c of targets) {
+    const est = estimates.get(c.id);
+    if (!est) {
+      cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: failures.get(c.id) ?? 'not estimated' });
+      continue;
+    }
+    const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+    cables.push({
+      id: c.id,
+      label: c.label,
+      status: est.status,
+      polyline: est.status === 'failed' ? [] : polyline.map(round3),
+      iterations: est.iterations.length,
+      problems: est.problems,
+      model: est.model,
+      elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
+      history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
+    });
+    if (options.debug)
+      debugCables.push({
+        id: c.id,
+        iterations: est.iterations.map((i) => i.debug!).filter(Boolean),
+        skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))),
+      });
   }
   const cablesMs = performance.now() - tCables;
   const result: ResultFile = {
