@@ -531,8 +531,6 @@ fn extend_to_border(
 
 /// `Refinements::forward_check`: FWP must capture this share more pixels than BWP's line.
 const FORWARD_CHECK_MARGIN: f64 = 0.05;
-/// `Refinements::forward_check`: FWP-C's mask may segment at most this many times BWP's pixels.
-const FORWARD_CHECK_MASK_GROWTH: f64 = 1.1;
 
 /// `Refinements::forward_check`: BWP's chosen line against FWP (Section 3.2) run from the
 /// known start on the same mask. A line that captures fewer of the mask's pixels than the
@@ -753,40 +751,13 @@ pub fn estimate_cable_observed(
         }
         v
     };
-    let mut critiqued_forward: Option<CableEstimate> = None;
     if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.refinements.forward_check) {
         let p = iterations[*it].params;
         let mask = cache.mask(frame, cable.color, &p, s);
         let forward = run_fwp(&mask, frame, cable, &p, s);
         if forward_check_prefers(&forward, a) && !follows_avoided(&forward.skeleton, cable, s.px_per_d) {
             *a = forward;
-        } else if !forward.success {
-            // FWP needs the critique here (Section 3.4): run FWP-C, which may retune the mask,
-            // but not to one that segments much more than BWP's (more pixels to capture).
-            let fwd = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
-            let f = estimate_cable_observed(frame, cable, &fwd, cache, &mut |_| {});
-            let segmented = f.chosen_iteration.map_or(usize::MAX, |k| f.iterations[k].segmented);
-            let skeleton: Vec<Point> = f.skeleton.iter().map(|q| Point::new(q[0], q[1])).collect();
-            if f.status == Status::Ok
-                && f.captured as f64 > (1.0 + FORWARD_CHECK_MARGIN) * a.captured as f64
-                && segmented as f64 <= FORWARD_CHECK_MASK_GROWTH * iterations[*it].segmented as f64
-                && !follows_avoided(&skeleton, cable, s.px_per_d)
-            {
-                critiqued_forward = Some(f);
-            }
         }
-    }
-    if let Some(f) = critiqued_forward {
-        // The record keeps BWP's iterations, then FWP-C's, whose result is returned.
-        let offset = iterations.len();
-        iterations.extend(f.iterations);
-        return CableEstimate {
-            id: cable.id.clone(),
-            iterations,
-            chosen_iteration: f.chosen_iteration.map(|k| k + offset),
-            problems,
-            ..CableEstimate { iterations: vec![], ..f }
-        };
     }
     match best {
         Some((_, it, a)) => {
