@@ -2,7 +2,9 @@
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
 use crate::geometry::Point;
-use crate::pipeline::{estimate_cable_observed, share_near, CableRequest, Cache, EngineSettings, SHARED_SHARE};
+use crate::pipeline::{
+    estimate_cable_observed, share_near, CableRequest, Cache, EngineSettings, SHARED_SHARE, SHARED_TOLERANCE_D,
+};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -134,10 +136,10 @@ impl Engine {
     }
 
     /// `Refinements::distinct_lines`: whether the working-frame polyline `points` (x, y
-    /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within one diameter).
+    /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within `SHARED_TOLERANCE_D`).
     pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {
         let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
-        share_near(&pts(points), &pts(other), self.settings.px_per_d) > SHARED_SHARE
+        share_near(&pts(points), &pts(other), SHARED_TOLERANCE_D * self.settings.px_per_d) > SHARED_SHARE
     }
 }
 

@@ -66,8 +66,11 @@ pub struct CableRequest {
 }
 
 /// `Refinements::distinct_lines`: a curve follows another when this share of its points lies
-/// within one diameter of it.
+/// within `SHARED_TOLERANCE_D` diameters of it.
 pub const SHARED_SHARE: f64 = 0.5;
+/// Half a diameter: two cables running side by side are a diameter apart and do not count;
+/// a cable on another's line is on it.
+pub const SHARED_TOLERANCE_D: f64 = 0.5;
 
 /// Share of `points` within `tolerance` of the polyline `other`.
 pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
@@ -82,7 +85,7 @@ pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
 fn follows_avoided(points: &[Point], cable: &CableRequest, px_per_d: f64) -> bool {
     cable.avoid.iter().any(|a| {
         let other: Vec<Point> = a.iter().map(|q| Point::new(q[0], q[1])).collect();
-        share_near(points, &other, px_per_d) > SHARED_SHARE
+        share_near(points, &other, SHARED_TOLERANCE_D * px_per_d) > SHARED_SHARE
     })
 }
 
@@ -867,6 +870,8 @@ mod tests {
         cable.avoid = vec![other.iter().map(|p| [p.x, p.y]).collect()];
         assert!(follows_avoided(&along(21.0, 10), &cable, 4.0));
         assert!(!follows_avoided(&along(40.0, 10), &cable, 4.0));
+        // Two cables running side by side, one diameter apart, do not follow each other.
+        assert!(!follows_avoided(&along(24.0, 10), &cable, 4.0));
     }
 
     #[test]
