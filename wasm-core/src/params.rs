@@ -89,11 +89,6 @@ pub struct Refinements {
     /// this one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
     #[serde(default)]
     pub exclusive_lines: bool,
-    /// BWP with repeated colours: the n largest lines are shared out among the cables of
-    /// the colour by the assignment with the least total start error
-    /// (`backward::jointly_assigned_line`); overrides `exclusive_lines`' rule.
-    #[serde(default)]
-    pub assigned_lines: bool,
     /// BWP: the line choice judges each line without the points before its first run of
     /// segmented points (`backward::trim_invented_head`); the chosen line is kept whole.
     #[serde(default)]
@@ -126,7 +121,6 @@ impl Refinements {
             bridge_start: true,
             mixed_pixels: true,
             exclusive_lines: true,
-            assigned_lines: true,
             real_heads: true,
             forward_check: true,
             distinct_lines: true,

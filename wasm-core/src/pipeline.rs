@@ -360,20 +360,10 @@ fn run_bwp(
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
-    let other_starts = if s.refinements.exclusive_lines || s.refinements.assigned_lines {
-        other_starts_of_color(cable.color, start, s)
-    } else {
-        vec![]
-    };
-    let rules = ChoiceRules {
-        start_aware,
-        other_starts,
-        real_head_run: s.refinements.real_heads.then_some(REAL_HEAD_RUN),
-        assign_jointly: s
-            .refinements
-            .assigned_lines
-            .then_some((ASSIGN_HEAD_D * s.px_per_d, ASSIGN_UNPAIRED_D * s.px_per_d)),
-    };
+    let other_starts =
+        if s.refinements.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
+    let rules =
+        ChoiceRules { start_aware, other_starts, real_head_run: s.refinements.real_heads.then_some(REAL_HEAD_RUN) };
     let candidates: Vec<MergedLine> = if cable.avoid.is_empty() {
         (*merged).clone()
     } else {
@@ -426,11 +416,6 @@ fn run_bwp(
 
 /// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
 const REAL_HEAD_RUN: usize = 3;
-
-/// `Refinements::assigned_lines`: length of a line's head extended to the starts (diameters).
-const ASSIGN_HEAD_D: f64 = 10.0;
-/// `Refinements::assigned_lines`: cost of leaving a start without a line (diameters).
-const ASSIGN_UNPAIRED_D: f64 = 5.0;
 
 /// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
 fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {

@@ -2,7 +2,7 @@
 //! from every uncaptured segmented pixel towards the connector, repeated lines
 //! removed, segments joined, the n strongest kept and the cable picked by its start.
 
-use crate::fitting::{fit_cross_validated, fit_order, Polynomial};
+use crate::fitting::{fit_cross_validated, Polynomial};
 use crate::geometry::Point;
 use crate::joining::{join_lines, Line, MergedLine};
 use crate::mask::Mask;
@@ -161,13 +161,6 @@ pub struct ChoiceRules {
     /// whose fit passes closer to one of them than to this start is theirs, and is taken
     /// only when every one of the n largest is.
     pub other_starts: Vec<Point>,
-    /// `Refinements::assigned_lines`: with `other_starts`, the n largest lines are shared out
-    /// among the cables of this colour by the assignment with the least total start error,
-    /// instead of each cable ruling out the lines that pass closer to another start.
-    /// The values: the length of a line's head, px, whose straight-line fit is extended to
-    /// the starts (a whole-line polynomial can swing far off over that stretch), and the
-    /// cost of leaving a start without a line, px.
-    pub assign_jointly: Option<(f64, f64)>,
     /// `Refinements::real_heads`: the choice judges lines without the points before their
     /// first run of this many consecutive segmented (not invented) points.
     pub real_head_run: Option<usize>,
@@ -188,85 +181,6 @@ pub fn trim_invented_head(line: &mut MergedLine, run: usize) {
     let from = first + 1 - run;
     line.points.drain(..from);
     line.invented.drain(..from);
-}
-
-/// Most cables of one colour the exhaustive assignment handles (8! orders at worst).
-const MAX_JOINT_STARTS: usize = 8;
-
-/// `Refinements::assigned_lines`: `errors[s][l]` is start s's error on line l; start 0 is
-/// this cable. Returns the line start 0 gets in the assignment of distinct lines to starts
-/// with the least summed error, where a start may also go without a line at cost `unpaired`
-/// (its line may not be among the n largest); None when start 0 goes without.
-pub fn jointly_assigned_line(errors: &[Vec<f64>], unpaired: f64) -> Option<usize> {
-    let starts = errors.len();
-    let lines = errors.first().map_or(0, Vec::len);
-    if starts == 0 || lines == 0 || starts > MAX_JOINT_STARTS {
-        return None;
-    }
-    struct Search<'a> {
-        errors: &'a [Vec<f64>],
-        unpaired: f64,
-        used: Vec<bool>,
-        own: Option<usize>,
-        best: (f64, Option<usize>),
-    }
-    fn visit(s: &mut Search, start: usize, cost: f64) {
-        if cost >= s.best.0 {
-            return;
-        }
-        if start == s.errors.len() {
-            s.best = (cost, s.own);
-            return;
-        }
-        for l in 0..s.used.len() {
-            if !s.used[l] && s.errors[start][l] < s.unpaired {
-                s.used[l] = true;
-                if start == 0 {
-                    s.own = Some(l);
-                }
-                visit(s, start + 1, cost + s.errors[start][l]);
-                s.used[l] = false;
-            }
-        }
-        if start == 0 {
-            s.own = None;
-        }
-        let c = cost + s.unpaired;
-        visit(s, start + 1, c);
-    }
-    let mut s = Search { errors, unpaired, used: vec![false; lines], own: None, best: (f64::INFINITY, None) };
-    visit(&mut s, 0, 0.0);
-    s.best.1
-}
-
-/// `Refinements::assigned_lines`: this cable's line in the joint assignment of the n largest
-/// lines to the starts of this colour, with its start error and fit.
-fn assigned_line(
-    merged: &[MergedLine],
-    start: Point,
-    n_same_color: usize,
-    seed: u64,
-    (head, unpaired): (f64, f64),
-    other_starts: &[Point],
-) -> Option<(f64, usize, Polynomial)> {
-    let heads: Vec<(usize, Polynomial)> = merged
-        .iter()
-        .enumerate()
-        .take(n_same_color)
-        .filter_map(|(k, m)| {
-            let x0 = m.points.first()?.x;
-            let pts: Vec<Point> = m.points.iter().copied().take_while(|q| q.x <= x0 + head).collect();
-            fit_order(&pts, 1).or_else(|| fit_order(&pts, 0)).map(|f| (k, f))
-        })
-        .collect();
-    let starts: Vec<Point> = std::iter::once(start).chain(other_starts.iter().copied()).collect();
-    let errors: Vec<Vec<f64>> =
-        starts.iter().map(|p| heads.iter().map(|(_, f)| (f.eval(p.x) - p.y).abs()).collect()).collect();
-    let l = jointly_assigned_line(&errors, unpaired)?;
-    let k = heads[l].0;
-    let fit = fit_cross_validated(&merged[k].points, seed)?;
-    let err = (fit.eval(start.x) - start.y).abs();
-    Some((err, k, fit))
 }
 
 pub fn choose_line_with(
@@ -300,11 +214,6 @@ pub fn choose_line_with(
     }
     if best_unclaimed.is_some() {
         best = best_unclaimed;
-    }
-    if let (Some(head), false) = (rules.assign_jointly, rules.other_starts.is_empty()) {
-        if let Some(assigned) = assigned_line(&merged, start, n_same_color, seed, head, &rules.other_starts) {
-            best = Some(assigned);
-        }
     }
     if let Some(rule) = rules.start_aware {
         if best.as_ref().is_none_or(|(e, _, _)| *e > rule.tolerance) {
@@ -462,31 +371,6 @@ mod tests {
         let rules = ChoiceRules { other_starts: vec![other, Point::new(0.0, 41.0)], ..ChoiceRules::default() };
         let fallback = choose_line_with(merged, start, 2, 1, &rules);
         assert!((fallback.chosen.unwrap().0.points[0].y - 58.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn assigned_lines_share_out_lines_by_least_total_error() {
-        // This cable's closest line (0) is a little closer still to the second start, whose
-        // only other option is far off: the best sharing gives this cable line 1.
-        let errors = vec![vec![1.0, 2.0, 30.0], vec![1.5, 30.0, 30.0], vec![30.0, 30.0, 1.0]];
-        assert_eq!(jointly_assigned_line(&errors, 20.0), Some(1));
-        // No line near this start: it goes without one rather than take a neighbour's.
-        assert_eq!(jointly_assigned_line(&[vec![25.0, 30.0], vec![1.0, 40.0]], 20.0), None);
-        // Through choose_line_with: two parallel lines, two starts, each gets its own.
-        let line = |y: f64, pixels: usize| {
-            let points: Vec<Point> = (0..30).map(|i| Point::new(10.0 + i as f64 * 8.0, y + 0.05 * i as f64)).collect();
-            MergedLine { invented: vec![false; points.len()], points, captured_count: pixels, members: vec![0] }
-        };
-        let merged = vec![line(58.0, 300), line(40.0, 200)];
-        for (own, other, y) in [(50.0, 60.0, 40.0), (60.0, 50.0, 58.0)] {
-            let rules = ChoiceRules {
-                other_starts: vec![Point::new(0.0, other)],
-                assign_jointly: Some((40.0, 20.0)),
-                ..ChoiceRules::default()
-            };
-            let r = choose_line_with(merged.clone(), Point::new(0.0, own), 2, 1, &rules);
-            assert!((r.chosen.unwrap().0.points[0].y - y).abs() < 1e-9, "start {own}");
-        }
     }
 
     #[test]
