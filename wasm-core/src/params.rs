@@ -98,9 +98,9 @@ pub struct Refinements {
     #[serde(default)]
     pub forward_check: bool,
     /// BWP with repeated colours: when two cables of one colour come out following one
-    /// curve, each is estimated again with the other's curve to avoid, and the better of the
-    /// two re-estimates (more pixels captured) replaces its first estimate (the driver's
-    /// `resolveSharedCurves`; `pipeline::CableRequest::avoid`).
+    /// curve, the one whose line passes clearly farther from its start is estimated again
+    /// with the other's curve to avoid (the driver's `resolveSharedCurves`;
+    /// `pipeline::CableRequest::avoid`).
     #[serde(default)]
     pub distinct_lines: bool,
 }

@@ -59,8 +59,8 @@ pub struct CableRequest {
     /// Seed for the cross-validation split.
     #[serde(default)]
     pub seed: u64,
-    /// `Refinements::distinct_lines`: other cables' estimates (working frame) this cable's
-    /// must not follow.
+    /// `Refinements::distinct_lines`: other cables' estimates (working frame) that this
+    /// cable's estimate must not follow.
     #[serde(default)]
     pub avoid: Vec<Vec<[f64; 2]>>,
 }
