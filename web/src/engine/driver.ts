@@ -168,8 +168,13 @@ function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estim
       const [si, sj] = [startError(ei), startError(ej)];
       if (!(Math.abs(si - sj) > margin)) continue;
       const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
-      const again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [...(thief.avoid ?? []), owner.polyline] }))) as CoreEstimate;
       changed.add(thief.id);
+      let again: CoreEstimate;
+      try {
+        again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [...(thief.avoid ?? []), owner.polyline] }))) as CoreEstimate;
+      } catch {
+        continue; // the first estimate stands
+      }
       if (again.status !== 'failed' && !follows(again, owner)) estimates.set(thief.id, again);
     }
   return changed;
