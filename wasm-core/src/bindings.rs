@@ -135,6 +135,12 @@ impl Engine {
         serde_json::to_string(&est).map_err(err)
     }
 
+    /// Whether two reference colours are one (the rule that counts n in Algorithm 2).
+    pub fn same_color(&self, a: &[u8], b: &[u8]) -> bool {
+        let rgb = |v: &[u8]| [0, 1, 2].map(|k| v.get(k).copied().unwrap_or(0));
+        crate::segmentation::same_color(rgb(a), rgb(b))
+    }
+
     /// `Refinements::distinct_lines`: whether the working-frame polyline `points` (x, y
     /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within `SHARED_TOLERANCE_D`).
     pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {

@@ -141,8 +141,6 @@ pub struct CableEstimate {
     pub iterations: Vec<IterationRecord>,
     /// Index into `iterations` of the estimate returned.
     pub chosen_iteration: Option<usize>,
-    /// Segmented pixels captured by the estimate returned.
-    pub captured: usize,
     pub problems: Vec<Problem>,
 }
 
@@ -765,7 +763,6 @@ pub fn estimate_cable_observed(
                 model: a.fit,
                 iterations,
                 chosen_iteration: Some(it),
-                captured: a.captured,
                 problems,
             }
         }
@@ -777,7 +774,6 @@ pub fn estimate_cable_observed(
             model: None,
             iterations,
             chosen_iteration: None,
-            captured: 0,
             problems,
         },
     }

@@ -190,12 +190,15 @@ pub fn choose_line_with(
     seed: u64,
     rules: &ChoiceRules,
 ) -> BwpResult {
-    // The lines the choice looks at; the chosen line is returned whole.
+    // The lines the choice looks at (`real_heads`: without invented heads); the chosen
+    // line is returned whole.
+    let judged: Option<Vec<MergedLine>> = rules.real_head_run.map(|run| {
+        let mut lines = merged.clone();
+        lines.iter_mut().for_each(|m| trim_invented_head(m, run));
+        lines
+    });
     let whole = merged;
-    let mut merged = whole.clone();
-    if let Some(run) = rules.real_head_run {
-        merged.iter_mut().for_each(|m| trim_invented_head(m, run));
-    }
+    let merged: &[MergedLine] = judged.as_deref().unwrap_or(&whole);
     let error_at = |fit: &Polynomial, p: Point| (fit.eval(p.x) - p.y).abs();
     let claimed = |fit: &Polynomial, err: f64| rules.other_starts.iter().any(|&o| error_at(fit, o) < err);
     let mut best: Option<(f64, usize, Polynomial)> = None;

@@ -19,6 +19,8 @@ export interface CoreEngine {
   estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
   /** Whether a working-frame polyline (x, y pairs) follows another. */
   follows(points: Float64Array, other: Float64Array): boolean;
+  /** Whether two reference colours count as one (Algorithm 2's n). */
+  same_color(a: Uint8Array, b: Uint8Array): boolean;
   free(): void;
 }
 
@@ -131,7 +133,6 @@ interface CoreEstimate {
   model: FittedModel | null;
   iterations: (IterationSummary & { debug?: IterationDebug })[];
   chosen_iteration: number | null;
-  captured: number;
   problems: string[];
 }
 
@@ -141,6 +142,7 @@ interface CableRequest {
   start: Vec2;
   length_px: number | null;
   seed: number;
+  /** `distinct_lines`: curves (working frame) this cable's estimate must not follow. */
   avoid?: Vec2[][];
 }
 
@@ -157,21 +159,21 @@ const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.s
  * curve. When the two start errors are as close as that, neither is judged and both stay.
  * Returns the ids of the cables estimated again.
  */
-function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>, sameColor: (a: string, b: string) => boolean, margin: number): Set<string> {
+function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>, margin: number): Set<string> {
   const changed = new Set<string>();
   const follows = (a: CoreEstimate, b: CoreEstimate) => engine.follows(flat(a.polyline), flat(b.polyline)) || engine.follows(flat(b.polyline), flat(a.polyline));
   for (let i = 0; i < requests.length; i++)
     for (let j = i + 1; j < requests.length; j++) {
       const [ri, rj] = [requests[i]!, requests[j]!];
       const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
-      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !sameColor(ri.id, rj.id) || !follows(ei, ej)) continue;
+      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color)) || !follows(ei, ej)) continue;
       const [si, sj] = [startError(ei), startError(ej)];
       if (!(Math.abs(si - sj) > margin)) continue;
       const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
       changed.add(thief.id);
       let again: CoreEstimate;
       try {
-        again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [...(thief.avoid ?? []), owner.polyline] }))) as CoreEstimate;
+        again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [owner.polyline] }))) as CoreEstimate;
       } catch {
         continue; // the first estimate stands
       }
@@ -199,14 +201,14 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 
-  const starts = startPoints(spec);
+  const workingStarts = new Map([...startPoints(spec)].map(([id, p]) => [id, applyAffine(plan.toWorking, p)]));
   const settings = {
     px_per_d: pxPerD,
     px_per_mm: plan.pxPerMm,
     algorithm: options.algorithm,
     critique: options.critique,
     all_colors: spec.cables.map((c) => c.color_rgb),
-    all_starts: spec.cables.map((c) => applyAffine(plan.toWorking, starts.get(c.id)!)),
+    all_starts: spec.cables.map((c) => workingStarts.get(c.id)!),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
     refinements: { ...NO_REFINEMENTS, ...options.refinements },
@@ -229,7 +231,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       const request: CableRequest = {
         id: c.id,
         color: c.color_rgb,
-        start: applyAffine(plan.toWorking, starts.get(c.id)!),
+        start: workingStarts.get(c.id)!,
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
         seed: k + 1,
       };
@@ -250,9 +252,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       elapsed.set(c.id, performance.now() - tc);
     });
     if (settings.refinements.distinct_lines && options.algorithm === 'bwp') {
-      const color = new Map(targets.map((c) => [c.id, c.color_rgb.join()]));
       const tr = performance.now();
-      const changed = resolveSharedCurves(engine, requests, estimates, (a, b) => color.get(a) === color.get(b), pxPerD);
+      const changed = resolveSharedCurves(engine, requests, estimates, pxPerD);
       // The second estimates' time is shared out among the cables estimated again.
       for (const id of changed) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / changed.size);
     }
