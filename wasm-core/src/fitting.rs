@@ -122,7 +122,19 @@ pub fn fit_cross_validated(points: &[Point], seed: u64) -> Option<Polynomial> {
 /// Beyond the paper (`Refinements::local_fit`): locally weighted regression (tricube
 /// weights over `half_width` on each side, quadratic where points lie on both sides of x,
 /// linear at the ends) for cables whose bends one polynomial of order ≤ 8 cannot follow.
+/// A `half_width` of 0 interpolates linearly between the nearest points on each side of x
+/// (None outside the points' range).
 pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
+    if half_width <= 0.0 {
+        let left = points.iter().filter(|p| p.x <= x).max_by(|a, b| a.x.total_cmp(&b.x))?;
+        let right = points.iter().filter(|p| p.x >= x).min_by(|a, b| a.x.total_cmp(&b.x))?;
+        let dx = right.x - left.x;
+        return Some(if dx < 1e-9 {
+            (left.y + right.y) / 2.0
+        } else {
+            left.y + (right.y - left.y) * (x - left.x) / dx
+        });
+    }
     let mut h = half_width;
     for _ in 0..4 {
         let near: Vec<(Point, f64)> = points
@@ -152,30 +164,45 @@ pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
 /// seeded 5-fold split (one 70/30 split is too noisy for this choice on ~50 points), the
 /// local regression must predict the held-out points clearly better (by `LOCAL_MARGIN`)
 /// than the polynomial of the chosen order, so it is not taken to follow noise or a jump
-/// between cables.
-pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64) -> bool {
+/// between cables. Of the candidate spans `half_widths`, the one that predicts best is
+/// judged; the span it returns is the one to use.
+pub fn local_fit_span(points: &[Point], order: usize, seed: u64, half_widths: &[f64]) -> Option<f64> {
     const LOCAL_MARGIN: f64 = 0.7;
     const FOLDS: usize = 5;
-    if points.len() < 2 * FOLDS {
-        return false;
+    if points.len() < 2 * FOLDS || half_widths.is_empty() {
+        return None;
     }
     let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
     let (x_center, x_scale, x_range) = normalisation(&xs);
     let idx = shuffled(points.len(), seed);
-    let (mut poly_sse, mut local_sse) = (0.0, 0.0);
+    let mut poly_sse = 0.0;
+    let mut local_sse = vec![0.0; half_widths.len()];
     for fold in 0..FOLDS {
         let in_test = |k: usize| k % FOLDS == fold;
         let train: Vec<Point> = idx.iter().enumerate().filter(|&(k, _)| !in_test(k)).map(|(_, &i)| points[i]).collect();
         let test: Vec<Point> = idx.iter().enumerate().filter(|&(k, _)| in_test(k)).map(|(_, &i)| points[i]).collect();
-        let Some(poly) = fit_with(&train, order.min(train.len().saturating_sub(1)), x_center, x_scale, x_range) else {
-            return false;
-        };
+        let poly = fit_with(&train, order.min(train.len().saturating_sub(1)), x_center, x_scale, x_range)?;
         for q in test {
-            poly_sse += (poly.eval(q.x) - q.y).powi(2);
-            local_sse += (local_eval(&train, q.x, half_width).unwrap_or_else(|| poly.eval(q.x)) - q.y).powi(2);
+            let p = poly.eval(q.x);
+            poly_sse += (p - q.y).powi(2);
+            for (sse, &h) in local_sse.iter_mut().zip(half_widths) {
+                *sse += (local_eval(&train, q.x, h).unwrap_or(p) - q.y).powi(2);
+            }
         }
     }
-    local_sse < LOCAL_MARGIN * poly_sse
+    // A later (narrower) span must beat the first clearly, by the same margin.
+    let (best, sse) =
+        local_sse
+            .iter()
+            .enumerate()
+            .skip(1)
+            .fold((0, local_sse[0]), |b, (i, &v)| if v < LOCAL_MARGIN * b.1 { (i, v) } else { b });
+    (sse < LOCAL_MARGIN * poly_sse).then_some(half_widths[best])
+}
+
+/// Whether the local regression of span `half_width` beats the polynomial (`local_fit_span`).
+pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64) -> bool {
+    local_fit_span(points, order, seed, &[half_width]).is_some()
 }
 
 /// The largest distance in y between the skeleton and a fitted polynomial.
@@ -212,6 +239,35 @@ mod tests {
         assert!(!local_fit_wins(&noisy, line.order, 3, 24.0));
         // At and beyond the ends it extends the last trend instead of the quadratic.
         assert!((local_eval(&p, -4.0, 24.0).unwrap() - f(-4.0)).abs() < 1.0);
+    }
+
+    #[test]
+    fn local_fit_span_narrows_for_tight_waves_and_keeps_noise_smooth() {
+        // Waves of period 40 px sampled every 4 px: a ±20 px quadratic flattens them.
+        let f = |x: f64| 100.0 + 4.0 * (x * std::f64::consts::TAU / 40.0).sin();
+        let p: Vec<Point> = (0..160).map(|i| Point::new(i as f64 * 4.0, f(i as f64 * 4.0))).collect();
+        let poly = fit_cross_validated(&p, 3).unwrap();
+        let span = local_fit_span(&p, poly.order, 3, &[20.0, 12.0, 0.0]).expect("local beats the polynomial");
+        assert!(span < 20.0, "span {span}");
+        let wide_err = (local_eval(&p, 110.0, 20.0).unwrap() - f(110.0)).abs();
+        let chosen_err = (local_eval(&p, 110.0, span).unwrap() - f(110.0)).abs();
+        assert!(chosen_err < wide_err, "{chosen_err} vs {wide_err}");
+        // Noise around a line: no span is taken.
+        let noisy: Vec<Point> = pts(|x| 50.0 + 0.01 * x, 120)
+            .into_iter()
+            .enumerate()
+            .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
+            .collect();
+        let line = fit_cross_validated(&noisy, 3).unwrap();
+        assert_eq!(local_fit_span(&noisy, line.order, 3, &[20.0, 12.0, 0.0]), None);
+    }
+
+    #[test]
+    fn zero_span_interpolates_between_neighbours() {
+        let p = vec![Point::new(0.0, 0.0), Point::new(10.0, 5.0), Point::new(20.0, -5.0)];
+        assert_eq!(local_eval(&p, 5.0, 0.0), Some(2.5));
+        assert_eq!(local_eval(&p, 15.0, 0.0), Some(0.0));
+        assert_eq!(local_eval(&p, 25.0, 0.0), None);
     }
 
     #[test]

@@ -103,6 +103,10 @@ pub struct Refinements {
     /// `pipeline::CableRequest::avoid`).
     #[serde(default)]
     pub distinct_lines: bool,
+    /// With `local_fit`: the local regression's span is chosen by the same cross-validation
+    /// among `pipeline::LOCAL_FIT_SPANS_D`, so tight waves are not smoothed flat.
+    #[serde(default)]
+    pub local_fit_span: bool,
 }
 
 impl Refinements {
@@ -124,6 +128,7 @@ impl Refinements {
             real_heads: true,
             forward_check: true,
             distinct_lines: true,
+            local_fit_span: true,
         }
     }
 }

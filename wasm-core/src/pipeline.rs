@@ -563,6 +563,8 @@ const START_AWARE_MIN_SHARE: f64 = 0.4;
 const LOCAL_FIT_TRIGGER: f64 = 0.5;
 /// `Refinements::local_fit`: half the span of the local regression, diameters.
 const LOCAL_FIT_HALF_WIDTH_D: f64 = 5.0;
+/// `Refinements::local_fit_span`: the spans the cross-validation chooses among, diameters.
+const LOCAL_FIT_SPANS_D: [f64; 3] = [5.0, 3.0, 0.0];
 
 /// The fitted curve from the start's x to the skeleton's end, cut at the analysed arc length.
 fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, refinements: &Refinements) -> Vec<Point> {
@@ -574,15 +576,22 @@ fn output_polyline(a: &Attempt, cable: &CableRequest, px_per_d: f64, refinements
     // Half a diameter between points keeps the contract's "at most one diameter" after mapping.
     let step = px_per_d * 0.5;
     let x1 = last.max(a.x_from);
-    let mut pts = if local_fit
-        && fitting::max_residual(fit, &a.skeleton) > LOCAL_FIT_TRIGGER * px_per_d
-        && fitting::local_fit_wins(&a.skeleton, fit.order, cable.seed, half_width)
-    {
+    let spans: Vec<f64> = if refinements.local_fit_span {
+        LOCAL_FIT_SPANS_D.iter().map(|d| d * px_per_d).collect()
+    } else {
+        vec![half_width]
+    };
+    let span = (local_fit && fitting::max_residual(fit, &a.skeleton) > LOCAL_FIT_TRIGGER * px_per_d)
+        .then(|| fitting::local_fit_span(&a.skeleton, fit.order, cable.seed, &spans))
+        .flatten();
+    let mut pts = if let Some(half_width) = span {
         let n = ((x1 - a.x_from) / step).ceil().max(1.0) as usize;
         (0..=n)
             .map(|i| {
                 let x = a.x_from + (x1 - a.x_from) * i as f64 / n as f64;
-                let y = fitting::local_eval(&a.skeleton, x, half_width).unwrap_or_else(|| fit.eval(x));
+                let y = fitting::local_eval(&a.skeleton, x, half_width)
+                    .or_else(|| fitting::local_eval(&a.skeleton, x, LOCAL_FIT_HALF_WIDTH_D * px_per_d))
+                    .unwrap_or_else(|| fit.eval(x));
                 Point::new(x, y)
             })
             .collect()
