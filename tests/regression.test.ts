@@ -58,11 +58,12 @@ describe('synthetic regression gate', () => {
 describe('distinct_lines', () => {
   it('two cables of one colour that took one line get separate curves, the thief its own', async () => {
     // Benchmark scene complex-03: without the rule, violet c6 takes c3's line (its start
-    // error is far larger than c3's) and both come out on one curve.
+    // error is far larger than c3's) and both come out on one curve. `forward_fallback`, which
+    // also mends this pair (FWP answers for c6), is off to see this rule alone.
     const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-distinct-')), scene('complex', 3));
     const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
     const run = (distinct_lines: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, distinct_lines } });
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, distinct_lines, forward_fallback: false } });
     const shared = (r: ReturnType<typeof run>) => {
       const [a, b] = ['c3', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
       return scoreResult({ cables: [a!] } as ResultFile, { cables: [{ id: a!.id, polyline: b!.polyline }] } as TruthFile, D).cables[0]!.coverage;
@@ -75,5 +76,27 @@ describe('distinct_lines', () => {
     expect(shared(after)).toBeLessThan(0.5);
     expect(correct(after, 'c3')).toBe(true);
     expect(correct(after, 'c6')).toBe(true);
+  });
+});
+
+describe('forward_fallback', () => {
+  it('a BWP line that misses the start by more than 3 D gives way to FWP from the start', async () => {
+    // Benchmark scene occluded-18: BWP's accepted line for c2 ends about 5 D from c2's start
+    // (it is a neighbour's); FWP with its critique, from the start, follows c2 itself.
+    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-fallback-')), scene('occluded', 18));
+    const run = (forward_fallback: boolean) =>
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback } });
+    const before = run(false);
+    const b = before.result.cables.find((c) => c.id === 'c2')!;
+    const chosen = b.history!.filter((h) => !h.reverted).at(-1)!;
+    expect(chosen.start_error!).toBeGreaterThan(3 * 4);
+    expect(before.score.cables.find((c) => c.id === 'c2')!.correct).toBe(false);
+    const after = run(true);
+    const a = after.result.cables.find((c) => c.id === 'c2')!;
+    expect(a.algorithm).toBe('fwp');
+    expect(a.status).toBe('ok');
+    expect(after.score.cables.find((c) => c.id === 'c2')!.correct).toBe(true);
+    // Cables whose BWP line meets their start are left to BWP.
+    expect(after.result.cables.filter((c) => c.algorithm === 'fwp').length).toBeLessThan(after.result.cables.length / 2);
   });
 });

@@ -107,6 +107,11 @@ pub struct Refinements {
     /// among `pipeline::LOCAL_FIT_SPANS_D`, so tight waves are not smoothed flat.
     #[serde(default)]
     pub local_fit_span: bool,
+    /// BWP: an accepted line that misses the start by more than three diameters gives way to
+    /// FWP with its own critique from the known start, when that is accepted
+    /// (`pipeline::FALLBACK_START_ERROR_D`).
+    #[serde(default)]
+    pub forward_fallback: bool,
 }
 
 impl Refinements {
@@ -129,6 +134,7 @@ impl Refinements {
             forward_check: true,
             distinct_lines: true,
             local_fit_span: true,
+            forward_fallback: true,
         }
     }
 }

@@ -142,6 +142,9 @@ pub struct CableEstimate {
     /// Index into `iterations` of the estimate returned.
     pub chosen_iteration: Option<usize>,
     pub problems: Vec<Problem>,
+    /// The algorithm whose estimate this is (`Refinements::forward_fallback` may answer a
+    /// BWP request with FWP).
+    pub algorithm: Algorithm,
 }
 
 /// One propagation outcome, whichever algorithm produced it.
@@ -515,6 +518,9 @@ fn extend_to_border(
     }
 }
 
+/// `Refinements::forward_fallback`: BWP start error beyond which FWP is asked (diameters).
+const FALLBACK_START_ERROR_D: f64 = 3.0;
+
 /// `Refinements::forward_check`: FWP must capture this share more pixels than BWP's line.
 const FORWARD_CHECK_MARGIN: f64 = 0.05;
 
@@ -746,12 +752,33 @@ pub fn estimate_cable_observed(
         }
         v
     };
+    let mut forward_taken = false;
     if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.refinements.forward_check) {
         let p = iterations[*it].params;
         let mask = cache.mask(frame, cable.color, &p, s);
         let forward = run_fwp(&mask, frame, cable, &p, s);
         if forward_check_prefers(&forward, a) && !follows_avoided(&forward.skeleton, cable, s.px_per_d) {
             *a = forward;
+            forward_taken = true;
+        }
+    }
+    // `Refinements::forward_fallback`: an accepted BWP line that misses the start by more
+    // than `FALLBACK_START_ERROR_D` diameters is likely a neighbour's; FWP with its own
+    // critique, which starts at the known start, answers instead when it is accepted.
+    if s.refinements.forward_fallback && s.algorithm == Algorithm::Bwp && accepted && !forward_taken {
+        let missed = best
+            .as_ref()
+            .and_then(|(_, it, _)| iterations[*it].start_error)
+            .is_some_and(|e| e > FALLBACK_START_ERROR_D * s.px_per_d);
+        if missed {
+            let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
+            let forward = estimate_cable_observed(frame, cable, &fwp, cache, on_iteration);
+            if forward.status == Status::Ok {
+                let followed = forward.skeleton.iter().map(|p| Point::new(p[0], p[1])).collect::<Vec<_>>();
+                if !follows_avoided(&followed, cable, s.px_per_d) {
+                    return forward;
+                }
+            }
         }
     }
     match best {
@@ -773,6 +800,7 @@ pub fn estimate_cable_observed(
                 iterations,
                 chosen_iteration: Some(it),
                 problems,
+                algorithm: s.algorithm,
             }
         }
         None => CableEstimate {
@@ -784,6 +812,7 @@ pub fn estimate_cable_observed(
             iterations,
             chosen_iteration: None,
             problems,
+            algorithm: s.algorithm,
         },
     }
 }

@@ -56,6 +56,9 @@ export interface CableResult {
   model?: FittedModel | null;
   /** Per-iteration parameters, problem found and action taken. */
   history?: IterationSummary[];
+  /** Present when this cable's estimate came from another algorithm than the result's
+   * (`forward_fallback`: BWP's line missed the start, FWP from the start answered). */
+  algorithm?: 'fwp' | 'bwp';
 }
 
 export interface FittedModel {

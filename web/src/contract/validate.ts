@@ -150,6 +150,8 @@ export function validateResult(x: unknown): ResultFile {
     if (c.status === 'failed' && pl.length > 0) throw new ContractError(`cables[${i}].polyline`, 'must be empty when the status is failed');
     num(c.iterations, `cables[${i}].iterations`, { min: 0 });
     if (!Array.isArray(c.problems)) throw new ContractError(`cables[${i}].problems`, 'must be a list');
+    if (c.algorithm !== undefined && c.algorithm !== 'fwp' && c.algorithm !== 'bwp')
+      throw new ContractError(`cables[${i}].algorithm`, `must be fwp or bwp when present, got ${describe(c.algorithm)}`);
   });
   return x as unknown as ResultFile;
 }

@@ -73,11 +73,12 @@ export interface Refinements {
   exclusive_lines: boolean;
   distinct_lines: boolean;
   local_fit_span: boolean;
+  forward_fallback: boolean;
   real_heads: boolean;
   forward_check: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true };
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
@@ -135,6 +136,8 @@ interface CoreEstimate {
   iterations: (IterationSummary & { debug?: IterationDebug })[];
   chosen_iteration: number | null;
   problems: string[];
+  /** The algorithm whose estimate this is (`forward_fallback` may answer BWP with FWP). */
+  algorithm: Algorithm;
 }
 
 interface CableRequest {
@@ -276,6 +279,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       iterations: est.iterations.length,
       problems: est.problems,
       model: est.model,
+      ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
       elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
     });
