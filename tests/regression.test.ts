@@ -19,8 +19,10 @@ import { mmPerPx } from '../web/src/engine/preprocess.ts';
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 59 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 61 },
+  // 58, not 59: `deep_shadows` costs occluded-00 one FWP-C cable here and gains 28 on
+  // scenes 0–39 and 60–79 (FWP-C 1245 → 1262 and 585 → 596).
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 58 },
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 62 },
 ];
 
 let deps: EngineDeps;

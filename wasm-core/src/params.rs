@@ -112,6 +112,11 @@ pub struct Refinements {
     /// (`pipeline::FALLBACK_START_ERROR_D`).
     #[serde(default)]
     pub forward_fallback: bool,
+    /// With `shading_rays`: the rival colours' rays reach deeper into shadow than the cable's
+    /// own (`segmentation::DEEP_SHADOW_LOW`), so another cable's dark rims and cast shadow
+    /// are not taken for a darker cable.
+    #[serde(default)]
+    pub deep_shadows: bool,
 }
 
 impl Refinements {
@@ -135,6 +140,7 @@ impl Refinements {
             distinct_lines: true,
             local_fit_span: true,
             forward_fallback: true,
+            deep_shadows: true,
         }
     }
 }

@@ -296,6 +296,7 @@ impl Cache {
                     harness: &s.all_colors,
                     background,
                     shading_rays: s.refinements.shading_rays,
+                    deep_shadows: s.refinements.deep_shadows,
                     mixed_pixels: s.refinements.mixed_pixels,
                     thr2_limit: Some(t2),
                 };

@@ -155,6 +155,9 @@ pub struct Rivals<'a> {
     pub background: &'a [[u8; 3]],
     /// `Refinements::shading_rays`: distances are taken to each colour's shading ray.
     pub shading_rays: bool,
+    /// `Refinements::deep_shadows`: rival colours' shading rays reach down to
+    /// `DEEP_SHADOW_LOW` of their brightness.
+    pub deep_shadows: bool,
     /// `Refinements::mixed_pixels`: blends of two rival colours (another cable's border over
     /// the background or over a third cable) are rivals too.
     pub mixed_pixels: bool,
@@ -192,12 +195,18 @@ impl ColorSegment {
 /// brightness, so each colour (cable or background) stands for the segment t · c, t in this range.
 pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
 
+/// `Refinements::deep_shadows`: how dark a rival colour's shading ray reaches. A cable's rims
+/// and the shadow it casts beside itself fall to about a third of its brightness and keep its
+/// hue; without this they are closer to a darker cable's ray (black's above all) than to
+/// their own. The cable's own ray keeps `SHADING_RANGE`.
+pub const DEEP_SHADOW_LOW: f32 = 0.35;
+
 /// What a reference colour stands for: the colour itself, or with `shading_rays` its
-/// shading segment (a point is a segment of length zero).
-fn reference(c: [u8; 3], shading: bool) -> ColorSegment {
+/// shading segment from `low` times the colour (a point is a segment of length zero).
+fn reference(c: [u8; 3], shading: bool, low: f32) -> ColorSegment {
     let c = c.map(f32::from);
     if shading {
-        ColorSegment::new(c.map(|v| v * SHADING_RANGE.0), c.map(|v| v * SHADING_RANGE.1))
+        ColorSegment::new(c.map(|v| v * low), c.map(|v| v * SHADING_RANGE.1))
     } else {
         ColorSegment::new(c, c)
     }
@@ -220,8 +229,10 @@ pub fn color_evidence(
     let background: Vec<[u8; 3]> = rivals.background.iter().copied().filter(|&o| !same_color(o, color)).collect();
     let shading = rivals.shading_rays;
     let t2_limit_sq = rivals.thr2_limit.map_or(f64::INFINITY, |t| t * t);
-    let own = reference(color, shading);
-    let plain: Vec<ColorSegment> = others.iter().chain(&background).map(|&c| reference(c, shading)).collect();
+    let own = reference(color, shading, SHADING_RANGE.0);
+    let rival_low = if rivals.deep_shadows { DEEP_SHADOW_LOW } else { SHADING_RANGE.0 };
+    let plain: Vec<ColorSegment> =
+        others.iter().chain(&background).map(|&c| reference(c, shading, rival_low)).collect();
     let rival_colors: Vec<[f32; 3]> = others.iter().chain(&background).map(|c| c.map(f32::from)).collect();
     let blends: Vec<ColorSegment> = if rivals.mixed_pixels {
         (0..rival_colors.len())
@@ -435,6 +446,28 @@ mod tests {
     }
 
     #[test]
+    fn deep_shadows_keep_another_cables_dark_rim_out_of_the_black_mask() {
+        let (black, violet) = ([87, 81, 82], [146, 93, 172]);
+        let violet_rim = [66, 42, 77]; // 0.45 × violet: darker than its ray under shading_rays alone
+        let lit_black = [80, 75, 76];
+        let f = frame_of(2, 1, |x, _| if x == 0 { violet_rim } else { lit_black }, vec![0.0; 2]);
+        let harness = [black, violet];
+        let mask = |deep_shadows| {
+            let rivals = Rivals { harness: &harness, shading_rays: true, deep_shadows, ..Rivals::default() };
+            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+        };
+        assert_eq!(mask(false), vec![true, true]);
+        assert_eq!(mask(true), vec![false, true]);
+        // The cable's own ray is not deepened: a black pixel at 0.45 of black stays black.
+        let f = frame_of(1, 1, |_, _| [39, 36, 37], vec![0.0]);
+        let rivals = Rivals { harness: &harness, shading_rays: true, deep_shadows: true, ..Rivals::default() };
+        assert_eq!(
+            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data,
+            vec![true]
+        );
+    }
+
+    #[test]
     fn mixed_pixels_keep_a_blue_border_over_the_background_out_of_the_grey_mask() {
         let (grey, blue, background) = ([160, 160, 165], [60, 110, 190], [200, 200, 195]);
         let border = [130, 155, 193]; // blue blurred into the background: nearest to grey of the three
@@ -454,8 +487,14 @@ mod tests {
         f.edge_dist.iter_mut().for_each(|d| *d = 0.0);
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
         let bg = [[200, 190, 180], [40, 40, 40]];
-        let all =
-            Rivals { harness: &colors, background: &bg, shading_rays: true, mixed_pixels: true, thr2_limit: None };
+        let all = Rivals {
+            harness: &colors,
+            background: &bg,
+            shading_rays: true,
+            deep_shadows: true,
+            mixed_pixels: true,
+            thr2_limit: None,
+        };
         let limited = Rivals { thr2_limit: Some(2.5), ..all.clone() };
         let (a, b) =
             (color_evidence(&f, colors[0], &all, 256.0, 1.0), color_evidence(&f, colors[0], &limited, 256.0, 1.0));
