@@ -70,7 +70,8 @@ for (const mode of modes)
       const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[] }>();
       for (const sc of scenes) {
         const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, refinements: mode === 'enhanced' ? ALL_REFINEMENTS : {} });
-        for (const g of [sc.group, sc.group === 'real' ? 'real' : 'synthetic']) {
+        // A synthetic scene counts in its group and in the whole set; a real photo once.
+        for (const g of sc.group === 'real' ? ['real'] : [sc.group, 'synthetic']) {
           const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [] };
           e.acc.push(r.score.accuracy);
           e.errs.push(...r.score.cables.flatMap((k) => k.errors_d));
