@@ -164,8 +164,9 @@ pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
 /// seeded 5-fold split (one 70/30 split is too noisy for this choice on ~50 points), the
 /// local regression must predict the held-out points clearly better (by `LOCAL_MARGIN`)
 /// than the polynomial of the chosen order, so it is not taken to follow noise or a jump
-/// between cables. Of the candidate spans `half_widths`, the one that predicts best is
-/// judged; the span it returns is the one to use.
+/// between cables. `half_widths` lists candidate spans widest first (0: interpolation); each
+/// later one replaces the current choice only when it predicts clearly better (the same
+/// margin). Returns the span to use, or None to keep the polynomial.
 pub fn local_fit_span(points: &[Point], order: usize, seed: u64, half_widths: &[f64]) -> Option<f64> {
     const LOCAL_MARGIN: f64 = 0.7;
     const FOLDS: usize = 5;
@@ -200,11 +201,6 @@ pub fn local_fit_span(points: &[Point], order: usize, seed: u64, half_widths: &[
     (sse < LOCAL_MARGIN * poly_sse).then_some(half_widths[best])
 }
 
-/// Whether the local regression of span `half_width` beats the polynomial (`local_fit_span`).
-pub fn local_fit_wins(points: &[Point], order: usize, seed: u64, half_width: f64) -> bool {
-    local_fit_span(points, order, seed, &[half_width]).is_some()
-}
-
 /// The largest distance in y between the skeleton and a fitted polynomial.
 pub fn max_residual(fit: &Polynomial, points: &[Point]) -> f64 {
     points.iter().map(|p| (fit.eval(p.x) - p.y).abs()).fold(0.0, f64::max)
@@ -228,7 +224,7 @@ mod tests {
         for x in [20.0, 333.0, 500.0, 900.0] {
             assert!((local_eval(&p, x, 24.0).unwrap() - f(x)).abs() < 0.6, "at {x}");
         }
-        assert!(local_fit_wins(&p, poly.order, 3, 24.0));
+        assert_eq!(local_fit_span(&p, poly.order, 3, &[24.0]), Some(24.0));
         // Noise around a smooth curve: the polynomial keeps winning.
         let noisy: Vec<Point> = pts(|x| 50.0 + 0.01 * x, 120)
             .into_iter()
@@ -236,7 +232,7 @@ mod tests {
             .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
             .collect();
         let line = fit_cross_validated(&noisy, 3).unwrap();
-        assert!(!local_fit_wins(&noisy, line.order, 3, 24.0));
+        assert_eq!(local_fit_span(&noisy, line.order, 3, &[24.0]), None);
         // At and beyond the ends it extends the last trend instead of the quadratic.
         assert!((local_eval(&p, -4.0, 24.0).unwrap() - f(-4.0)).abs() < 1.0);
     }
