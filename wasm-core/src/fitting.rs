@@ -210,6 +210,15 @@ pub fn max_residual(fit: &Polynomial, points: &[Point]) -> f64 {
 mod tests {
     use super::*;
 
+    /// A straight line with ±1.5 px alternating noise: nothing for a local fit to follow.
+    fn noisy_line() -> Vec<Point> {
+        pts(|x| 50.0 + 0.01 * x, 120)
+            .into_iter()
+            .enumerate()
+            .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
+            .collect()
+    }
+
     fn pts(f: impl Fn(f64) -> f64, n: usize) -> Vec<Point> {
         (0..n).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect()
     }
@@ -226,11 +235,7 @@ mod tests {
         }
         assert_eq!(local_fit_span(&p, poly.order, 3, &[24.0]), Some(24.0));
         // Noise around a smooth curve: the polynomial keeps winning.
-        let noisy: Vec<Point> = pts(|x| 50.0 + 0.01 * x, 120)
-            .into_iter()
-            .enumerate()
-            .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
-            .collect();
+        let noisy = noisy_line();
         let line = fit_cross_validated(&noisy, 3).unwrap();
         assert_eq!(local_fit_span(&noisy, line.order, 3, &[24.0]), None);
         // At and beyond the ends it extends the last trend instead of the quadratic.
@@ -249,11 +254,7 @@ mod tests {
         let chosen_err = (local_eval(&p, 110.0, span).unwrap() - f(110.0)).abs();
         assert!(chosen_err < wide_err, "{chosen_err} vs {wide_err}");
         // Noise around a line: no span is taken.
-        let noisy: Vec<Point> = pts(|x| 50.0 + 0.01 * x, 120)
-            .into_iter()
-            .enumerate()
-            .map(|(i, q)| Point::new(q.x, q.y + if i % 2 == 0 { 1.5 } else { -1.5 }))
-            .collect();
+        let noisy = noisy_line();
         let line = fit_cross_validated(&noisy, 3).unwrap();
         assert_eq!(local_fit_span(&noisy, line.order, 3, &[20.0, 12.0, 0.0]), None);
     }
