@@ -153,7 +153,9 @@ interface CableRequest {
 
 const flat = (pl: Vec2[]) => Float64Array.from(pl.flat());
 
-/** BWP's start error of an estimate's returned iteration, working px. */
+/** BWP's start error of an estimate's returned iteration, working px. An FWP answer
+ * (`forward_fallback`) has none and counts as infinite, so of a pair it is the one estimated
+ * again; counting it as 0 (it begins at the start) measured 2 cables worse on scenes 80–99. */
 const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.start_error ?? Infinity;
 
 /**
