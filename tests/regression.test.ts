@@ -19,9 +19,8 @@ import { mmPerPx } from '../web/src/engine/preprocess.ts';
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
-  // 58, not 59: `deep_shadows` costs occluded-00 one FWP-C cable here and gains 28 on
-  // scenes 0–39 and 60–79 (FWP-C 1245 → 1262 and 585 → 596).
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 58 },
+  // 59: `support_check` won back the occluded-00 cable that `deep_shadows` had cost here.
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 59 },
   { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 62 },
 ];
 
@@ -85,9 +84,11 @@ describe('forward_fallback', () => {
   it('a BWP line that misses the start by more than 3 D gives way to FWP from the start', async () => {
     // Benchmark scene occluded-18: BWP's accepted line for c2 ends about 5 D from c2's start
     // (it is a neighbour's); FWP with its critique, from the start, follows c2 itself.
+    // `support_check`, which also mends c2 (its first curve runs off its mask), is off to see
+    // this rule alone.
     const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-fallback-')), scene('occluded', 18));
     const run = (forward_fallback: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback } });
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback, support_check: false } });
     const before = run(false);
     const b = before.result.cables.find((c) => c.id === 'c2')!;
     const chosen = b.history!.filter((h) => !h.reverted).at(-1)!;
@@ -100,5 +101,25 @@ describe('forward_fallback', () => {
     expect(after.score.cables.find((c) => c.id === 'c2')!.correct).toBe(true);
     // Cables whose BWP line meets their start are left to BWP.
     expect(after.result.cables.filter((c) => c.algorithm === 'fwp').length).toBeLessThan(after.result.cables.length / 2);
+  });
+});
+
+describe('support_check', () => {
+  it('a curve that runs over unsegmented pixels is estimated again, and the best-supported estimate answers', async () => {
+    // Benchmark scene complex-18: c4's accepted BWP line leaves the cable (13 % coverage)
+    // over pixels its mask does not have; estimated again from the initial parameters moved
+    // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
+    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-support-')), scene('complex', 18));
+    const run = (support_check: boolean) =>
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check } });
+    const before = run(false);
+    expect(before.score.cables.find((c) => c.id === 'c4')!.correct).toBe(false);
+    const after = run(true);
+    expect(after.score.cables.find((c) => c.id === 'c4')!.correct).toBe(true);
+    const initialThr1 = (r: ReturnType<typeof run>, id: string) => r.result.cables.find((c) => c.id === id)!.history![0]!.params.thr1;
+    expect([51, 72]).toContain(Math.round(initialThr1(after, 'c4')));
+    // Well-supported curves keep the paper's initial parameters.
+    const kept = after.result.cables.filter((c) => Math.round(initialThr1(after, c.id)) === 60).length;
+    expect(kept).toBeGreaterThan(after.result.cables.length / 2);
   });
 });

@@ -158,6 +158,36 @@ pub fn line_likelihood(mask: &Mask, points: &[Point], px_per_d: f64) -> f64 {
     }
 }
 
+/// Beyond the paper (`Refinements::support_check`): the share of a curve, sampled every
+/// pixel of arc length, with no segmented pixel on it or one pixel to either side across it.
+/// A curve that left its cable for a neighbour's path, or bridged a gap it should not have,
+/// runs over unsegmented pixels; one on its cable does not, but where the cable is hidden.
+pub fn unsupported_share(mask: &Mask, curve: &[Point]) -> f64 {
+    let mut samples: Vec<Point> = Vec::new();
+    for w in curve.windows(2) {
+        let n = w[0].dist(w[1]).ceil().max(1.0) as usize;
+        samples.extend((0..n).map(|k| {
+            let t = k as f64 / n as f64;
+            Point::new(w[0].x + t * (w[1].x - w[0].x), w[0].y + t * (w[1].y - w[0].y))
+        }));
+    }
+    if samples.is_empty() {
+        return 1.0;
+    }
+    let on = |x: f64, y: f64| mask.get(x.round() as i64, y.round() as i64);
+    let unsupported = (0..samples.len())
+        .filter(|&i| {
+            // The normal from the samples two pixels either side: one pixel's step is too coarse.
+            let (a, b) = (samples[i.saturating_sub(2)], samples[(i + 2).min(samples.len() - 1)]);
+            let len = a.dist(b).max(1e-9);
+            let (nx, ny) = (-(b.y - a.y) / len, (b.x - a.x) / len);
+            let p = samples[i];
+            ![0.0, 1.0, -1.0].iter().any(|&t| on(p.x + t * nx, p.y + t * ny))
+        })
+        .count();
+    unsupported as f64 / samples.len() as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,5 +252,23 @@ mod tests {
         draw(&mut m, 0, 100, 1.5, |_| 23.5); // noise band between 1 D and 2 D high
         let l = line_likelihood(&m, &pts, 4.0);
         assert!(l < 0.75, "{l}");
+    }
+
+    #[test]
+    fn unsupported_share_counts_the_curve_off_its_cable() {
+        // A cable 4 px wide along y = 20 that dips to y = 26 over x in [40, 60).
+        let mut m = Mask::new(100, 40);
+        draw(&mut m, 0, 100, 4.0, |x| if (40.0..60.0).contains(&x) { 26.0 } else { 20.0 });
+        let straight: Vec<Point> = (0..=10).map(|i| Point::new(i as f64 * 9.9, 20.0)).collect();
+        // The straight curve misses the dip: about a fifth of its length is off the mask.
+        let off = unsupported_share(&m, &straight);
+        assert!((0.15..0.25).contains(&off), "{off}");
+        // One that follows the dip, even a pixel beside the centre, is supported throughout.
+        let follow: Vec<Point> =
+            (0..=99).map(|x| Point::new(x as f64, if (40..60).contains(&x) { 27.0 } else { 21.0 })).collect();
+        let on = unsupported_share(&m, &follow);
+        assert!(on < 0.05, "{on}");
+        // No curve at all has no support.
+        assert_eq!(unsupported_share(&m, &[]), 1.0);
     }
 }

@@ -117,6 +117,12 @@ pub struct Refinements {
     /// are not taken for a darker cable.
     #[serde(default)]
     pub deep_shadows: bool,
+    /// An estimate whose curve runs over unsegmented pixels for more than
+    /// `pipeline::SUPPORT_CHECK_SHARE` of its length is estimated again from the initial
+    /// parameters moved by each of Table 3's colour-filter actions, and the estimate whose
+    /// curve is best supported by its own mask answers (`critique::unsupported_share`).
+    #[serde(default)]
+    pub support_check: bool,
 }
 
 impl Refinements {
@@ -141,6 +147,7 @@ impl Refinements {
             local_fit_span: true,
             forward_fallback: true,
             deep_shadows: true,
+            support_check: true,
         }
     }
 }

@@ -657,9 +657,73 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
     estimate_cable_observed(frame, cable, s, cache, &mut |_| {})
 }
 
+/// `Refinements::support_check`: an estimate with a larger share of its curve unsupported
+/// by its mask is estimated again (our choice, from the share's spread on scenes 0–79).
+const SUPPORT_CHECK_SHARE: f64 = 0.25;
+/// `Refinements::support_check`: the estimates again start from the initial parameters with
+/// one of Table 3's colour-filter actions applied (A1.2, A2.2, A1.1, A2.1).
+const SUPPORT_CHECK_ACTIONS: [critique::Action; 2] = [critique::Action::A1_2, critique::Action::A2_2];
+
 /// As [`estimate_cable`], telling `on_iteration` about every critique iteration as it ends
 /// (the app shows progress per iteration).
 pub fn estimate_cable_observed(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> CableEstimate {
+    let first = estimate_critiqued(frame, cable, s, cache, on_iteration);
+    if !s.refinements.support_check {
+        return first;
+    }
+    // `Refinements::support_check`: a curve running over unsegmented pixels has likely left
+    // its cable; of the estimates from each alternative start, the best supported answers.
+    let Some(mut best_share) = unsupported(&first, frame, cable, s, cache) else { return first };
+    if best_share <= SUPPORT_CHECK_SHARE {
+        return first;
+    }
+    let initial = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
+    let mut best = first;
+    for action in SUPPORT_CHECK_ACTIONS {
+        let again = EngineSettings {
+            initial: Some(critique::apply(action, &initial, s.px_per_d)),
+            refinements: Refinements { support_check: false, ..s.refinements },
+            ..s.clone()
+        };
+        let e = estimate_critiqued(frame, cable, &again, cache, on_iteration);
+        if let Some(share) = unsupported(&e, frame, cable, &again, cache) {
+            if share < best_share {
+                (best, best_share) = (e, share);
+            }
+        }
+        if best_share <= SUPPORT_CHECK_SHARE {
+            break; // supported well enough: the remaining starts are not needed
+        }
+    }
+    best
+}
+
+/// `Refinements::support_check`: the unsupported share of an estimate's curve on the mask of
+/// its returned iteration (None when it has no curve).
+fn unsupported(
+    e: &CableEstimate,
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+) -> Option<f64> {
+    let it = e.chosen_iteration?;
+    if e.status == Status::Failed || e.polyline.len() < 2 {
+        return None;
+    }
+    let mask = cache.mask(frame, cable.color, &e.iterations[it].params, s);
+    let curve: Vec<Point> = e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect();
+    Some(critique::unsupported_share(&mask, &curve))
+}
+
+/// The critique loop (Fig. 2) with the BWP refinements that follow it.
+fn estimate_critiqued(
     frame: &Frame,
     cable: &CableRequest,
     s: &EngineSettings,
@@ -773,7 +837,7 @@ pub fn estimate_cable_observed(
             .is_some_and(|e| e > FALLBACK_START_ERROR_D * s.px_per_d);
         if missed {
             let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
-            let forward = estimate_cable_observed(frame, cable, &fwp, cache, on_iteration);
+            let forward = estimate_critiqued(frame, cable, &fwp, cache, on_iteration);
             if forward.status == Status::Ok {
                 let followed = forward.skeleton.iter().map(|p| Point::new(p[0], p[1])).collect::<Vec<_>>();
                 if !follows_avoided(&followed, cable, s.px_per_d) {
