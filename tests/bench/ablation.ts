@@ -1,8 +1,9 @@
 // Ablation of the refinements beyond the paper: every refinement on, then each one off in
 // turn, cables strictly correct per configuration on a synthetic set and on the shared
 // real photos (when present).
-//   npm run bench:ablation [-- --algorithm bwp|fwp --per-group N --first K --out bench-out]
-// Defaults: BWP-C at 4 px/D on the held-out scenes 5–11 of each group.
+//   npm run bench:ablation [-- --algorithm bwp|fwp --per-group N --first K --out bench-out --only a,b]
+// Defaults: BWP-C at 4 px/D on the held-out scenes 5–11 of each group; every refinement
+// switched off in turn, or only those `--only` names.
 
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
@@ -11,12 +12,19 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 
-const { values } = parseArgs({ options: { algorithm: { type: 'string' }, 'per-group': { type: 'string' }, first: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { algorithm: { type: 'string' }, 'per-group': { type: 'string' }, first: { type: 'string' }, out: { type: 'string' }, only: { type: 'string' } } });
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
 if (algorithm !== 'bwp' && algorithm !== 'fwp') throw new Error(`--algorithm must be bwp or fwp, not ${algorithm}`);
 const perGroup = Number(values['per-group'] ?? 7);
 const first = Number(values.first ?? 5);
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
+const names = Object.keys(ALL_REFINEMENTS) as (keyof Refinements)[];
+const only = values.only === undefined ? names : (values.only.split(',') as (keyof Refinements)[]);
+const unknown = only.filter((k) => !names.includes(k));
+if (unknown.length) {
+  console.error(`--only: unknown refinement ${unknown.join(', ')}; known: ${names.join(', ')}`);
+  process.exit(2);
+}
 
 const deps = await loadEngine();
 const synthetic: LoadedScene[] = [];
@@ -38,7 +46,7 @@ const label = `${algorithm.toUpperCase()}-C`;
 console.log(`${label} at 4 px/D, cables strictly correct; synthetic scenes ${first}–${first + perGroup - 1} of each group`);
 console.log(`${'configuration'.padEnd(34)}${'synthetic'.padEnd(12)}real`);
 const configs: [string, Refinements][] = [['all refinements', ALL_REFINEMENTS]];
-for (const k of Object.keys(ALL_REFINEMENTS) as (keyof Refinements)[]) configs.push([`all but ${k}`, { ...ALL_REFINEMENTS, [k]: false }]);
+for (const k of only) configs.push([`all but ${k}`, { ...ALL_REFINEMENTS, [k]: false }]);
 for (const [name, refinements] of configs) {
   console.log(`${name.padEnd(34)}${correct(synthetic, refinements).padEnd(12)}${real.length ? correct(real, refinements) : '-'}`);
 }
