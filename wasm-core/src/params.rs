@@ -119,7 +119,7 @@ pub struct Refinements {
     pub deep_shadows: bool,
     /// An estimate whose curve runs over unsegmented pixels for more than
     /// `pipeline::SUPPORT_CHECK_SHARE` of its length is estimated again from the initial
-    /// parameters moved by each of Table 3's colour-filter actions, and the estimate whose
+    /// parameters moved by Table 3's `pipeline::SUPPORT_CHECK_ACTIONS`, and the estimate whose
     /// curve is best supported by its own mask answers (`critique::unsupported_share`).
     #[serde(default)]
     pub support_check: bool,

@@ -658,10 +658,12 @@ pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, c
 }
 
 /// `Refinements::support_check`: an estimate with a larger share of its curve unsupported
-/// by its mask is estimated again (our choice, from the share's spread on scenes 0–79).
+/// by its mask is estimated again (our choice on scenes 0–79: 0.1 to 0.25 gained alike, and
+/// the higher the share, the fewer cables pay for a second estimate).
 const SUPPORT_CHECK_SHARE: f64 = 0.25;
 /// `Refinements::support_check`: the estimates again start from the initial parameters with
-/// one of Table 3's colour-filter actions applied (A1.2, A2.2, A1.1, A2.1).
+/// one of Table 3's colour-filter actions applied, thr1 lowered (A1.2) and raised (A2.2): the
+/// two worth most alone on scenes 0–79; A1.1 and A2.1 as well added little and cost time.
 const SUPPORT_CHECK_ACTIONS: [critique::Action; 2] = [critique::Action::A1_2, critique::Action::A2_2];
 
 /// As [`estimate_cable`], telling `on_iteration` about every critique iteration as it ends
