@@ -300,7 +300,7 @@ impl Cache {
                     mixed_pixels: s.refinements.mixed_pixels,
                     thr2_limit: Some(t2),
                 };
-                let ev = Rc::new(color_evidence(frame, color, &rivals, t1, r));
+                let ev = Rc::new(color_evidence(frame, color, &rivals, t1, r, previous.map(|ev| ev.as_ref())));
                 self.evidence.insert(color, ev.clone());
                 ev
             }

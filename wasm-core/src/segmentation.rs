@@ -214,12 +214,16 @@ fn reference(c: [u8; 3], shading: bool, low: f32) -> ColorSegment {
 
 /// Only pixels that some thr1 ≤ `thr1_limit` and dilation radius ≤ `edge_limit` can let
 /// through get their distances computed; the result serves any thresholds within both.
+/// `previous`, evidence for the same colour and rivals with smaller limits, lends the
+/// distances it has (they do not depend on the limits), so widening them costs only the
+/// pixels newly let in.
 pub fn color_evidence(
     frame: &Frame,
     color: [u8; 3],
     rivals: &Rivals,
     thr1_limit: f64,
     edge_limit: f32,
+    previous: Option<&ColorEvidence>,
 ) -> ColorEvidence {
     let mut others: Vec<[u8; 3]> = rivals.harness.iter().copied().filter(|&o| !same_color(o, color)).collect();
     // Repeated cable colours give the same distance: each is measured once.
@@ -243,6 +247,9 @@ pub fn color_evidence(
         vec![]
     };
     let nearest_of = |set: &[ColorSegment], p: [f32; 3]| set.iter().map(|b| b.d2(p)).fold(f32::INFINITY, f32::min);
+    // Which blends were skipped depends on the thr2 limit, so only evidence for the same
+    // limit can lend its distances.
+    let lender = previous.filter(|ev| ev.thr2_limit == rivals.thr2_limit.unwrap_or(f64::INFINITY));
     let n = frame.width * frame.height;
     let mut max_channel_diff = Vec::with_capacity(n);
     let mut dist2 = vec![u32::MAX; n];
@@ -258,6 +265,11 @@ pub fn color_evidence(
         if (d as f64) < thr1_limit {
             if i % frame.width >= frame.x_min && frame.valid.as_ref().is_none_or(|v| v[i]) {
                 candidates.push(i as u32);
+            }
+            if let Some(ev) = lender.filter(|ev| ev.dist2[i] != u32::MAX) {
+                dist2[i] = ev.dist2[i];
+                others_dist2[i] = ev.others_dist2[i];
+                continue;
             }
             let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
             // Integer distances are exact in f32 (< 2^24), so without the refinements this is
@@ -419,12 +431,12 @@ mod tests {
         f.valid = Some((0..f.width * f.height).map(|i| i % 7 != 0).collect());
         let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120], [118, 62, 61]];
         let rivals = Rivals { harness: &colors, ..Rivals::default() };
-        let ev = color_evidence(&f, colors[0], &rivals, 256.0, f32::INFINITY);
+        let ev = color_evidence(&f, colors[0], &rivals, 256.0, f32::INFINITY, None);
         for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5), (255.0, 10.0, 3.0)] {
             assert_eq!(segment_with(&f, &ev, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
         }
         // Limited to what the thresholds can reach: the same masks within the limits.
-        let limited = color_evidence(&f, colors[0], &rivals, 91.0, dilation_radius(1.5, 4.0) as f32);
+        let limited = color_evidence(&f, colors[0], &rivals, 91.0, dilation_radius(1.5, 4.0) as f32, None);
         for (t1, t2, t3) in [(60.0, 1.5, 1.0), (40.0, 1.0, 0.8), (90.0, 2.5, 1.5)] {
             assert_eq!(segment_with(&f, &limited, t1, t2, t3, 4.0), segment(&f, colors[0], &colors, t1, t2, t3, 4.0));
         }
@@ -439,7 +451,7 @@ mod tests {
         let harness = [green, blue];
         let mask = |shading_rays| {
             let rivals = Rivals { harness: &harness, shading_rays, ..Rivals::default() };
-            segment_with(&f, &color_evidence(&f, green, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+            segment_with(&f, &color_evidence(&f, green, &rivals, 60.0, 2.0, None), 60.0, 1.5, 1.0, 4.0).data
         };
         assert_eq!(mask(false), vec![true, true]); // Algorithm 1 as written takes the blue pixel
         assert_eq!(mask(true), vec![false, true]);
@@ -454,7 +466,7 @@ mod tests {
         let harness = [black, violet];
         let mask = |deep_shadows| {
             let rivals = Rivals { harness: &harness, shading_rays: true, deep_shadows, ..Rivals::default() };
-            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0, None), 60.0, 1.5, 1.0, 4.0).data
         };
         assert_eq!(mask(false), vec![true, true]);
         assert_eq!(mask(true), vec![false, true]);
@@ -462,7 +474,7 @@ mod tests {
         let f = frame_of(1, 1, |_, _| [39, 36, 37], vec![0.0]);
         let rivals = Rivals { harness: &harness, shading_rays: true, deep_shadows: true, ..Rivals::default() };
         assert_eq!(
-            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data,
+            segment_with(&f, &color_evidence(&f, black, &rivals, 60.0, 2.0, None), 60.0, 1.5, 1.0, 4.0).data,
             vec![true]
         );
     }
@@ -475,7 +487,7 @@ mod tests {
         let harness = [grey, blue];
         let mask = |mixed_pixels| {
             let rivals = Rivals { harness: &harness, background: &[background], mixed_pixels, ..Rivals::default() };
-            segment_with(&f, &color_evidence(&f, grey, &rivals, 60.0, 2.0), 60.0, 1.5, 1.0, 4.0).data
+            segment_with(&f, &color_evidence(&f, grey, &rivals, 60.0, 2.0, None), 60.0, 1.5, 1.0, 4.0).data
         };
         assert_eq!(mask(false), vec![true, true]);
         assert_eq!(mask(true), vec![false, true]);
@@ -496,11 +508,44 @@ mod tests {
             thr2_limit: None,
         };
         let limited = Rivals { thr2_limit: Some(2.5), ..all.clone() };
-        let (a, b) =
-            (color_evidence(&f, colors[0], &all, 256.0, 1.0), color_evidence(&f, colors[0], &limited, 256.0, 1.0));
+        let (a, b) = (
+            color_evidence(&f, colors[0], &all, 256.0, 1.0, None),
+            color_evidence(&f, colors[0], &limited, 256.0, 1.0, None),
+        );
         for t2 in [1.0, 1.5, 2.0, 2.5] {
             assert_eq!(segment_with(&f, &a, 255.0, t2, 1.0, 4.0), segment_with(&f, &b, 255.0, t2, 1.0, 4.0));
         }
+    }
+
+    #[test]
+    fn widened_evidence_is_the_evidence_computed_afresh() {
+        // The critique raises thr1 and thr3 (A2.2, A2.3): evidence widened from the narrower
+        // one must be exactly what a fresh computation gives, blends and all.
+        let mut f = noise_frame(11);
+        f.x_min = 2;
+        let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
+        let bg = [[200, 190, 180], [40, 40, 40]];
+        let rivals = Rivals {
+            harness: &colors,
+            background: &bg,
+            shading_rays: true,
+            deep_shadows: true,
+            mixed_pixels: true,
+            thr2_limit: Some(4.5),
+        };
+        let narrow = color_evidence(&f, colors[0], &rivals, 60.0, 2.0, None);
+        let widened = color_evidence(&f, colors[0], &rivals, 72.0, 2.4, Some(&narrow));
+        let fresh = color_evidence(&f, colors[0], &rivals, 72.0, 2.4, None);
+        assert!(widened.candidates.len() > narrow.candidates.len());
+        assert_eq!(widened.candidates, fresh.candidates);
+        assert_eq!(widened.max_channel_diff, fresh.max_channel_diff);
+        assert_eq!(widened.dist2, fresh.dist2);
+        assert_eq!(widened.others_dist2, fresh.others_dist2);
+        // Evidence for another thr2 limit skipped other blends: it lends nothing.
+        let other_limit = Rivals { thr2_limit: Some(9.0), ..rivals.clone() };
+        let from_other = color_evidence(&f, colors[0], &other_limit, 72.0, 2.4, Some(&narrow));
+        let fresh_other = color_evidence(&f, colors[0], &other_limit, 72.0, 2.4, None);
+        assert_eq!(from_other.others_dist2, fresh_other.others_dist2);
     }
 
     #[test]
