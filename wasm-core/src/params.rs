@@ -119,8 +119,9 @@ pub struct Refinements {
     pub deep_shadows: bool,
     /// An estimate whose curve runs over unsegmented pixels for more than
     /// `pipeline::SUPPORT_CHECK_SHARE` of its length is estimated again from the initial
-    /// parameters moved by Table 3's `pipeline::SUPPORT_CHECK_ACTIONS`, and the estimate whose
-    /// curve is best supported by its own mask answers (`critique::unsupported_share`).
+    /// parameters moved by Table 3's `pipeline::SUPPORT_CHECK_ACTIONS` (and, for BWP, by FWP
+    /// from the start when those are unsupported too); the estimate whose curve is best
+    /// supported by its own mask answers (`critique::unsupported_share`).
     #[serde(default)]
     pub support_check: bool,
 }

@@ -703,6 +703,21 @@ pub fn estimate_cable_observed(
             break; // supported well enough: the remaining starts are not needed
         }
     }
+    // Still unsupported after BWP's other starts: FWP from the known start, with its critique
+    // (+1 BWP-C cable on scenes 0–79, +6 over 40–59 and 80–159, which decided keeping it).
+    if best_share > SUPPORT_CHECK_SHARE && s.algorithm == Algorithm::Bwp {
+        let fwp = EngineSettings {
+            algorithm: Algorithm::Fwp,
+            refinements: Refinements { support_check: false, ..s.refinements },
+            ..s.clone()
+        };
+        let e = estimate_critiqued(frame, cable, &fwp, cache, on_iteration);
+        if let Some(share) = unsupported(&e, frame, cable, &fwp, cache) {
+            if share < best_share {
+                best = e;
+            }
+        }
+    }
     best
 }
 
