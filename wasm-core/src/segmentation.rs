@@ -493,20 +493,26 @@ mod tests {
         assert_eq!(mask(true), vec![false, true]);
     }
 
+    /// Three cable colours and two background ones, with every rival refinement on.
+    fn every_rival(thr2_limit: Option<f64>) -> Rivals<'static> {
+        const COLORS: [[u8; 3]; 3] = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
+        const BACKGROUND: [[u8; 3]; 2] = [[200, 190, 180], [40, 40, 40]];
+        Rivals {
+            harness: &COLORS,
+            background: &BACKGROUND,
+            shading_rays: true,
+            deep_shadows: true,
+            mixed_pixels: true,
+            thr2_limit,
+        }
+    }
+
     #[test]
     fn a_thr2_limit_changes_no_mask_up_to_the_limit() {
         let mut f = noise_frame(11);
         f.edge_dist.iter_mut().for_each(|d| *d = 0.0);
-        let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
-        let bg = [[200, 190, 180], [40, 40, 40]];
-        let all = Rivals {
-            harness: &colors,
-            background: &bg,
-            shading_rays: true,
-            deep_shadows: true,
-            mixed_pixels: true,
-            thr2_limit: None,
-        };
+        let all = every_rival(None);
+        let colors = all.harness;
         let limited = Rivals { thr2_limit: Some(2.5), ..all.clone() };
         let (a, b) = (
             color_evidence(&f, colors[0], &all, 256.0, 1.0, None),
@@ -523,16 +529,8 @@ mod tests {
         // one must be exactly what a fresh computation gives, blends and all.
         let mut f = noise_frame(11);
         f.x_min = 2;
-        let colors = [[120, 60, 60], [60, 120, 60], [60, 60, 120]];
-        let bg = [[200, 190, 180], [40, 40, 40]];
-        let rivals = Rivals {
-            harness: &colors,
-            background: &bg,
-            shading_rays: true,
-            deep_shadows: true,
-            mixed_pixels: true,
-            thr2_limit: Some(4.5),
-        };
+        let rivals = every_rival(Some(4.5));
+        let colors = rivals.harness;
         let narrow = color_evidence(&f, colors[0], &rivals, 60.0, 2.0, None);
         let widened = color_evidence(&f, colors[0], &rivals, 72.0, 2.4, Some(&narrow));
         let fresh = color_evidence(&f, colors[0], &rivals, 72.0, 2.4, None);
