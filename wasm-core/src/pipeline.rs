@@ -686,13 +686,21 @@ pub fn estimate_cable_observed(
         return first;
     }
     let initial = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
+    let unchecked = Refinements { support_check: false, ..s.refinements };
+    let from_params = SUPPORT_CHECK_ACTIONS.iter().map(|&action| EngineSettings {
+        initial: Some(critique::apply(action, &initial, s.px_per_d)),
+        refinements: unchecked,
+        ..s.clone()
+    });
+    // Last, for BWP: FWP from the known start, with its critique (+1 BWP-C cable on scenes
+    // 0–79, +6 over 40–59 and 80–159, which decided keeping it).
+    let from_start = (s.algorithm == Algorithm::Bwp).then(|| EngineSettings {
+        algorithm: Algorithm::Fwp,
+        refinements: unchecked,
+        ..s.clone()
+    });
     let mut best = first;
-    for action in SUPPORT_CHECK_ACTIONS {
-        let again = EngineSettings {
-            initial: Some(critique::apply(action, &initial, s.px_per_d)),
-            refinements: Refinements { support_check: false, ..s.refinements },
-            ..s.clone()
-        };
+    for again in from_params.chain(from_start) {
         let e = estimate_critiqued(frame, cable, &again, cache, on_iteration);
         if let Some(share) = unsupported(&e, frame, cable, &again, cache) {
             if share < best_share {
@@ -701,21 +709,6 @@ pub fn estimate_cable_observed(
         }
         if best_share <= SUPPORT_CHECK_SHARE {
             break; // supported well enough: the remaining starts are not needed
-        }
-    }
-    // Still unsupported after BWP's other starts: FWP from the known start, with its critique
-    // (+1 BWP-C cable on scenes 0–79, +6 over 40–59 and 80–159, which decided keeping it).
-    if best_share > SUPPORT_CHECK_SHARE && s.algorithm == Algorithm::Bwp {
-        let fwp = EngineSettings {
-            algorithm: Algorithm::Fwp,
-            refinements: Refinements { support_check: false, ..s.refinements },
-            ..s.clone()
-        };
-        let e = estimate_critiqued(frame, cable, &fwp, cache, on_iteration);
-        if let Some(share) = unsupported(&e, frame, cable, &fwp, cache) {
-            if share < best_share {
-                best = e;
-            }
         }
     }
     best
