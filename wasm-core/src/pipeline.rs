@@ -142,8 +142,8 @@ pub struct CableEstimate {
     /// Index into `iterations` of the estimate returned.
     pub chosen_iteration: Option<usize>,
     pub problems: Vec<Problem>,
-    /// The algorithm whose estimate this is (`Refinements::forward_fallback` may answer a
-    /// BWP request with FWP).
+    /// The algorithm whose estimate this is (`Refinements::forward_fallback` and
+    /// `Refinements::support_check` may answer a BWP request with FWP).
     pub algorithm: Algorithm,
 }
 

@@ -228,7 +228,7 @@ function renderDetails(): void {
         `<tr><td>${i + 1}</td><td>${h.problem ?? '—'}</td><td>${h.action ?? '—'}</td><td>${h.params.thr1.toFixed(0)}</td><td>${h.params.thr2.toFixed(2)}</td><td>${h.params.thr3.toFixed(2)}</td><td>${h.params.ws_depth.toFixed(1)}</td><td>${h.mp}/${h.mpc}</td><td>${h.line_likelihood.toFixed(2)}</td><td>${h.reverted ? 'reverted' : ''}</td></tr>`,
     )
     .join('');
-  el.innerHTML = `<div><b>${escapeHtml(res.label ?? res.id)}</b> (${res.id}): <span class="status-${res.status}">${res.status}</span>, ${res.iterations} iteration(s), ${res.polyline.length} points${res.algorithm ? `, by ${res.algorithm.toUpperCase()} (the other algorithm's line missed the start)` : ''}${res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : ''}</div>
+  el.innerHTML = `<div><b>${escapeHtml(res.label ?? res.id)}</b> (${res.id}): <span class="status-${res.status}">${res.status}</span>, ${res.iterations} iteration(s), ${res.polyline.length} points${res.algorithm ? `, by ${res.algorithm.toUpperCase()} from the start (the other algorithm's line missed the start or ran off its mask)` : ''}${res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : ''}</div>
     ${res.error ? `<div class="status-failed">${escapeHtml(res.error)}</div>` : ''}
     <div>problems: ${res.problems.length ? res.problems.map(escapeHtml).join(', ') : 'none'}</div>
     <table class="history"><tr><th>#</th><th>problem</th><th>action</th><th>thr1</th><th>thr2</th><th>thr3</th><th>depth</th><th>mp/mpc</th><th>lkh</th><th></th></tr>${rows}</table>`;

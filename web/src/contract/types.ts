@@ -56,8 +56,9 @@ export interface CableResult {
   model?: FittedModel | null;
   /** Per-iteration parameters, problem found and action taken. */
   history?: IterationSummary[];
-  /** Present when this cable's estimate came from another algorithm than the result's
-   * (`forward_fallback`: BWP's line missed the start, FWP from the start answered). */
+  /** Present when this cable's estimate came from another algorithm than the result's:
+   * FWP from the start answered for BWP, whose line missed the start (`forward_fallback`)
+   * or ran off its mask (`support_check`). */
   algorithm?: 'fwp' | 'bwp';
 }
 

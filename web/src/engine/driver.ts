@@ -138,7 +138,7 @@ interface CoreEstimate {
   iterations: (IterationSummary & { debug?: IterationDebug })[];
   chosen_iteration: number | null;
   problems: string[];
-  /** The algorithm whose estimate this is (`forward_fallback` may answer BWP with FWP). */
+  /** The algorithm whose estimate this is (`forward_fallback` and `support_check` may answer BWP with FWP). */
   algorithm: Algorithm;
 }
 
