@@ -19,8 +19,9 @@ import { mmPerPx } from '../web/src/engine/preprocess.ts';
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
-  // 59: `support_check` won back the occluded-00 cable that `deep_shadows` had cost here.
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 59 },
+  // 59: `support_check` won back the occluded-00 cable that `deep_shadows` had cost here;
+  // 60: `connected_turns` follows a tight bend the turn limit cut.
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 60 },
   { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 62 },
 ];
 
@@ -109,9 +110,11 @@ describe('support_check', () => {
     // Benchmark scene complex-18: c4's accepted BWP line leaves the cable (13 % coverage)
     // over pixels its mask does not have; estimated again from the initial parameters moved
     // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
+    // `connected_turns` is off: with it c4's propagation bends onto a same-coloured stroke
+    // touching the cable and no start mends it (the cost of that refinement here).
     const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-support-')), scene('complex', 18));
     const run = (support_check: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check } });
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check, connected_turns: false } });
     const before = run(false);
     expect(before.score.cables.find((c) => c.id === 'c4')!.correct).toBe(false);
     const after = run(true);

@@ -124,6 +124,11 @@ pub struct Refinements {
     /// supported by its own mask answers (`critique::unsupported_share`).
     #[serde(default)]
     pub support_check: bool,
+    /// With `connected_candidates`: a step turning more than the authors' 40° is followed,
+    /// up to `forward::MAX_BEND_DEG`, when its candidate is connected to the current point in
+    /// the window (a tight bend), instead of being replaced by the direction point.
+    #[serde(default)]
+    pub connected_turns: bool,
 }
 
 impl Refinements {
@@ -149,6 +154,7 @@ impl Refinements {
             forward_fallback: true,
             deep_shadows: true,
             support_check: true,
+            connected_turns: true,
         }
     }
 }

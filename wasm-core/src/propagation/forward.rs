@@ -244,6 +244,9 @@ fn connected_in_window_by_pixels(mask: &Mask, p: (i64, i64), depth: i64, hh: i64
     WindowReach::Pixels { seen, width }
 }
 
+/// `Refinements::connected_turns`: the sharpest bend followed in one step.
+pub const MAX_BEND_DEG: f64 = 100.0;
+
 /// Pixels sampled on the straight segment from `a` to `b`.
 fn segment_samples(a: Point, b: Point) -> usize {
     (b.x - a.x).abs().max((b.y - a.y).abs()).ceil().max(1.0) as usize
@@ -318,6 +321,8 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     let mut cands: Vec<Point> = Vec::new();
     let max_turn = cfg.max_turn_deg.to_radians();
     let cos_max_turn = max_turn.cos();
+    let max_bend = MAX_BEND_DEG.to_radians();
+    let cos_max_bend = max_bend.cos();
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -344,11 +349,15 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         if cands.is_empty() {
             inside_candidates(mask, pi, step_depth, step_hh, dir, max_run, &mut cands);
         }
+        // Whether the candidates left are connected to the current point, when computed.
+        let mut connected: Option<bool> = None;
         if cfg.refinements.connected_candidates && cands.len() > 1 {
             reach = connected_in_window(mask, pi, step_depth, step_hh, dir, reach);
-            if cands.iter().any(|c| reach.contains(c, pi, step_hh, dir)) {
+            let any = cands.iter().any(|c| reach.contains(c, pi, step_hh, dir));
+            if any {
                 cands.retain(|c| reach.contains(c, pi, step_hh, dir));
             }
+            connected = Some(any);
         }
         let mut invented = false;
         let mut next = if cands.is_empty() {
@@ -396,7 +405,28 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
             }
         };
         if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, max_turn, cos_max_turn) {
-            next = dp; // Authors' code: a sharp turn is replaced by the direction point.
+            // Beyond the paper (`Refinements::connected_turns`): a tight bend, where the cable
+            // visibly turns (the candidate is connected to the current point), is followed.
+            // At a crossing the candidate straight ahead is the closest to the direction point.
+            let mut bend = cfg.refinements.connected_turns
+                && cfg.refinements.connected_candidates
+                && !sharp_turn((next.x - p.x, next.y - p.y), d, max_bend, cos_max_bend);
+            if bend {
+                bend = connected.unwrap_or_else(|| {
+                    reach = connected_in_window(
+                        mask,
+                        pi,
+                        step_depth,
+                        step_hh,
+                        dir,
+                        std::mem::replace(&mut reach, WindowReach::Bits(Vec::new())),
+                    );
+                    reach.contains(&next, pi, step_hh, dir)
+                });
+            }
+            if !bend {
+                next = dp; // Authors' code: a sharp turn is replaced by the direction point.
+            }
         }
         if cfg.direction * (next.x - p.x) < 0.5 {
             out.stop = Some(StopReason::Stalled);
@@ -618,6 +648,38 @@ pub(crate) mod tests {
         let r = propagate(&m, Point::new(2.0, 30.0), &cfg(240));
         assert!(r.success);
         assert!(max_err(&r.points, |_| 30.0) <= 2.0);
+    }
+
+    #[test]
+    fn connected_turns_follow_a_tight_bend_the_turn_limit_cuts() {
+        // A V with arms at ±50°: its vertex turns 100°, more than the authors' 40° per step.
+        let v = |x: f64| 20.0 + 1.2 * (x - 100.0).abs();
+        let mut m = Mask::new(200, 150);
+        draw(&mut m, 0, 200, 6.0, v);
+        let run = |connected_turns: bool| {
+            let mut c = cfg(200);
+            c.refinements = Refinements { connected_candidates: true, connected_turns, ..Refinements::default() };
+            propagate(&m, Point::new(2.0, v(2.0)), &c)
+        };
+        let plain = run(false);
+        assert!(plain.points.last().unwrap().x < 120.0, "without it the propagation leaves at the vertex");
+        let bent = run(true);
+        assert!(bent.success);
+        assert!(bent.points.last().unwrap().x > 190.0);
+        assert!(max_err(&bent.points, v) <= 3.0, "err {}", max_err(&bent.points, v));
+    }
+
+    #[test]
+    fn connected_turns_still_go_straight_through_a_crossing_of_one_colour() {
+        // Ours runs straight; a cable of the same colour crosses it at 60°.
+        let mut m = Mask::new(240, 140);
+        draw(&mut m, 0, 240, 4.0, |_| 70.0);
+        draw(&mut m, 80, 160, 6.0, |x| 70.0 + 1.7 * (x - 120.0));
+        let mut c = cfg(240);
+        c.refinements = Refinements { connected_candidates: true, connected_turns: true, ..Refinements::default() };
+        let r = propagate(&m, Point::new(2.0, 70.0), &c);
+        assert!(r.success);
+        assert!(max_err(&r.points, |_| 70.0) <= 2.0, "err {}", max_err(&r.points, |_| 70.0));
     }
 
     #[test]
