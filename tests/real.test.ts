@@ -21,9 +21,12 @@ const FLOORS = [
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 10 },
   { mode: 'paper', algorithm: 'bwp', critique: false, floor: 13 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 13 },
+  // 12, not 13: `wider_turns` (+26 synthetic FWP cables on scenes 0–79 without critique,
+  // +23 with) costs wh1_multicolor c7 without the critique, which mends it.
+  { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 15 },
+  // 16 as measured, with or without `connected_turns` and `wider_turns` (it had been left at 15).
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 16 },
   // 17, not 18: `deep_shadows` (+20 synthetic cables on scenes 0–39 and 60–79) costs
   // wh1_multicolor c1, a black cable beside the red one that is uncertain either way.
   { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 17 },

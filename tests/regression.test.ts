@@ -20,8 +20,8 @@ const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: 
   { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
   { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
   // 59: `support_check` won back the occluded-00 cable that `deep_shadows` had cost here;
-  // 60: `connected_turns` follows a tight bend the turn limit cut.
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 60 },
+  // 60: `connected_turns` follows a tight bend the turn limit cut; 61: `wider_turns`.
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 61 },
   { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 62 },
 ];
 
@@ -86,10 +86,10 @@ describe('forward_fallback', () => {
     // Benchmark scene occluded-18: BWP's accepted line for c2 ends about 5 D from c2's start
     // (it is a neighbour's); FWP with its critique, from the start, follows c2 itself.
     // `support_check`, which also mends c2 (its first curve runs off its mask), is off to see
-    // this rule alone.
+    // this rule alone; so is `wider_turns`, with which BWP's own line is c2's.
     const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-fallback-')), scene('occluded', 18));
     const run = (forward_fallback: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback, support_check: false } });
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback, support_check: false, wider_turns: false } });
     const before = run(false);
     const b = before.result.cables.find((c) => c.id === 'c2')!;
     const chosen = b.history!.filter((h) => !h.reverted).at(-1)!;
@@ -110,11 +110,11 @@ describe('support_check', () => {
     // Benchmark scene complex-18: c4's accepted BWP line leaves the cable (13 % coverage)
     // over pixels its mask does not have; estimated again from the initial parameters moved
     // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
-    // `connected_turns` is off: with it c4's propagation bends onto a same-coloured stroke
-    // touching the cable and no start mends it (the cost of that refinement here).
+    // `connected_turns` and `wider_turns` are off: with them c4's propagation bends onto a
+    // same-coloured stroke touching the cable and no start mends it (their cost here).
     const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-support-')), scene('complex', 18));
     const run = (support_check: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check, connected_turns: false } });
+      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check, connected_turns: false, wider_turns: false } });
     const before = run(false);
     expect(before.score.cables.find((c) => c.id === 'c4')!.correct).toBe(false);
     const after = run(true);

@@ -129,6 +129,10 @@ pub struct Refinements {
     /// the window (a tight bend), instead of being replaced by the direction point.
     #[serde(default)]
     pub connected_turns: bool,
+    /// Steps may turn up to `pipeline::WIDER_TURN_DEG` before the direction point replaces
+    /// them (the authors' code: 40°).
+    #[serde(default)]
+    pub wider_turns: bool,
 }
 
 impl Refinements {
@@ -155,6 +159,7 @@ impl Refinements {
             deep_shadows: true,
             support_check: true,
             connected_turns: true,
+            wider_turns: true,
         }
     }
 }

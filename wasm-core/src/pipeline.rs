@@ -22,6 +22,17 @@ pub const BWP_START_TOLERANCE_MM: f64 = 15.0;
 pub const START_SEARCH_DIAMETERS: f64 = 3.0;
 /// Turns sharper than this between two steps are replaced by the direction point (authors' code).
 pub const MAX_TURN_DEG: f64 = 40.0;
+/// `Refinements::wider_turns`: the turn limit with it (our choice, measured on scenes 0–79).
+pub const WIDER_TURN_DEG: f64 = 50.0;
+
+/// The turn limit in force.
+fn max_turn_deg(r: &Refinements) -> f64 {
+    if r.wider_turns {
+        WIDER_TURN_DEG
+    } else {
+        MAX_TURN_DEG
+    }
+}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EngineSettings {
@@ -214,7 +225,7 @@ fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &Eng
         x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
         x_stop_is_border: start.x + cable.length_px.unwrap_or(f64::INFINITY) >= x_stop,
         max_arc: cable.length_px.unwrap_or(f64::INFINITY),
-        max_turn_deg: MAX_TURN_DEG,
+        max_turn_deg: max_turn_deg(&s.refinements),
         cable_width: s.px_per_d,
         refinements: s.refinements,
     };
@@ -340,7 +351,7 @@ fn run_bwp(
             x_stop: frame.x_min as f64,
             x_stop_is_border: true,
             max_arc: f64::INFINITY,
-            max_turn_deg: MAX_TURN_DEG,
+            max_turn_deg: max_turn_deg(&s.refinements),
             cable_width: s.px_per_d,
             refinements: s.refinements,
         },

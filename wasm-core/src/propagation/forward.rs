@@ -670,6 +670,26 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_wider_turn_limit_follows_a_kink_across_a_gap() {
+        // A cable that kinks by 45° where a gap hides it: the candidate past the gap turns
+        // more than the authors' 40°, less than `pipeline::WIDER_TURN_DEG`.
+        let kink = |x: f64| if x < 100.0 { 30.0 } else { 30.0 + (x - 100.0) };
+        let mut m = Mask::new(200, 150);
+        draw(&mut m, 0, 98, 5.0, kink);
+        draw(&mut m, 101, 200, 7.0, kink);
+        let run = |max_turn_deg: f64| {
+            let mut c = cfg(200);
+            c.max_turn_deg = max_turn_deg;
+            propagate(&m, Point::new(2.0, 30.0), &c)
+        };
+        let strict = run(crate::pipeline::MAX_TURN_DEG);
+        assert!(max_err(&strict.points, kink) > 6.0, "the 40° limit sends it straight on");
+        let wider = run(crate::pipeline::WIDER_TURN_DEG);
+        assert!(wider.points.last().unwrap().x > 190.0);
+        assert!(max_err(&wider.points, kink) <= 4.0, "err {}", max_err(&wider.points, kink));
+    }
+
+    #[test]
     fn connected_turns_still_go_straight_through_a_crossing_of_one_colour() {
         // Ours runs straight; a cable of the same colour crosses it at 60°.
         let mut m = Mask::new(240, 140);
