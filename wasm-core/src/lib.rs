@@ -5,6 +5,7 @@
 //! Section numbers refer to Malvido Fresnillo et al., Mechatronics 2023.
 
 pub mod bindings;
+pub mod centring;
 pub mod critique;
 pub mod decode;
 pub mod fitting;

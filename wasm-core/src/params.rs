@@ -133,6 +133,10 @@ pub struct Refinements {
     /// them (the authors' code: 40°).
     #[serde(default)]
     pub wider_turns: bool,
+    /// The returned curve is moved across itself onto the centre of its own mask where the
+    /// mask shows one cable within reach (`centring::snap_to_mask_centre`).
+    #[serde(default)]
+    pub centre_snap: bool,
 }
 
 impl Refinements {
@@ -160,6 +164,7 @@ impl Refinements {
             support_check: true,
             connected_turns: true,
             wider_turns: true,
+            centre_snap: true,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The per-cable loop of Fig. 2: segment → propagate (FWP or BWP) → fit → critique,
 //! repeated with retuned parameters until the critique accepts or six iterations pass.
 
+use crate::centring;
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{self, fit_cross_validated, Polynomial};
 use crate::geometry::{polyline_length, Point};
@@ -869,7 +870,11 @@ fn estimate_critiqued(
     }
     match best {
         Some((_, it, a)) => {
-            let polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
+            let mut polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
+            if s.refinements.centre_snap && polyline.len() >= 2 {
+                let mask = cache.mask(frame, cable.color, &iterations[it].params, s);
+                polyline = centring::snap_to_mask_centre(&polyline, &mask, s.px_per_d);
+            }
             let status = if polyline.len() < 2 {
                 Status::Failed
             } else if accepted {

@@ -78,11 +78,12 @@ export interface Refinements {
   support_check: boolean;
   connected_turns: boolean;
   wider_turns: boolean;
+  centre_snap: boolean;
   real_heads: boolean;
   forward_check: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true, deep_shadows: true, support_check: true, connected_turns: true, wider_turns: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true, deep_shadows: true, support_check: true, connected_turns: true, wider_turns: true, centre_snap: true };
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
