@@ -7,9 +7,9 @@ import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { ALL_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, type EngineDeps, type Refinements } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
-import { estimateAndScore, loadScene, type LoadedScene } from './bench/run-set.ts';
+import { estimateAndScore, loadScene, type LoadedScene, type Scored } from './bench/run-set.ts';
 import { REGRESSION, scene } from './bench/set.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { ResultFile, TruthFile } from '../web/src/contract/types.ts';
@@ -57,27 +57,32 @@ describe('synthetic regression gate', () => {
     });
 });
 
+// The mechanism tests below: one benchmark scene, enhanced BWP-C with some refinements
+// switched, and whether a cable came out strictly correct.
+const mechanismScene = (group: 'complex' | 'occluded', n: number) => loadScene(deps, mkdtempSync(join(tmpdir(), `dlo-${group}-${n}-`)), scene(group, n));
+const bwpC = (sc: LoadedScene, switches: Partial<Refinements>) =>
+  estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, ...switches } });
+const isCorrect = (r: Scored, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
+
 describe('distinct_lines', () => {
   it('two cables of one colour that took one line get separate curves, the thief its own', async () => {
     // Benchmark scene complex-03: without the rule, violet c6 takes c3's line (its start
     // error is far larger than c3's) and both come out on one curve. `forward_fallback`, which
     // also mends this pair (FWP answers for c6), is off to see this rule alone.
-    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-distinct-')), scene('complex', 3));
+    const sc = await mechanismScene('complex', 3);
     const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
-    const run = (distinct_lines: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, distinct_lines, forward_fallback: false } });
-    const shared = (r: ReturnType<typeof run>) => {
+    const run = (distinct_lines: boolean) => bwpC(sc, { distinct_lines, forward_fallback: false });
+    const shared = (r: Scored) => {
       const [a, b] = ['c3', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
       return scoreResult({ cables: [a!] } as ResultFile, { cables: [{ id: a!.id, polyline: b!.polyline }] } as TruthFile, D).cables[0]!.coverage;
     };
-    const correct = (r: ReturnType<typeof run>, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
     const before = run(false);
     expect(shared(before)).toBeGreaterThan(0.9);
-    expect(correct(before, 'c6')).toBe(false);
+    expect(isCorrect(before, 'c6')).toBe(false);
     const after = run(true);
     expect(shared(after)).toBeLessThan(0.5);
-    expect(correct(after, 'c3')).toBe(true);
-    expect(correct(after, 'c6')).toBe(true);
+    expect(isCorrect(after, 'c3')).toBe(true);
+    expect(isCorrect(after, 'c6')).toBe(true);
   });
 });
 
@@ -87,19 +92,18 @@ describe('forward_fallback', () => {
     // (it is a neighbour's); FWP with its critique, from the start, follows c2 itself.
     // `support_check`, which also mends c2 (its first curve runs off its mask), is off to see
     // this rule alone; so is `wider_turns`, with which BWP's own line is c2's.
-    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-fallback-')), scene('occluded', 18));
-    const run = (forward_fallback: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, forward_fallback, support_check: false, wider_turns: false } });
+    const sc = await mechanismScene('occluded', 18);
+    const run = (forward_fallback: boolean) => bwpC(sc, { forward_fallback, support_check: false, wider_turns: false });
     const before = run(false);
     const b = before.result.cables.find((c) => c.id === 'c2')!;
     const chosen = b.history!.filter((h) => !h.reverted).at(-1)!;
     expect(chosen.start_error!).toBeGreaterThan(3 * 4);
-    expect(before.score.cables.find((c) => c.id === 'c2')!.correct).toBe(false);
+    expect(isCorrect(before, 'c2')).toBe(false);
     const after = run(true);
     const a = after.result.cables.find((c) => c.id === 'c2')!;
     expect(a.algorithm).toBe('fwp');
     expect(a.status).toBe('ok');
-    expect(after.score.cables.find((c) => c.id === 'c2')!.correct).toBe(true);
+    expect(isCorrect(after, 'c2')).toBe(true);
     // Cables whose BWP line meets their start are left to BWP.
     expect(after.result.cables.filter((c) => c.algorithm === 'fwp').length).toBeLessThan(after.result.cables.length / 2);
   });
@@ -112,14 +116,13 @@ describe('support_check', () => {
     // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
     // `connected_turns` and `wider_turns` are off: with them c4's propagation bends onto a
     // same-coloured stroke touching the cable and no start mends it (their cost here).
-    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-support-')), scene('complex', 18));
-    const run = (support_check: boolean) =>
-      estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, support_check, connected_turns: false, wider_turns: false } });
+    const sc = await mechanismScene('complex', 18);
+    const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false });
     const before = run(false);
-    expect(before.score.cables.find((c) => c.id === 'c4')!.correct).toBe(false);
+    expect(isCorrect(before, 'c4')).toBe(false);
     const after = run(true);
-    expect(after.score.cables.find((c) => c.id === 'c4')!.correct).toBe(true);
-    const initialThr1 = (r: ReturnType<typeof run>, id: string) => r.result.cables.find((c) => c.id === id)!.history![0]!.params.thr1;
+    expect(isCorrect(after, 'c4')).toBe(true);
+    const initialThr1 = (r: Scored, id: string) => r.result.cables.find((c) => c.id === id)!.history![0]!.params.thr1;
     expect([51, 72]).toContain(Math.round(initialThr1(after, 'c4')));
     // Well-supported curves keep the paper's initial parameters.
     const kept = after.result.cables.filter((c) => Math.round(initialThr1(after, c.id)) === 60).length;
