@@ -27,9 +27,10 @@ const FLOORS = [
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
   // 16 as measured, with or without `connected_turns` and `wider_turns` (it had been left at 15).
   { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 16 },
-  // 17, not 18: `deep_shadows` (+20 synthetic cables on scenes 0–39 and 60–79) costs
-  // wh1_multicolor c1, a black cable beside the red one that is uncertain either way.
-  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 17 },
+  // 18 since `BWP_REACH_SHARE` 0.75 sends wh1_multicolor c6 (yellow, lost at 75 % over the
+  // red patch) to the critique. Not 19: `deep_shadows` (+20 synthetic cables on scenes 0–39
+  // and 60–79) costs wh1_multicolor c1, a black cable beside the red one, uncertain either way.
+  { mode: 'enhanced', algorithm: 'bwp', critique: true, floor: 18 },
 ] as const;
 
 // The authors' code on these photos, scored the same way (issue 2): ours must beat each.

@@ -409,9 +409,10 @@ fn run_bwp(
                     (points, fit)
                 };
             Attempt {
-                // Beyond the paper (`Refinements::bwp_reach`): like FWP's success (Section 3.2,
-                // 70 % of the analysed length), the line must also reach that far.
-                success: start_error <= tolerance && (!s.refinements.bwp_reach || reach >= 0.7 * (x_max - start.x)),
+                // Beyond the paper (`Refinements::bwp_reach`): like FWP's success, the line must
+                // also reach `BWP_REACH_SHARE` of the analysed length.
+                success: start_error <= tolerance
+                    && (!s.refinements.bwp_reach || reach >= BWP_REACH_SHARE * (x_max - start.x)),
                 init_ok: true,
                 mp: line.invented.iter().filter(|&&v| v).count() as u32,
                 mpc: 0,
@@ -429,6 +430,12 @@ fn run_bwp(
 }
 
 /// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
+/// `Refinements::bwp_reach`: the share of the analysed length a BWP line must reach to be
+/// accepted without the critique. FWP's success (authors' code) asks 70 %; a BWP line that
+/// stops between 70 and 75 % has usually lost the cable to a colour it was mistaken for
+/// (our choice: dev 0–79 −1, `wh1_multicolor` c6 found).
+pub const BWP_REACH_SHARE: f64 = 0.75;
+
 const REAL_HEAD_RUN: usize = 3;
 
 /// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
@@ -1023,5 +1030,35 @@ mod tests {
             &Refinements { anchor_start: true, ..Refinements::default() },
         );
         assert!((far[0].y - 50.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
+        use crate::propagation::forward::tests::draw;
+        // One cable from the connector (x = 0) that the mask loses at x = 146 of 199: 73 %
+        // of the analysed length, enough for the authors' 70 % and short of `BWP_REACH_SHARE`.
+        let (w, h) = (200, 60);
+        let mut m = Mask::new(w, h);
+        draw(&mut m, 0, 146, 4.0, |_| 30.0);
+        let frame =
+            Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
+        let settings = |bwp_reach| EngineSettings {
+            px_per_d: 4.0,
+            px_per_mm: 4.0,
+            algorithm: Algorithm::Bwp,
+            critique: true,
+            all_colors: vec![[0, 0, 0]],
+            all_starts: vec![[0.0, 30.0]],
+            debug: false,
+            initial: None,
+            refinements: Refinements { bwp_reach, ..Refinements::default() },
+        };
+        let p = Params::initial(4.0);
+        let run =
+            |bwp_reach| run_bwp(&m, &frame, &request([0.0, 30.0]), &p, &settings(bwp_reach), &mut Cache::default());
+        let reaching = run(true);
+        assert!(reaching.fit.is_some() && reaching.start_error.unwrap() < 4.0, "the line is found and meets the start");
+        assert!(!reaching.success, "73 % is short of the required reach");
+        assert!(run(false).success, "without bwp_reach the start alone decides");
     }
 }
