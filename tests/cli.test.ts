@@ -47,7 +47,7 @@ describe('estimate one photo', () => {
     expect(res.algorithm).toBe('fwp');
     expect(res.critique).toBe(true);
     expect(r.out.filter((l) => /^\s+c\d/.test(l))).toHaveLength(4);
-    expect(r.out.at(-1)).toMatch(/4 cables: \d ok, \d uncertain, \d failed in [\d.]+ ms; correct \d\/4/);
+    expect(r.out.at(-1)).toMatch(/4 cables: \d ok, \d uncertain, \d failed( \(\d sharing a curve with a cable of their colour\))? in [\d.]+ ms; correct \d\/4/);
   });
 
   it('honours --no-critique and --px-per-d', async () => {

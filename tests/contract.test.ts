@@ -77,6 +77,16 @@ describe('result and truth validation', () => {
     bad.cables[0]!.status = 'failed';
     expect(() => validateResult(bad)).toThrow(/must be empty when the status is failed/);
   });
+  it('checks the shared-stretch flag it adds and names the faulty entry', () => {
+    const flagged = structuredClone(result);
+    flagged.cables[0]!.shares_curve_with = [{ id: 'c2', length_d: 13.6 }];
+    expect(validateResult(flagged)).toBeTruthy();
+    const noLength = structuredClone(flagged) as unknown as { cables: { shares_curve_with: unknown[] }[] };
+    noLength.cables[0]!.shares_curve_with = [{ id: 'c2' }];
+    expect(() => validateResult(noLength)).toThrow(/cables\[0\]\.shares_curve_with\[0\]\.length_d/);
+    noLength.cables[0]!.shares_curve_with = 'c2' as unknown as unknown[];
+    expect(() => validateResult(noLength)).toThrow(/shares_curve_with: must be a list/);
+  });
   it('reads skip flags from truth', () => {
     const t = validateTruth({ version: 1, cables: [{ id: 'a', polyline: [[0, 0]], skip: true }] });
     expect(t.cables[0]!.skip).toBe(true);

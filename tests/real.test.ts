@@ -54,4 +54,21 @@ describe.skipIf(!present)('shared real photos', () => {
     expect(correct).toBeGreaterThanOrEqual(floor);
     if (mode === 'enhanced') expect(correct).toBeGreaterThan(AUTHORS[`${algorithm}${critique ? '-C' : ''}`]!);
   });
+
+  it('flags the yellow cable that runs onto the other yellow one, and no pair of correct cables', () => {
+    // wh1_pinkblue c10 passes under the blue cable to the image border; its curve takes the
+    // other yellow cable's path there instead and reports ok. The two curves share ~14 D.
+    for (const p of PHOTOS) {
+      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: ALL_REFINEMENTS }, join(REAL, `${p}.truth.json`));
+      const correct = new Map(r.score!.cables.map((c) => [c.id, c.correct]));
+      for (const c of r.result.cables)
+        for (const s of c.shares_curve_with ?? []) expect(correct.get(c.id) && correct.get(s.id), `${p} ${c.id} and ${s.id} both correct yet flagged`).toBe(false);
+      if (p === 'wh1_pinkblue') {
+        const c10 = r.result.cables.find((c) => c.id === 'c10')!;
+        expect(correct.get('c10')).toBe(false);
+        expect(c10.shares_curve_with?.map((s) => s.id)).toEqual(['c6']);
+        expect(c10.shares_curve_with![0]!.length_d).toBeGreaterThan(10);
+      }
+    }
+  });
 });

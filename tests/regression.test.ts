@@ -86,6 +86,19 @@ describe('distinct_lines', () => {
   });
 });
 
+describe('shares_curve_with', () => {
+  it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
+    // The scene of the test above: without `distinct_lines` c3 and c6 come out on one curve.
+    const sc = await mechanismScene('complex', 3);
+    const flags = (r: Scored, id: string) => r.result.cables.find((c) => c.id === id)!.shares_curve_with?.map((s) => s.id) ?? [];
+    const before = bwpC(sc, { distinct_lines: false, forward_fallback: false });
+    expect(flags(before, 'c3')).toEqual(['c6']);
+    expect(flags(before, 'c6')).toEqual(['c3']);
+    const after = bwpC(sc, { forward_fallback: false });
+    expect(after.result.cables.filter((c) => c.shares_curve_with)).toEqual([]);
+  });
+});
+
 describe('forward_fallback', () => {
   it('a BWP line that misses the start by more than 3 D gives way to FWP from the start', async () => {
     // Benchmark scene occluded-18: BWP's accepted line for c2 ends about 5 D from c2's start

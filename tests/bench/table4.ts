@@ -57,6 +57,11 @@ export interface Cell {
   p95_error_d: number;
   ms_median: number;
   ms_per_10_cables: number;
+  /** Pairs of cables flagged `shares_curve_with`, those of them where both are correct
+   * (a false alarm), and the wrong cables the flags name. */
+  shared_pairs: number;
+  shared_pairs_both_correct: number;
+  wrong_flagged: number;
 }
 
 const cells: Cell[] = [];
@@ -67,12 +72,18 @@ const tRun = performance.now();
 for (const mode of modes)
   for (const c of CONFIGS)
     for (const pxPerD of pxList) {
-      const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[] }>();
+      const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[]; pairs: number; pairsOk: number; wrongFlagged: number }>();
       for (const sc of scenes) {
         const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, refinements: mode === 'enhanced' ? ALL_REFINEMENTS : {} });
+        const correct = new Map(r.score.cables.map((k) => [k.id, k.correct]));
+        const flagged = r.result.cables.filter((k) => k.shares_curve_with);
+        const pairs = flagged.flatMap((k) => k.shares_curve_with!.filter((s) => k.id < s.id).map((s) => [k.id, s.id] as const));
         // A synthetic scene counts in its group and in the whole set; a real photo once.
         for (const g of sc.group === 'real' ? ['real'] : [sc.group, 'synthetic']) {
-          const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [] };
+          const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [], pairs: 0, pairsOk: 0, wrongFlagged: 0 };
+          e.pairs += pairs.length;
+          e.pairsOk += pairs.filter(([a, b]) => correct.get(a) && correct.get(b)).length;
+          e.wrongFlagged += flagged.filter((k) => correct.get(k.id) === false).length;
           e.acc.push(r.score.accuracy);
           e.errs.push(...r.score.cables.flatMap((k) => k.errors_d));
           e.ms.push(r.result.elapsed_ms);
@@ -108,6 +119,9 @@ for (const mode of modes)
           p95_error_d: percentile(e.errs, 0.95),
           ms_median: percentile(e.ms, 0.5),
           ms_per_10_cables: percentile(e.msPer10, 0.5),
+          shared_pairs: e.pairs,
+          shared_pairs_both_correct: e.pairsOk,
+          wrong_flagged: e.wrongFlagged,
         });
       }
     }
@@ -130,6 +144,7 @@ for (const mode of modes) {
     }
   const at4 = cells.filter((c) => c.mode === mode && c.px_per_d === 4 && c.group === 'synthetic');
   console.log(`centreline error at 4 px/D (synthetic), mean / p95 in D: ${at4.map((c) => `${c.config} ${c.mean_error_d.toFixed(2)} / ${c.p95_error_d.toFixed(2)}`).join(', ')}`);
+  console.log(`shared curves at 4 px/D (synthetic), pairs flagged (both correct) / wrong cables flagged of all wrong: ${at4.map((c) => `${c.config} ${c.shared_pairs} (${c.shared_pairs_both_correct}) / ${c.wrong_flagged} of ${c.cables - c.cables_correct}`).join(', ')}`);
 }
 
 const json = { generated: new Date().toISOString(), per_group: perGroup, first_scene: first, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };

@@ -3,7 +3,8 @@
 
 use crate::geometry::Point;
 use crate::pipeline::{
-    estimate_cable_observed, share_near, CableRequest, Cache, EngineSettings, SHARED_SHARE, SHARED_TOLERANCE_D,
+    estimate_cable_observed, share_near, shared_run, CableRequest, Cache, EngineSettings, SHARED_SHARE,
+    SHARED_TOLERANCE_D,
 };
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
@@ -146,6 +147,14 @@ impl Engine {
     pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {
         let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
         share_near(&pts(points), &pts(other), SHARED_TOLERANCE_D * self.settings.px_per_d) > SHARED_SHARE
+    }
+
+    /// The longest stretch of the working-frame polyline `points` within
+    /// `SHARED_TOLERANCE_D` of `other`, in diameters (`pipeline::shared_run`).
+    pub fn shared_run_d(&self, points: &[f64], other: &[f64]) -> f64 {
+        let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
+        let d = self.settings.px_per_d;
+        shared_run(&pts(points), &pts(other), SHARED_TOLERANCE_D * d) / d
     }
 }
 

@@ -39,9 +39,68 @@ pub fn angle_diff(a: f64, b: f64) -> f64 {
     d.min(std::f64::consts::TAU - d)
 }
 
+/// A polyline's segments sorted by their smallest x, to ask quickly whether a point lies
+/// within some distance of the polyline (only segments whose x range can reach it are tested).
+pub struct SegmentIndex {
+    /// (smallest x, a, b) per segment, by smallest x.
+    segments: Vec<(f64, Point, Point)>,
+    /// The largest x extent of a segment.
+    max_width: f64,
+}
+
+impl SegmentIndex {
+    pub fn new(polyline: &[Point]) -> Self {
+        let mut segments: Vec<(f64, Point, Point)> = match polyline {
+            [p] => vec![(p.x, *p, *p)],
+            _ => polyline.windows(2).map(|w| (w[0].x.min(w[1].x), w[0], w[1])).collect(),
+        };
+        segments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let max_width = segments.iter().map(|(_, a, b)| (a.x - b.x).abs()).fold(0.0, f64::max);
+        Self { segments, max_width }
+    }
+
+    /// Whether `p` lies within `tolerance` of the polyline.
+    pub fn within(&self, p: Point, tolerance: f64) -> bool {
+        let from = self.segments.partition_point(|s| s.0 < p.x - tolerance - self.max_width);
+        let t2 = tolerance * tolerance;
+        self.segments[from..].iter().take_while(|s| s.0 <= p.x + tolerance).any(|&(_, a, b)| {
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            let len2 = dx * dx + dy * dy;
+            let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            p.dist2(Point::new(a.x + t * dx, a.y + t * dy)) <= t2
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn segment_index_answers_as_the_distance_to_every_segment_does() {
+        // A wave that also runs backwards in x for a while, and points all around it.
+        let pl: Vec<Point> = (0..80)
+            .map(|i| i as f64 * 0.2)
+            .map(|t| Point::new(10.0 * t - 30.0 * (t * 0.5).sin(), 20.0 * t.cos()))
+            .collect();
+        let index = SegmentIndex::new(&pl);
+        let brute = |p: Point, tol: f64| {
+            pl.windows(2).any(|w| {
+                let (a, b) = (w[0], w[1]);
+                let (dx, dy) = (b.x - a.x, b.y - a.y);
+                let t = (((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+                p.dist(Point::new(a.x + t * dx, a.y + t * dy)) <= tol
+            })
+        };
+        for i in 0..60 {
+            for j in 0..30 {
+                let p = Point::new(-40.0 + i as f64 * 3.0, -30.0 + j as f64 * 2.0);
+                for tol in [0.5, 2.0, 6.0] {
+                    assert_eq!(index.within(p, tol), brute(p, tol), "{p:?} {tol}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn angle_diff_wraps_around() {

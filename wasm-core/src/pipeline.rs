@@ -4,7 +4,7 @@
 use crate::centring;
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{self, fit_cross_validated, Polynomial};
-use crate::geometry::{polyline_length, Point};
+use crate::geometry::{polyline_length, Point, SegmentIndex};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
@@ -91,6 +91,26 @@ pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
     }
     let near = points.iter().filter(|&&p| nearest_segment(other, p).is_some_and(|(_, d)| d <= tolerance)).count();
     near as f64 / points.len() as f64
+}
+
+/// The longest stretch of `points` (arc length along it) whose points lie within `tolerance`
+/// of the polyline `other`: how long one curve runs on another.
+pub fn shared_run(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
+    if other.is_empty() {
+        return 0.0;
+    }
+    let index = SegmentIndex::new(other);
+    let on: Vec<bool> = points.iter().map(|&p| index.within(p, tolerance)).collect();
+    let (mut best, mut current) = (0.0f64, 0.0);
+    for (w, near) in points.windows(2).zip(on.windows(2)) {
+        if near[0] && near[1] {
+            current += w[0].dist(w[1]);
+            best = best.max(current);
+        } else {
+            current = 0.0;
+        }
+    }
+    best
 }
 
 /// Whether `points` follows one of `cable.avoid` (`Refinements::distinct_lines`).
@@ -989,6 +1009,20 @@ mod tests {
         assert!(!follows_avoided(&along(40.0, 10), &cable, 4.0));
         // Two cables running side by side, one diameter apart, do not follow each other.
         assert!(!follows_avoided(&along(24.0, 10), &cable, 4.0));
+    }
+
+    #[test]
+    fn shared_run_is_the_longest_stretch_on_the_other_curve() {
+        let other: Vec<Point> = (0..=20).map(|i| Point::new(i as f64 * 10.0, 50.0)).collect();
+        // On the other curve from x = 40 to x = 120, off it before and after.
+        let points: Vec<Point> = (0..=20)
+            .map(|i| i as f64 * 10.0)
+            .map(|x| Point::new(x, if (40.0..=120.0).contains(&x) { 51.0 } else { 60.0 }))
+            .collect();
+        assert_eq!(shared_run(&points, &other, 2.0), 80.0);
+        // A curve beside it one diameter (4 px) away shares nothing at half a diameter.
+        let beside: Vec<Point> = other.iter().map(|p| Point::new(p.x, p.y + 4.0)).collect();
+        assert_eq!(shared_run(&beside, &other, 2.0), 0.0);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 import type { HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
 import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
 import type { EstimateOutput } from '../engine/driver.ts';
-import { ALL_REFINEMENTS } from '../engine/driver.ts';
+import { ALL_REFINEMENTS, sharesCurveText } from '../engine/driver.ts';
 import {
   AnnotationHistory,
   addCable,
@@ -230,6 +230,7 @@ function renderDetails(): void {
     .join('');
   el.innerHTML = `<div><b>${escapeHtml(res.label ?? res.id)}</b> (${res.id}): <span class="status-${res.status}">${res.status}</span>, ${res.iterations} iteration(s), ${res.polyline.length} points${res.algorithm ? `, by ${res.algorithm.toUpperCase()} from the start (the other algorithm's line missed the start or ran off its mask)` : ''}${res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : ''}</div>
     ${res.error ? `<div class="status-failed">${escapeHtml(res.error)}</div>` : ''}
+    ${res.shares_curve_with ? `<div class="status-uncertain">${escapeHtml(sharesCurveText(res.shares_curve_with))}</div>` : ''}
     <div>problems: ${res.problems.length ? res.problems.map(escapeHtml).join(', ') : 'none'}</div>
     <table class="history"><tr><th>#</th><th>problem</th><th>action</th><th>thr1</th><th>thr2</th><th>thr3</th><th>depth</th><th>mp/mpc</th><th>lkh</th><th></th></tr>${rows}</table>`;
 }

@@ -146,7 +146,8 @@ function drawCurves(ctx: CanvasRenderingContext2D, view: Viewport, result: Resul
     ctx.stroke(path);
     ctx.strokeStyle = css(color, dim ? 0.35 : 1);
     ctx.lineWidth = highlight ? 3.5 : 2;
-    ctx.setLineDash(c.status === 'ok' ? [] : [6, 4]);
+    // Dashed: the critique did not accept it, or it shares a stretch with a cable of its colour.
+    ctx.setLineDash(c.status === 'ok' && !c.shares_curve_with ? [] : [6, 4]);
     ctx.stroke(path);
     ctx.setLineDash([]);
   }

@@ -10,7 +10,7 @@ import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { ALL_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { ALL_REFINEMENTS, decodePhoto, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { mmPerPx } from '../engine/preprocess.ts';
@@ -78,7 +78,8 @@ function summaryLine(result: ResultFile, score?: ImageScore): string {
   const ok = result.cables.filter((c) => c.status === 'ok').length;
   const unc = result.cables.filter((c) => c.status === 'uncertain').length;
   const failed = result.cables.filter((c) => c.status === 'failed').length;
-  let s = `${result.cables.length} cables: ${ok} ok, ${unc} uncertain, ${failed} failed in ${result.elapsed_ms.toFixed(1)} ms`;
+  const sharing = result.cables.filter((c) => c.shares_curve_with).length;
+  let s = `${result.cables.length} cables: ${ok} ok, ${unc} uncertain, ${failed} failed${sharing ? ` (${sharing} sharing a curve with a cable of their colour)` : ''} in ${result.elapsed_ms.toFixed(1)} ms`;
   if (score) s += `; correct ${score.correct}/${score.scored} (${(100 * score.accuracy).toFixed(0)} %), mean error ${score.mean_error_d.toFixed(2)} D`;
   return s;
 }
@@ -208,7 +209,7 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
     for (const c of r.result.cables) {
       const s = r.score?.cables.find((k) => k.id === c.id);
       const sc = s ? `  coverage ${(100 * s.coverage).toFixed(0)} %, precision ${(100 * s.precision).toFixed(0)} %${s.correct ? ', correct' : ''}` : '';
-      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}`);
+      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}`);
     }
     for (const n of r.result.notices ?? []) log(`notice: ${n}`);
     log(`${values.out}: ${summaryLine(r.result, r.score)}`);

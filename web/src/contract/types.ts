@@ -60,6 +60,17 @@ export interface CableResult {
    * FWP from the start answered for BWP, whose line missed the start (`forward_fallback`)
    * or ran off its mask (`support_check`). */
   algorithm?: 'fwp' | 'bwp';
+  /** Present when this cable's curve runs within D/2 of the curve of another cable of its
+   * colour for at least `SHARED_STRETCH_D` diameters on end: two cables cannot lie on one
+   * path, so one of the two is wrong there (the driver's `sharedStretches`). */
+  shares_curve_with?: SharedStretch[];
+}
+
+/** Another cable of the same colour whose curve this one's runs along, and for how long. */
+export interface SharedStretch {
+  id: string;
+  /** The longest stretch of this curve within D/2 of the other, diameters. */
+  length_d: number;
 }
 
 export interface FittedModel {

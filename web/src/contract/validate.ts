@@ -152,6 +152,15 @@ export function validateResult(x: unknown): ResultFile {
     if (!Array.isArray(c.problems)) throw new ContractError(`cables[${i}].problems`, 'must be a list');
     if (c.algorithm !== undefined && c.algorithm !== 'fwp' && c.algorithm !== 'bwp')
       throw new ContractError(`cables[${i}].algorithm`, `must be fwp or bwp when present, got ${describe(c.algorithm)}`);
+    if (c.shares_curve_with !== undefined) {
+      if (!Array.isArray(c.shares_curve_with)) throw new ContractError(`cables[${i}].shares_curve_with`, 'must be a list when present');
+      c.shares_curve_with.forEach((s, k) => {
+        const at = `cables[${i}].shares_curve_with[${k}]`;
+        if (!isObj(s)) throw new ContractError(at, 'must be an object');
+        str(s.id, `${at}.id`);
+        num(s.length_d, `${at}.length_d`, { positive: true });
+      });
+    }
   });
   return x as unknown as ResultFile;
 }

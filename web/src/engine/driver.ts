@@ -3,7 +3,7 @@
 // working frame, runs the per-image opencv.js work once, then calls the Rust core
 // cable by cable and maps every output back to original pixels.
 
-import type { CableResult, FittedModel, HarnessSpec, IterationSummary, ResultFile, Vec2 } from '../contract/types.ts';
+import type { CableResult, FittedModel, HarnessSpec, IterationSummary, ResultFile, SharedStretch, Vec2 } from '../contract/types.ts';
 import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { DEFAULT_CANNY, prepareFrame, type CannySettings, type OpenCv } from './cvops.ts';
 import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, startPoints, type FramePlan } from './preprocess.ts';
@@ -19,6 +19,8 @@ export interface CoreEngine {
   estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
   /** Whether a working-frame polyline (x, y pairs) follows another. */
   follows(points: Float64Array, other: Float64Array): boolean;
+  /** The longest stretch of one working-frame polyline within D/2 of another, diameters. */
+  shared_run_d(points: Float64Array, other: Float64Array): number;
   /** Whether two reference colours count as one (Algorithm 2's n). */
   same_color(a: Uint8Array, b: Uint8Array): boolean;
   free(): void;
@@ -193,6 +195,37 @@ function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estim
   return changed;
 }
 
+/** Two curves of one colour running together this long (diameters, within D/2) flag each
+ * other: two cables cannot lie on one path. Enhanced BWP-C on the synthetic scenes 0–79 and
+ * 240–279 flags 17 pairs, none of two correct cables (correct pairs of one colour there
+ * share under 3 D). */
+export const SHARED_STRETCH_D = 5;
+
+/** What a cable's `shares_curve_with` means, in one sentence for the app and the command line. */
+export function sharesCurveText(list: SharedStretch[]): string {
+  const others = list.map((s) => `${s.id} for ${s.length_d.toFixed(1)} D`).join(', ');
+  return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
+}
+
+/** For each cable, the other cables of its colour whose curves its own runs along for
+ * `SHARED_STRETCH_D` or more (`CableResult.shares_curve_with`). */
+function sharedStretches(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>): Map<string, SharedStretch[]> {
+  const out = new Map<string, SharedStretch[]>();
+  for (let i = 0; i < requests.length; i++)
+    for (let j = i + 1; j < requests.length; j++) {
+      const [ri, rj] = [requests[i]!, requests[j]!];
+      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
+      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color))) continue;
+      const [a, b] = [flat(ei.polyline), flat(ej.polyline)];
+      const length = Math.max(engine.shared_run_d(a, b), engine.shared_run_d(b, a));
+      if (!(length >= SHARED_STRETCH_D)) continue;
+      const length_d = Math.round(length * 10) / 10;
+      out.set(ri.id, [...(out.get(ri.id) ?? []), { id: rj.id, length_d }]);
+      out.set(rj.id, [...(out.get(rj.id) ?? []), { id: ri.id, length_d }]);
+    }
+  return out;
+}
+
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
 export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpec, options: EstimateOptions): EstimateOutput {
   const t0 = performance.now();
@@ -234,6 +267,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const tCables = performance.now();
   const requests: CableRequest[] = [];
   const estimates = new Map<string, CoreEstimate>();
+  let shared = new Map<string, SharedStretch[]>();
   const failures = new Map<string, string>();
   const elapsed = new Map<string, number>();
   try {
@@ -268,6 +302,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       // The second estimates' time is shared out among the cables estimated again.
       for (const id of changed) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / changed.size);
     }
+    shared = sharedStretches(engine, requests, estimates);
   } finally {
     engine.free();
   }
@@ -287,6 +322,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       problems: est.problems,
       model: est.model,
       ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
+      ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
       elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
     });
