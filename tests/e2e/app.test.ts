@@ -119,6 +119,11 @@ describe('browser app', () => {
     // Inspect: selecting a cable shows its status and critique history; debug layers draw.
     await page.getByTestId('cable-row').first().click({ position: { x: 5, y: 5 } });
     await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(fromApp.cables[0]!.status);
+    // The demo's two black cables come out on one curve in paper mode: the details say so.
+    const flagged = fromApp.cables.findIndex((c) => c.shares_curve_with);
+    expect(flagged, 'a cable flagged as sharing its curve').toBeGreaterThanOrEqual(0);
+    await page.getByTestId('cable-row').nth(flagged).click({ position: { x: 5, y: 5 } });
+    await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(`runs on the curve of ${fromApp.cables[flagged]!.shares_curve_with![0]!.id}`);
     for (const layer of ['skeleton', 'windows', 'mask', 'edges']) await page.getByTestId(`layer-${layer}`).check();
     await page.screenshot({ path: `${SHOTS}/demo-layers.png` });
     expect(errors).toEqual([]);
