@@ -4,7 +4,7 @@
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import type { ResultFile, Vec2 } from '../../web/src/contract/types.ts';
-import type { EngineDeps } from '../../web/src/engine/driver.ts';
+import { sharesCurveText, type EngineDeps } from '../../web/src/engine/driver.ts';
 import { contrasting, drawPolyline } from '../../web/src/engine/raster.ts';
 import type { LoadedScene } from './run-set.ts';
 
@@ -30,6 +30,8 @@ interface CellLike {
   p95_error_d: number;
   cables_correct: number;
   cables: number;
+  shared_pairs: number;
+  shared_pairs_both_correct: number;
 }
 
 const esc = (s: string) => s.replace(/[&<>"]/g, (c) => `&#${c.charCodeAt(0)};`);
@@ -105,7 +107,7 @@ export function renderReport(deps: EngineDeps, json: { generated: string; per_gr
         html += `<tr><td>${g}</td><td>${px}</td>`;
         for (const c of configs) {
           const k = cells.find((x) => x.mode === mode && x.config === c && x.px_per_d === px && x.group === g);
-          html += k ? `<td title="${k.cables_correct}/${k.cables} cables; error mean ${k.mean_error_d.toFixed(2)} D, p95 ${k.p95_error_d.toFixed(2)} D">${(100 * k.accuracy).toFixed(0)} ± ${(100 * k.se).toFixed(0)} %<br><small>${k.ms_median.toFixed(0)} ms</small></td>` : '<td></td>';
+          html += k ? `<td title="${k.cables_correct}/${k.cables} cables; error mean ${k.mean_error_d.toFixed(2)} D, p95 ${k.p95_error_d.toFixed(2)} D; ${k.shared_pairs} pairs flagged sharing a curve, ${k.shared_pairs_both_correct} of them both correct">${(100 * k.accuracy).toFixed(0)} ± ${(100 * k.se).toFixed(0)} %<br><small>${k.ms_median.toFixed(0)} ms</small></td>` : '<td></td>';
         }
         html += '</tr>';
       }
@@ -117,7 +119,8 @@ export function renderReport(deps: EngineDeps, json: { generated: string; per_gr
     const file = `${String(i).padStart(3, '0')}-${f.scene.spec.name}-${f.cableId}.png`;
     crop(deps, f, join(failDir, file));
     const label = f.scene.harness.cables.find((c) => c.id === f.cableId)?.label ?? '';
-    html += `<div class="f"><img src="failures/${file}" loading="lazy"><b>${esc(f.scene.spec.name)} ${esc(f.cableId)} ${esc(label)}</b> (${esc(f.group)}): ${esc(f.status)}, coverage ${(100 * f.coverage).toFixed(0)} %, precision ${(100 * f.precision).toFixed(0)} %</div>`;
+    const shared = f.result.cables.find((c) => c.id === f.cableId)?.shares_curve_with;
+    html += `<div class="f"><img src="failures/${file}" loading="lazy"><b>${esc(f.scene.spec.name)} ${esc(f.cableId)} ${esc(label)}</b> (${esc(f.group)}): ${esc(f.status)}, coverage ${(100 * f.coverage).toFixed(0)} %, precision ${(100 * f.precision).toFixed(0)} %${shared ? `; flagged: ${esc(sharesCurveText(shared))}` : ''}</div>`;
   }
   const file = join(outDir, 'report.html');
   writeFileSync(file, html);
