@@ -122,6 +122,8 @@ describe('browser app', () => {
     // The demo's two black cables come out on one curve in paper mode: the details say so.
     const flagged = fromApp.cables.findIndex((c) => c.shares_curve_with);
     expect(flagged, 'a cable flagged as sharing its curve').toBeGreaterThanOrEqual(0);
+    expect(await page.getByTestId('cable-row').nth(flagged).getByTestId('cable-shared').count()).toBe(1);
+    expect(await page.getByTestId('cable-shared').count()).toBe(fromApp.cables.filter((c) => c.shares_curve_with).length);
     await page.getByTestId('cable-row').nth(flagged).click({ position: { x: 5, y: 5 } });
     await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(`runs on the curve of ${fromApp.cables[flagged]!.shares_curve_with![0]!.id}`);
     for (const layer of ['skeleton', 'windows', 'mask', 'edges']) await page.getByTestId(`layer-${layer}`).check();

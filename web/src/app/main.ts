@@ -152,7 +152,9 @@ function renderPanel(a: Annotation): void {
         <td><input type="number" min="0" step="1" data-key="len-${c.id}" data-testid="cable-length" /></td>
         <td><input type="checkbox" data-testid="cable-exclude" title="exclude from the estimation" /></td>
         <td><button type="button" data-testid="cable-remove" title="remove">✕</button>
-            <span class="${res ? `status-${res.status}` : ''}" data-testid="cable-status">${res ? res.status : ''}</span></td>`;
+            <span class="${res ? `status-${res.status}` : ''}" data-testid="cable-status">${res ? res.status : ''}</span>${
+              res?.shares_curve_with ? ` <span class="status-uncertain" data-testid="cable-shared" title="${escapeHtml(sharesCurveText(res.shares_curve_with))}">shared</span>` : ''
+            }</td>`;
       const [label, hexIn, len] = tr.querySelectorAll<HTMLInputElement>('input[type=text], input[type=number]');
       label!.value = c.label;
       hexIn!.value = hex(c.color_rgb);
