@@ -145,17 +145,20 @@ impl Engine {
     /// `Refinements::distinct_lines`: whether the working-frame polyline `points` (x, y
     /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within `SHARED_TOLERANCE_D`).
     pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {
-        let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
-        share_near(&pts(points), &pts(other), SHARED_TOLERANCE_D * self.settings.px_per_d) > SHARED_SHARE
+        share_near(&points_of(points), &points_of(other), SHARED_TOLERANCE_D * self.settings.px_per_d) > SHARED_SHARE
     }
 
     /// The longest stretch of the working-frame polyline `points` within
     /// `SHARED_TOLERANCE_D` of `other`, in diameters (`pipeline::shared_run`).
     pub fn shared_run_d(&self, points: &[f64], other: &[f64]) -> f64 {
-        let pts = |v: &[f64]| v.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect::<Vec<_>>();
         let d = self.settings.px_per_d;
-        shared_run(&pts(points), &pts(other), SHARED_TOLERANCE_D * d) / d
+        shared_run(&points_of(points), &points_of(other), SHARED_TOLERANCE_D * d) / d
     }
+}
+
+/// Points from flat x, y pairs, as the driver passes polylines.
+fn points_of(flat: &[f64]) -> Vec<Point> {
+    flat.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect()
 }
 
 /// Renders a synthetic harness photo from a JSON config; returns JSON with the PNG

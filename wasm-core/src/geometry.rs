@@ -39,6 +39,14 @@ pub fn angle_diff(a: f64, b: f64) -> f64 {
     d.min(std::f64::consts::TAU - d)
 }
 
+/// Squared distance from `p` to the segment from `a` to `b`.
+pub fn segment_dist2(p: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    p.dist2(Point::new(a.x + t * dx, a.y + t * dy))
+}
+
 /// A polyline's segments sorted by their smallest x, to ask quickly whether a point lies
 /// within some distance of the polyline (only segments whose x range can reach it are tested).
 pub struct SegmentIndex {
@@ -63,12 +71,10 @@ impl SegmentIndex {
     pub fn within(&self, p: Point, tolerance: f64) -> bool {
         let from = self.segments.partition_point(|s| s.0 < p.x - tolerance - self.max_width);
         let t2 = tolerance * tolerance;
-        self.segments[from..].iter().take_while(|s| s.0 <= p.x + tolerance).any(|&(_, a, b)| {
-            let (dx, dy) = (b.x - a.x, b.y - a.y);
-            let len2 = dx * dx + dy * dy;
-            let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-            p.dist2(Point::new(a.x + t * dx, a.y + t * dy)) <= t2
-        })
+        self.segments[from..]
+            .iter()
+            .take_while(|s| s.0 <= p.x + tolerance)
+            .any(|&(_, a, b)| segment_dist2(p, a, b) <= t2)
     }
 }
 

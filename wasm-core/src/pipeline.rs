@@ -4,7 +4,7 @@
 use crate::centring;
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{self, fit_cross_validated, Polynomial};
-use crate::geometry::{polyline_length, Point, SegmentIndex};
+use crate::geometry::{polyline_length, segment_dist2, Point, SegmentIndex};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
@@ -89,7 +89,8 @@ pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
     if points.is_empty() || other.is_empty() {
         return 0.0;
     }
-    let near = points.iter().filter(|&&p| nearest_segment(other, p).is_some_and(|(_, d)| d <= tolerance)).count();
+    let index = SegmentIndex::new(other);
+    let near = points.iter().filter(|&&p| index.within(p, tolerance)).count();
     near as f64 / points.len() as f64
 }
 
@@ -449,13 +450,13 @@ fn run_bwp(
     }
 }
 
-/// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
 /// `Refinements::bwp_reach`: the share of the analysed length a BWP line must reach to be
 /// accepted without the critique. FWP's success (authors' code) asks 70 %; a BWP line that
 /// stops between 70 and 75 % has usually lost the cable to a colour it was mistaken for
 /// (our choice: dev 0–79 −1, `wh1_multicolor` c6 found).
 pub const BWP_REACH_SHARE: f64 = 0.75;
 
+/// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
 const REAL_HEAD_RUN: usize = 3;
 
 /// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
@@ -514,16 +515,7 @@ fn nearest_segment(pl: &[Point], p: Point) -> Option<(usize, f64)> {
     if pl.len() == 1 {
         return Some((0, pl[0].dist(p)));
     }
-    pl.windows(2)
-        .enumerate()
-        .map(|(i, w)| {
-            let (a, b) = (w[0], w[1]);
-            let (dx, dy) = (b.x - a.x, b.y - a.y);
-            let len2 = dx * dx + dy * dy;
-            let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-            (i, p.dist(Point::new(a.x + t * dx, a.y + t * dy)))
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
+    pl.windows(2).enumerate().map(|(i, w)| (i, segment_dist2(p, w[0], w[1]).sqrt())).min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// `Refinements::extend_to_border`: a BWP line starts at its farthest seed, so a cable hidden

@@ -164,6 +164,18 @@ const flat = (pl: Vec2[]) => Float64Array.from(pl.flat());
  * again; counting it as 0 (it begins at the start) measured 2 cables worse on scenes 80–99. */
 const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.start_error ?? Infinity;
 
+/** Every pair of estimated (not failed) cables of one colour, in request order. The
+ * estimates are read as the pair comes up, so a pair sees what earlier pairs replaced. */
+function* sameColourPairs(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>) {
+  for (let i = 0; i < requests.length; i++)
+    for (let j = i + 1; j < requests.length; j++) {
+      const [ri, rj] = [requests[i]!, requests[j]!];
+      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
+      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color))) continue;
+      yield { ri, rj, ei, ej };
+    }
+}
+
 /**
  * `Refinements::distinct_lines`: two cables of one colour whose curves follow each other
  * cannot both be right: one took the other's line. When one's line passes clearly farther
@@ -175,23 +187,20 @@ const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.s
 function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>, margin: number): Set<string> {
   const changed = new Set<string>();
   const follows = (a: CoreEstimate, b: CoreEstimate) => engine.follows(flat(a.polyline), flat(b.polyline)) || engine.follows(flat(b.polyline), flat(a.polyline));
-  for (let i = 0; i < requests.length; i++)
-    for (let j = i + 1; j < requests.length; j++) {
-      const [ri, rj] = [requests[i]!, requests[j]!];
-      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
-      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color)) || !follows(ei, ej)) continue;
-      const [si, sj] = [startError(ei), startError(ej)];
-      if (!(Math.abs(si - sj) > margin)) continue;
-      const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
-      changed.add(thief.id);
-      let again: CoreEstimate;
-      try {
-        again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [owner.polyline] }))) as CoreEstimate;
-      } catch {
-        continue; // the first estimate stands
-      }
-      if (again.status !== 'failed' && !follows(again, owner)) estimates.set(thief.id, again);
+  for (const { ri, rj, ei, ej } of sameColourPairs(engine, requests, estimates)) {
+    if (!follows(ei, ej)) continue;
+    const [si, sj] = [startError(ei), startError(ej)];
+    if (!(Math.abs(si - sj) > margin)) continue;
+    const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
+    changed.add(thief.id);
+    let again: CoreEstimate;
+    try {
+      again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [owner.polyline] }))) as CoreEstimate;
+    } catch {
+      continue; // the first estimate stands
     }
+    if (again.status !== 'failed' && !follows(again, owner)) estimates.set(thief.id, again);
+  }
   return changed;
 }
 
@@ -211,18 +220,14 @@ export function sharesCurveText(list: SharedStretch[]): string {
  * `SHARED_STRETCH_D` or more (`CableResult.shares_curve_with`). */
 function sharedStretches(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>): Map<string, SharedStretch[]> {
   const out = new Map<string, SharedStretch[]>();
-  for (let i = 0; i < requests.length; i++)
-    for (let j = i + 1; j < requests.length; j++) {
-      const [ri, rj] = [requests[i]!, requests[j]!];
-      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
-      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color))) continue;
-      const [a, b] = [flat(ei.polyline), flat(ej.polyline)];
-      const length = Math.max(engine.shared_run_d(a, b), engine.shared_run_d(b, a));
-      if (!(length >= SHARED_STRETCH_D)) continue;
-      const length_d = Math.round(length * 10) / 10;
-      out.set(ri.id, [...(out.get(ri.id) ?? []), { id: rj.id, length_d }]);
-      out.set(rj.id, [...(out.get(rj.id) ?? []), { id: ri.id, length_d }]);
-    }
+  for (const { ri, rj, ei, ej } of sameColourPairs(engine, requests, estimates)) {
+    const [a, b] = [flat(ei.polyline), flat(ej.polyline)];
+    const length = Math.max(engine.shared_run_d(a, b), engine.shared_run_d(b, a));
+    if (!(length >= SHARED_STRETCH_D)) continue;
+    const length_d = Math.round(length * 10) / 10;
+    out.set(ri.id, [...(out.get(ri.id) ?? []), { id: rj.id, length_d }]);
+    out.set(rj.id, [...(out.get(rj.id) ?? []), { id: ri.id, length_d }]);
+  }
   return out;
 }
 
