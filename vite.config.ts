@@ -2,6 +2,7 @@
 // `npm run build` writes a static site to dist/ that runs offline.
 
 import { defineConfig, type Plugin } from 'vite';
+import { META_CSP } from './web/src/security/policy.ts';
 
 /** Writes sw.js with the list of every emitted file, so the first visit caches the whole
  *  app (opencv.js and the WASM included) and later visits work without a network. */
@@ -39,11 +40,22 @@ self.addEventListener('fetch', (ev) => {
   };
 }
 
+/** The built page carries its Content-Security-Policy itself, so it holds on any static
+ *  host, not only behind `npm run serve` (which also sends it as a header). Build only:
+ *  the dev server injects inline styles. */
+function contentSecurityPolicy(): Plugin {
+  return {
+    name: 'dlo-csp',
+    apply: 'build',
+    transformIndexHtml: () => [{ tag: 'meta', attrs: { 'http-equiv': 'Content-Security-Policy', content: META_CSP }, injectTo: 'head-prepend' }],
+  };
+}
+
 export default defineConfig({
   root: 'web',
   base: './',
   publicDir: '../public',
-  plugins: [serviceWorker()],
+  plugins: [contentSecurityPolicy(), serviceWorker()],
   build: {
     outDir: '../dist',
     emptyOutDir: true,

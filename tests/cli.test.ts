@@ -69,7 +69,7 @@ describe('bad input: one line naming the problem, non-zero exit, no trace', () =
       const p = join(dir, 'corrupt.png');
       writeFileSync(p, readFileSync(image()).subarray(0, 2000));
       return ['--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')];
-    }, /cannot decode the image: corrupt/],
+    }, /cannot decode the image: the PNG file is truncated/],
     ['not an image', () => {
       const p = join(dir, 'text.png');
       writeFileSync(p, 'hello');
@@ -85,7 +85,7 @@ describe('bad input: one line naming the problem, non-zero exit, no trace', () =
     ['zero connector width', () => ['--spec', writeSpec('w0.json', (s) => (s.connector.width_mm = 0)), '--image', image(), '--out', join(dir, 'x.json')], /connector\.width_mm: must be greater than 0/],
     ['no cables', () => ['--spec', writeSpec('nc.json', (s) => (s.cables = [])), '--image', image(), '--out', join(dir, 'x.json')], /cables: must list at least one cable/],
     ['colour out of range', () => ['--spec', writeSpec('col.json', (s) => (s.cables[2].color_rgb = [0, 256, 0])), '--image', image(), '--out', join(dir, 'x.json')], /cables\[2\]\.color_rgb\[1\]: must be an integer 0–255, got 256/],
-    ['px/D out of range', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--px-per-d', '12'], /px_per_d: must be between 2 and 8, got 12/],
+    ['px/D out of range', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--px-per-d', '12'], /--px-per-d must be between 2 and 8, got 12/],
     ['px/D not a number', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--px-per-d', 'four'], /--px-per-d must be a number/],
     ['unknown algorithm', () => ['--spec', join(dir, 'scene.harness.json'), '--image', image(), '--out', join(dir, 'x.json'), '--algorithm', 'cnn'], /--algorithm must be fwp or bwp/],
     ['unknown option', () => ['--spce', 'x'], /Unknown option '--spce'/],

@@ -28,6 +28,7 @@ pub struct DecodedPhoto {
     height: u32,
     orientation: u8,
     rgb: Vec<u8>,
+    irregularity: Option<String>,
 }
 
 #[wasm_bindgen]
@@ -45,6 +46,11 @@ impl DecodedPhoto {
     pub fn orientation(&self) -> u8 {
         self.orientation
     }
+    /// Set when the file broke its format's rules in a way that was read past (decode.rs).
+    #[wasm_bindgen(getter)]
+    pub fn irregularity(&self) -> Option<String> {
+        self.irregularity.clone()
+    }
     /// Interleaved RGB bytes (moved out; call once).
     pub fn take_rgb(&mut self) -> Vec<u8> {
         std::mem::take(&mut self.rgb)
@@ -55,7 +61,13 @@ impl DecodedPhoto {
 #[wasm_bindgen]
 pub fn decode_image(bytes: &[u8]) -> Result<DecodedPhoto, JsError> {
     let d = crate::decode::decode(bytes).map_err(err)?;
-    Ok(DecodedPhoto { width: d.width, height: d.height, orientation: d.orientation, rgb: d.rgb })
+    Ok(DecodedPhoto {
+        width: d.width,
+        height: d.height,
+        orientation: d.orientation,
+        rgb: d.rgb,
+        irregularity: d.irregularity,
+    })
 }
 
 /// RGB to opaque RGBA for display (one pass in the core, not per pixel in JS).

@@ -11,6 +11,7 @@ pub mod decode;
 pub mod fitting;
 pub mod geometry;
 pub mod joining;
+pub mod jpeg_scan;
 pub mod mask;
 pub mod params;
 pub mod pipeline;

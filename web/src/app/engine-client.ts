@@ -3,7 +3,7 @@
 // message could not interrupt it) and starting a fresh one with the same photo.
 
 import type { HarnessSpec } from '../contract/types.ts';
-import type { EstimateOutput } from '../engine/driver.ts';
+import { CancelledError, type EstimateOutput } from '../engine/driver.ts';
 import type { FromWorker, ToWorker, WorkerOptions } from './protocol.ts';
 
 export interface DecodedPhoto {
@@ -84,10 +84,10 @@ export class EngineClient {
     return m.output;
   }
 
-  /** Stops whatever runs now; its promise rejects with "cancelled". The photo is reloaded in a new worker. */
+  /** Stops whatever runs now; its promise rejects with CancelledError. The photo is reloaded in a new worker. */
   async cancel(): Promise<void> {
     this.worker.terminate();
-    for (const p of this.pending.values()) p.reject(new EngineError('cancelled'));
+    for (const p of this.pending.values()) p.reject(new CancelledError());
     this.pending.clear();
     this.start();
     if (this.photoBytes) {

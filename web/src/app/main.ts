@@ -4,7 +4,7 @@
 import type { HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
 import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
 import type { EstimateOutput } from '../engine/driver.ts';
-import { ALL_REFINEMENTS, sharesCurveText } from '../engine/driver.ts';
+import { ALL_REFINEMENTS, CancelledError, checkOptions, errorMessage, sharesCurveText } from '../engine/driver.ts';
 import {
   AnnotationHistory,
   addCable,
@@ -67,7 +67,7 @@ function say(text: string, kind: 'info' | 'error' = 'info'): void {
   m.className = `message ${text ? kind : ''}`;
 }
 
-const errorText = (e: unknown) => (e instanceof ContractError ? `${e.field}: ${e.reason}` : (e as Error).message);
+const errorText = (e: unknown) => (e instanceof ContractError ? `${e.field}: ${e.reason}` : errorMessage(e));
 
 // ---- rendering -------------------------------------------------------------------------
 
@@ -144,46 +144,43 @@ function renderPanel(a: Annotation): void {
       tr.dataset.id = c.id;
       if (c.id === selected) tr.classList.add('selected');
       const res = output?.result.cables.find((r) => r.id === c.id);
-      tr.innerHTML = `
-        <td><span class="handle" draggable="true" title="drag to reorder">⠿</span></td>
-        <td><input type="text" data-key="label-${c.id}" data-testid="cable-label" value="" /></td>
-        <td><button type="button" class="swatch" data-testid="cable-pick" title="pick this cable's colour on the photo"></button>
-            <input type="text" class="hex" data-key="hex-${c.id}" data-testid="cable-hex" /></td>
-        <td><input type="number" min="0" step="1" data-key="len-${c.id}" data-testid="cable-length" /></td>
-        <td><input type="checkbox" data-testid="cable-exclude" title="exclude from the estimation" /></td>
-        <td><button type="button" data-testid="cable-remove" title="remove">✕</button>
-            <span class="${res ? `status-${res.status}` : ''}" data-testid="cable-status">${res ? res.status : ''}</span>${
-              res?.shares_curve_with ? ` <span class="status-uncertain" data-testid="cable-shared" title="${escapeHtml(sharesCurveText(res.shares_curve_with))}">shared</span>` : ''
-            }</td>`;
-      const [label, hexIn, len] = tr.querySelectorAll<HTMLInputElement>('input[type=text], input[type=number]');
-      label!.value = c.label;
-      hexIn!.value = hex(c.color_rgb);
-      len!.value = c.length_mm === null ? '' : String(c.length_mm);
-      const swatch = tr.querySelector<HTMLButtonElement>('.swatch')!;
+      const label = el('input', { type: 'text', 'data-key': `label-${c.id}`, 'data-testid': 'cable-label' });
+      const hexIn = el('input', { type: 'text', class: 'hex', 'data-key': `hex-${c.id}`, 'data-testid': 'cable-hex' });
+      const len = el('input', { type: 'number', min: '0', step: '1', 'data-key': `len-${c.id}`, 'data-testid': 'cable-length' });
+      const swatch = el('button', { type: 'button', class: 'swatch', 'data-testid': 'cable-pick', title: "pick this cable's colour on the photo" });
+      const exclude = el('input', { type: 'checkbox', 'data-testid': 'cable-exclude', title: 'exclude from the estimation' });
+      const remove = el('button', { type: 'button', 'data-testid': 'cable-remove', title: 'remove' }, '✕');
+      const handle = el('span', { class: 'handle', draggable: 'true', title: 'drag to reorder' }, '⠿');
+      const statusCell = el('td', {}, remove, ' ', el('span', { class: res ? `status-${res.status}` : '', 'data-testid': 'cable-status' }, res ? res.status : ''));
+      if (res?.shares_curve_with)
+        statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-shared', title: sharesCurveText(res.shares_curve_with) }, 'shared'));
+      tr.append(el('td', {}, handle), el('td', {}, label), el('td', {}, swatch, ' ', hexIn), el('td', {}, len), el('td', {}, exclude), statusCell);
+      label.value = c.label;
+      hexIn.value = hex(c.color_rgb);
+      len.value = c.length_mm === null ? '' : String(c.length_mm);
       swatch.style.background = hex(c.color_rgb);
       if (pickTarget === c.id) swatch.classList.add('picking');
-      const exclude = tr.querySelector<HTMLInputElement>('input[type=checkbox]')!;
       exclude.checked = c.excluded;
 
       tr.addEventListener('click', (ev) => {
         if ((ev.target as HTMLElement).closest('input,button')) return;
         select(selected === c.id ? null : c.id);
       });
-      label!.addEventListener('change', () => history.apply(updateCable(c.id, { label: label!.value })));
-      hexIn!.addEventListener('change', () => {
-        const rgb = fromHex(hexIn!.value);
+      label.addEventListener('change', () => history.apply(updateCable(c.id, { label: label.value })));
+      hexIn.addEventListener('change', () => {
+        const rgb = fromHex(hexIn.value);
         if (!rgb) {
-          say(`colour of ${c.id}: "${hexIn!.value}" is not a colour like #a0b1c2`, 'error');
-          hexIn!.value = hex(c.color_rgb);
+          say(`colour of ${c.id}: "${hexIn.value}" is not a colour like #a0b1c2`, 'error');
+          hexIn.value = hex(c.color_rgb);
           return;
         }
         history.apply(updateCable(c.id, { color_rgb: rgb }));
       });
-      len!.addEventListener('change', () => {
-        const v = len!.value.trim() === '' ? null : Number(len!.value);
+      len.addEventListener('change', () => {
+        const v = len.value.trim() === '' ? null : Number(len.value);
         if (v !== null && !(v > 0)) {
           say(`length of ${c.id} must be a positive number of mm, or empty for "to the image end"`, 'error');
-          len!.value = c.length_mm === null ? '' : String(c.length_mm);
+          len.value = c.length_mm === null ? '' : String(c.length_mm);
           return;
         }
         history.apply(updateCable(c.id, { length_mm: v }));
@@ -195,9 +192,8 @@ function renderPanel(a: Annotation): void {
         setMode(pickTarget ? 'pick' : 'idle');
         renderPanel(history.state);
       });
-      tr.querySelector('[data-testid=cable-remove]')!.addEventListener('click', () => history.apply(removeCable(c.id)));
+      remove.addEventListener('click', () => history.apply(removeCable(c.id)));
       // Drag to reorder (HTML drag and drop on the handle, drop on any row).
-      const handle = tr.querySelector<HTMLElement>('.handle')!;
       handle.addEventListener('dragstart', (ev) => {
         ev.dataTransfer!.setData('text/x-cable-index', String(index));
         ev.dataTransfer!.effectAllowed = 'move';
@@ -209,32 +205,40 @@ function renderPanel(a: Annotation): void {
       return tr;
     }),
   );
-  if (focusKey) tbody.querySelector<HTMLElement>(`[data-key="${focusKey}"]`)?.focus();
+  if (focusKey) [...tbody.querySelectorAll<HTMLElement>('[data-key]')].find((e) => e.dataset.key === focusKey)?.focus();
   renderDetails();
 }
 
 function renderDetails(): void {
-  const el = $('details');
+  const details = $('details');
   const res = output?.result.cables.find((c) => c.id === selected);
   if (!selected) {
-    el.textContent = 'Select a cable row to see its status, iterations and the critique\'s history.';
+    details.textContent = 'Select a cable row to see its status, iterations and the critique\'s history.';
     return;
   }
   if (!res) {
-    el.textContent = `${selected}: not estimated yet.`;
+    details.textContent = `${selected}: not estimated yet.`;
     return;
   }
-  const rows = (res.history ?? [])
-    .map(
-      (h, i) =>
-        `<tr><td>${i + 1}</td><td>${h.problem ?? '—'}</td><td>${h.action ?? '—'}</td><td>${h.params.thr1.toFixed(0)}</td><td>${h.params.thr2.toFixed(2)}</td><td>${h.params.thr3.toFixed(2)}</td><td>${h.params.ws_depth.toFixed(1)}</td><td>${h.mp}/${h.mpc}</td><td>${h.line_likelihood.toFixed(2)}</td><td>${h.reverted ? 'reverted' : ''}</td></tr>`,
-    )
-    .join('');
-  el.innerHTML = `<div><b>${escapeHtml(res.label ?? res.id)}</b> (${res.id}): <span class="status-${res.status}">${res.status}</span>, ${res.iterations} iteration(s), ${res.polyline.length} points${res.algorithm ? `, by ${res.algorithm.toUpperCase()} from the start (the other algorithm's line missed the start or ran off its mask)` : ''}${res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : ''}</div>
-    ${res.error ? `<div class="status-failed">${escapeHtml(res.error)}</div>` : ''}
-    ${res.shares_curve_with ? `<div class="status-uncertain">${escapeHtml(sharesCurveText(res.shares_curve_with))}</div>` : ''}
-    <div>problems: ${res.problems.length ? res.problems.map(escapeHtml).join(', ') : 'none'}</div>
-    <table class="history"><tr><th>#</th><th>problem</th><th>action</th><th>thr1</th><th>thr2</th><th>thr3</th><th>depth</th><th>mp/mpc</th><th>lkh</th><th></th></tr>${rows}</table>`;
+  const fixed = (v: number, digits: number) => v.toFixed(digits);
+  const cells = (tag: 'td' | 'th', values: string[]) => el('tr', {}, ...values.map((v) => el(tag, {}, v)));
+  const table = el(
+    'table',
+    { class: 'history' },
+    cells('th', ['#', 'problem', 'action', 'thr1', 'thr2', 'thr3', 'depth', 'mp/mpc', 'lkh', '']),
+    ...(res.history ?? []).map((h, i) =>
+      cells('td', [String(i + 1), h.problem ?? '—', h.action ?? '—', fixed(h.params.thr1, 0), fixed(h.params.thr2, 2), fixed(h.params.thr3, 2), fixed(h.params.ws_depth, 1), `${h.mp}/${h.mpc}`, fixed(h.line_likelihood, 2), h.reverted ? 'reverted' : '']),
+    ),
+  );
+  const by = res.algorithm ? `, by ${res.algorithm.toUpperCase()} from the start (the other algorithm's line missed the start or ran off its mask)` : '';
+  const time = res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : '';
+  details.replaceChildren(
+    el('div', {}, el('b', {}, res.label ?? res.id), ` (${res.id}): `, el('span', { class: `status-${res.status}` }, res.status), `, ${res.iterations} iteration(s), ${res.polyline.length} points${by}${time}`),
+    ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
+    ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
+    el('div', {}, `problems: ${res.problems.length ? res.problems.join(', ') : 'none'}`),
+    table,
+  );
 }
 
 /** Accepts drops carrying `type`, marking the element with `cls` while something hovers. */
@@ -253,7 +257,14 @@ function dropZone(el: HTMLElement, type: string, cls: string, onDrop: (data: Dat
   });
 }
 
-const escapeHtml = (s: string) => s.replace(/[&<>"']/g, (ch) => `&#${ch.charCodeAt(0)};`);
+/** An element with attributes set through the DOM and children appended as nodes or text:
+ *  data from a spec, a result or a file is never parsed as markup. */
+function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string, string>, ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  e.append(...children);
+  return e;
+}
 
 function select(id: string | null): void {
   selected = id;
@@ -347,18 +358,17 @@ function writeSettings(s: Partial<Settings>): void {
 function workerOptions(s: Settings): WorkerOptions {
   const bad = (field: string, why: string) => new ContractError(field, why);
   if (!(Number.isInteger(s.pxPerD) && s.pxPerD >= 2 && s.pxPerD <= 8)) throw bad('px/D', `must be an integer from 2 to 8, got ${s.pxPerD}`);
-  if (!(s.thr1 > 0 && s.thr1 <= 255)) throw bad('thr1', `must be in (0, 255], got ${s.thr1}`);
-  if (!(s.thr2 >= 1)) throw bad('thr2', `must be at least 1, got ${s.thr2}`);
-  if (!(s.thr3 > 0)) throw bad('thr3', `must be positive, got ${s.thr3}`);
-  if (!(s.cannyLow >= 0 && s.cannyHigh > s.cannyLow)) throw bad('Canny', `needs 0 ≤ low < high, got ${s.cannyLow}, ${s.cannyHigh}`);
+  const params = s.thr1 !== 60 || s.thr2 !== 1.5 || s.thr3 !== 1 ? { params: { thr1: s.thr1, thr2: s.thr2, thr3: s.thr3 } } : {};
+  const canny = s.cannyLow !== 20 || s.cannyHigh !== 60 ? { canny: { low: s.cannyLow, high: s.cannyHigh } } : {};
+  checkOptions({ ...params, ...canny }); // the same ranges as the command line's
   return {
     algorithm: s.algorithm,
     critique: s.critique,
     pxPerD: s.pxPerD,
     debug: true,
     // Only what differs from the defaults is sent, so a default run equals the command line's.
-    ...(s.thr1 !== 60 || s.thr2 !== 1.5 || s.thr3 !== 1 ? { params: { thr1: s.thr1, thr2: s.thr2, thr3: s.thr3 } } : {}),
-    ...(s.cannyLow !== 20 || s.cannyHigh !== 60 ? { canny: { low: s.cannyLow, high: s.cannyHigh } } : {}),
+    ...params,
+    ...canny,
     ...(s.enhanced ? { refinements: ALL_REFINEMENTS } : {}),
   };
 }
@@ -514,7 +524,7 @@ async function runEstimate(): Promise<void> {
     if (out.result.notices?.length) say(out.result.notices.join('; '));
     setExportsEnabled(true);
   } catch (e) {
-    if ((e as Error).message === 'cancelled') $('progress-text').textContent = 'cancelled';
+    if (e instanceof CancelledError) $('progress-text').textContent = 'cancelled';
     else say(`estimation failed: ${errorText(e)}`, 'error');
   } finally {
     running = false;

@@ -4,7 +4,7 @@
 // page's thread. Cancelling terminates the worker; the page starts a fresh one.
 
 import { ContractError } from '../contract/validate.ts';
-import { decodePhoto, estimateHarness, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
+import { decodePhoto, errorMessage, estimateHarness, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
 import type { OpenCv } from '../engine/cvops.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
@@ -39,7 +39,7 @@ let photo: Photo | null = null;
 
 deps.then(
   () => post({ type: 'ready' }),
-  (e) => post({ type: 'error', job: -1, message: `the engine could not start: ${(e as Error).message}` }),
+  (e) => post({ type: 'error', job: -1, message: `the engine could not start: ${errorMessage(e)}` }),
 );
 
 scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
@@ -61,8 +61,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       post({ type: 'result', job: msg.job, output }, output.debug ? [output.debug.edges.buffer as ArrayBuffer] : []);
     }
   } catch (e) {
-    const err = e as Error;
-    post({ type: 'error', job: msg.job, message: err.message, ...(e instanceof ContractError ? { field: e.field } : {}) });
+    post({ type: 'error', job: msg.job, message: errorMessage(e), ...(e instanceof ContractError ? { field: e.field } : {}) });
   }
 };
 

@@ -2,18 +2,20 @@
 //   npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
 //        [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d N] [--score X.truth.json] [--overlay X.png]
 //   npm run estimate -- --batch DIR [--out-dir DIR] [...]
-// Bad input prints one line naming the problem and exits non-zero; never a trace.
+// Bad input prints one line naming the problem and exits non-zero; never a trace. No
+// output ever replaces an input, and every output appears whole or not at all.
 
-import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
-import { basename, dirname, join } from 'node:path';
+import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
+import { basename, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { ALL_REFINEMENTS, decodePhoto, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { ALL_REFINEMENTS, checkOptions, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
-import { mmPerPx } from '../engine/preprocess.ts';
+import { mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
+import { fsMessage, insideFolder, refuseOverwritingInputs, terminalLine, writeFileAtomic } from './files.ts';
 
 export class UsageError extends Error {}
 
@@ -23,11 +25,17 @@ const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jp
          [--enhanced | --refine ${Object.keys(ALL_REFINEMENTS).join(',')}]   (changes beyond the paper)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
-function readText(path: string, what: string): string {
+function readBytes(path: string, what: string): Buffer {
   if (!existsSync(path)) throw new UsageError(`${what} not found: ${path}`);
   if (statSync(path).isDirectory()) throw new UsageError(`${what} is a folder, not a file: ${path}`);
-  return readFileSync(path, 'utf8');
+  try {
+    return readFileSync(path);
+  } catch (e) {
+    throw new UsageError(fsMessage(e, `cannot read the ${what}`, path));
+  }
 }
+
+const readText = (path: string, what: string) => readBytes(path, what).toString('utf8');
 
 function readSpec(path: string): HarnessSpec {
   const spec = validateHarnessSpec(parseJson(readText(path, 'spec'), basename(path)));
@@ -40,6 +48,7 @@ function options(values: Record<string, unknown>): EstimateOptions {
   const raw = (values['px-per-d'] as string | undefined) ?? '4';
   const pxPerD = Number(raw);
   if (!Number.isFinite(pxPerD) || raw.trim() === '') throw new UsageError(`--px-per-d must be a number, got "${raw}"`);
+  if (pxPerD < PX_PER_D_MIN || pxPerD > PX_PER_D_MAX) throw new UsageError(`--px-per-d must be between ${PX_PER_D_MIN} and ${PX_PER_D_MAX}, got ${pxPerD}`);
   if (values.critique && values['no-critique']) throw new UsageError('give --critique or --no-critique, not both');
   const opts: EstimateOptions = { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
   if (values.enhanced) opts.refinements = { ...ALL_REFINEMENTS };
@@ -52,8 +61,9 @@ function options(values: Record<string, unknown>): EstimateOptions {
     }
   }
   if (values.canny !== undefined) {
-    const [low, high] = String(values.canny).split(',').map(Number);
-    if (!(Number.isFinite(low) && Number.isFinite(high) && low! > 0 && high! >= low!)) throw new UsageError(`--canny must be LOW,HIGH with 0 < LOW ≤ HIGH, got "${String(values.canny)}"`);
+    const parts = String(values.canny).split(',');
+    const [low, high] = parts.map((v) => (v.trim() === '' ? NaN : Number(v)));
+    if (parts.length !== 2 || !Number.isFinite(low) || !Number.isFinite(high)) throw new UsageError(`--canny must be LOW,HIGH (two numbers), got "${String(values.canny)}"`);
     opts.canny = { low: low!, high: high! };
   }
   if (values.params !== undefined) {
@@ -63,13 +73,13 @@ function options(values: Record<string, unknown>): EstimateOptions {
     } catch {
       throw new UsageError(`--params must be JSON such as '{"thr1": 70}', got "${String(values.params)}"`);
     }
-    const known = ['thr1', 'thr2', 'thr3', 'ws_depth', 'ws_half_height', 'mpc_max', 'mp_max'];
     if (typeof p !== 'object' || p === null || Array.isArray(p)) throw new UsageError('--params must be a JSON object');
-    for (const [k, v] of Object.entries(p)) {
-      if (!known.includes(k)) throw new UsageError(`--params: unknown parameter "${k}" (known: ${known.join(', ')})`);
-      if (typeof v !== 'number' || !(v > 0)) throw new UsageError(`--params: ${k} must be a positive number`);
-    }
     opts.params = p as EstimateOptions['params'];
+  }
+  try {
+    checkOptions(opts);
+  } catch (e) {
+    throw new UsageError(`--${errorMessage(e).replace(/^params\./, 'params: ')}`);
   }
   return opts;
 }
@@ -91,8 +101,7 @@ export interface RunOne {
 
 export function runOne(deps: EngineDeps, specPath: string, imagePath: string, opts: EstimateOptions, truthPath?: string, overlayPath?: string): RunOne {
   const spec = readSpec(specPath);
-  if (!existsSync(imagePath)) throw new UsageError(`image not found: ${imagePath}`);
-  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(imagePath)));
+  const photo = decodePhoto(deps.core, new Uint8Array(readBytes(imagePath, 'image')));
   const { result } = estimateHarness(deps, photo, spec, opts);
   if (spec.image === undefined) result.image = basename(imagePath);
   let score: ImageScore | undefined;
@@ -108,41 +117,77 @@ export function runOne(deps: EngineDeps, specPath: string, imagePath: string, op
       drawPolyline(rgb, photo.width, photo.height, c.polyline, contrasting(col), r + 1.5);
       drawPolyline(rgb, photo.width, photo.height, c.polyline, col, r);
     }
-    writeFileSync(overlayPath, deps.core.encode_png(photo.width, photo.height, rgb));
+    writeFileAtomic(overlayPath, deps.core.encode_png(photo.width, photo.height, rgb));
   }
   return score ? { result, score } : { result };
 }
 
 function writeResult(path: string, result: ResultFile) {
-  mkdirSync(dirname(path), { recursive: true });
-  writeFileSync(path, JSON.stringify(result, null, 1) + '\n');
+  writeFileAtomic(path, JSON.stringify(result, null, 1) + '\n');
 }
 
-/** Every `*.harness.json` in `dir` whose image exists beside it. */
-export function findJobs(dir: string): { spec: string; image: string; truth?: string; name: string }[] {
+export interface Job {
+  spec: string;
+  image: string;
+  truth?: string;
+  name: string;
+  /** Why this job cannot run (reported on its line; the batch goes on). */
+  problem?: string;
+}
+
+/** Every `*.harness.json` in `dir` with its image: the one its `image` field names (inside
+ *  `dir` only), else the photo of the same name beside it. */
+export function findJobs(dir: string): Job[] {
   if (!existsSync(dir) || !statSync(dir).isDirectory()) throw new UsageError(`--batch needs a folder, got ${dir}`);
   const files = readdirSync(dir);
-  const jobs = [];
+  const jobs: Job[] = [];
   for (const f of files.filter((f) => f.endsWith('.harness.json')).sort()) {
     const name = f.slice(0, -'.harness.json'.length);
-    let image = files.find((g) => g !== f && g.startsWith(name + '.') && /\.(jpe?g|png|webp)$/i.test(g));
+    const sameName = files.find((g) => g !== f && g.startsWith(name + '.') && /\.(jpe?g|png|webp)$/i.test(g));
+    let declared: unknown;
     try {
-      const declared = (JSON.parse(readFileSync(join(dir, f), 'utf8')) as { image?: unknown }).image;
-      if (typeof declared === 'string' && existsSync(join(dir, declared))) image = declared;
+      declared = (JSON.parse(readFileSync(join(dir, f), 'utf8').replace(/^\uFEFF/, '')) as { image?: unknown }).image;
     } catch {
       /* reported when the spec is read */
     }
     const truth = files.includes(`${name}.truth.json`) ? join(dir, `${name}.truth.json`) : undefined;
-    jobs.push({ spec: join(dir, f), image: image ? join(dir, image) : join(dir, `${name}.(jpg|png|webp)`), name, ...(truth ? { truth } : {}) });
+    const job: Job = { spec: join(dir, f), image: sameName ? join(dir, sameName) : join(dir, `${name}.(jpg|png|webp)`), name, ...(truth ? { truth } : {}) };
+    if (typeof declared === 'string' && declared !== '') {
+      job.image = join(dir, declared);
+      if (!insideFolder(dir, job.image)) job.problem = `image: "${declared}" is outside the batch folder; a batch reads only the folder's own files`;
+      else if (!existsSync(job.image)) job.problem = `image not found: ${job.image} (named by the spec's image field)`;
+    } else if (!sameName) job.problem = `image not found: no ${name}.jpg, .jpeg, .png or .webp beside ${f}, and the spec names no image`;
+    jobs.push(job);
   }
   return jobs;
 }
 
-export async function main(argv: string[], log: (s: string) => void = console.log, logErr: (s: string) => void = console.error): Promise<number> {
+/** The options that take a value: `--px-per-d -4` passes "-4" to be refused by range, not
+ *  read as an unknown flag. */
+const VALUE_OPTIONS = ['spec', 'image', 'out', 'batch', 'out-dir', 'algorithm', 'px-per-d', 'canny', 'refine', 'params', 'score', 'overlay'];
+
+function joinNegativeValues(argv: string[]): string[] {
+  const out: string[] = [];
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i]!;
+    const next = argv[i + 1];
+    if (VALUE_OPTIONS.includes(a.replace(/^--/, '')) && a.startsWith('--') && next !== undefined && /^-[\d.]/.test(next)) {
+      out.push(`${a}=${next}`);
+      i++;
+    } else out.push(a);
+  }
+  return out;
+}
+
+export async function main(argv: string[], rawLog: (s: string) => void = console.log, rawLogErr: (s: string) => void = console.error): Promise<number> {
+  // Every printed line is one terminal line: ids, labels and file names from the user's
+  // files cannot move the cursor, colour the terminal or start a forged line.
+  const log = (s: string) => s.split('\n').forEach((l) => rawLog(terminalLine(l)));
+  const logErr = (s: string) => s.split('\n').forEach((l) => rawLogErr(terminalLine(l)));
   let values: Record<string, unknown>;
   try {
     ({ values } = parseArgs({
-      args: argv,
+      args: joinNegativeValues(argv),
       options: {
         spec: { type: 'string' },
         image: { type: 'string' },
@@ -186,8 +231,11 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
       for (const [i, job] of jobs.entries()) {
         const prefix = `[${i + 1}/${jobs.length}] ${job.name}:`;
         try {
+          if (job.problem) throw new UsageError(job.problem);
+          const out = join(outDir, `${job.name}.result.json`);
+          refuseOverwritingInputs([['result', out]], [['spec', job.spec], ['image', job.image], ...(job.truth ? [['truth', job.truth] as [string, string]] : [])]);
           const r = runOne(deps, job.spec, job.image, opts, job.truth);
-          writeResult(join(outDir, `${job.name}.result.json`), r.result);
+          writeResult(out, r.result);
           if (r.score) {
             correct += r.score.correct;
             scored += r.score.scored;
@@ -195,7 +243,7 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
           log(`${prefix} ${summaryLine(r.result, r.score)}`);
         } catch (e) {
           failed++;
-          log(`${prefix} error: ${(e as Error).message}`);
+          log(`${prefix} error: ${errorMessage(e)}`);
         }
       }
       const acc = scored ? `; ${correct}/${scored} cables correct` : '';
@@ -203,6 +251,11 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
       return failed ? 1 : 0;
     }
     if (!values.spec || !values.image || !values.out) throw new UsageError(`--spec, --image and --out are required\n${USAGE}`);
+    const inputs: [string, string][] = [['--spec', values.spec as string], ['--image', values.image as string]];
+    if (values.score) inputs.push(['--score', values.score as string]);
+    const outputs: [string, string][] = [['--out', values.out as string]];
+    if (values.overlay) outputs.push(['--overlay', values.overlay as string]);
+    refuseOverwritingInputs(outputs, inputs);
     const deps = await loadEngine();
     const r = runOne(deps, values.spec as string, values.image as string, opts, values.score as string | undefined, values.overlay as string | undefined);
     writeResult(values.out as string, r.result);
@@ -215,7 +268,7 @@ export async function main(argv: string[], log: (s: string) => void = console.lo
     log(`${values.out}: ${summaryLine(r.result, r.score)}`);
     return 0;
   } catch (e) {
-    logErr(`error: ${(e as Error).message}`);
+    logErr(`error: ${errorMessage(e)}`);
     return e instanceof UsageError ? 2 : 1;
   }
 }

@@ -3,8 +3,13 @@
 
 import { createServer, type Server } from 'node:http';
 import { readFile, stat } from 'node:fs/promises';
-import { extname, join, normalize, resolve } from 'node:path';
+import { basename, extname, join, normalize, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { insideFolder } from './files.ts';
+import { PAGE_CSP, SECURITY_HEADERS, WORKER_CSP } from '../security/policy.ts';
+
+/** The built worker's file name (vite: assets/worker-[hash].js). */
+const isWorkerScript = (file: string) => /^worker-[\w-]+\.js$/.test(basename(file));
 
 const TYPES: Record<string, string> = {
   '.html': 'text/html; charset=utf-8',
@@ -27,18 +32,29 @@ export function serveDirectory(root: string, port = 0, host = '127.0.0.1'): Prom
   const base = resolve(root);
   const server: Server = createServer(async (req, res) => {
     try {
-      const path = decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname);
-      let file = normalize(join(base, path));
-      if (!file.startsWith(base)) {
-        res.writeHead(403).end('forbidden');
+      if (req.method !== 'GET' && req.method !== 'HEAD') {
+        res.writeHead(405, { allow: 'GET, HEAD', 'content-type': 'text/plain', ...SECURITY_HEADERS }).end('method not allowed');
         return;
       }
+      const path = decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname);
+      let file = normalize(join(base, path));
+      // Containment by path segments after symlinks: `/..%2fdist-x/` is not inside `dist`.
+      if (path.includes('\0') || (file !== base && !insideFolder(base, file))) {
+        res.writeHead(403, { 'content-type': 'text/plain', ...SECURITY_HEADERS }).end('forbidden');
+        return;
+      }
+      // A folder is served as its index.html or not at all: no listings.
       if ((await stat(file).catch(() => null))?.isDirectory()) file = join(file, 'index.html');
       const body = await readFile(file);
-      res.writeHead(200, { 'content-type': TYPES[extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-cache' });
-      res.end(body);
+      res.writeHead(200, {
+        'content-type': TYPES[extname(file)] ?? 'application/octet-stream',
+        'cache-control': 'no-cache',
+        'content-security-policy': isWorkerScript(file) ? WORKER_CSP : PAGE_CSP,
+        ...SECURITY_HEADERS,
+      });
+      res.end(req.method === 'HEAD' ? undefined : body);
     } catch {
-      res.writeHead(404, { 'content-type': 'text/plain' }).end('not found');
+      res.writeHead(404, { 'content-type': 'text/plain', ...SECURITY_HEADERS }).end('not found');
     }
   });
   return new Promise((resolveServer, reject) => {

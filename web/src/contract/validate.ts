@@ -83,6 +83,9 @@ export function validateHarnessSpec(x: unknown): HarnessSpec {
   if (d > width) throw new ContractError('cable_diameter_mm', `${d} mm is wider than the connector (${width} mm)`);
   if (!Array.isArray(x.cables) || x.cables.length === 0) throw new ContractError('cables', 'must list at least one cable');
   const cables = x.cables.map(cable);
+  // Side by side at the connector edge, n cables take n·D of its width (Section 3.1's geometry).
+  if (cables.length * d > width * (1 + 1e-9))
+    throw new ContractError('cables', `${cables.length} cables of ${d} mm need ${+(cables.length * d).toFixed(3)} mm side by side, more than the connector's ${width} mm (check cable_diameter_mm and connector.width_mm)`);
   const seen = new Set<string>();
   cables.forEach((c, i) => {
     if (seen.has(c.id)) throw new ContractError(`cables[${i}].id`, `"${c.id}" is used twice`);
@@ -168,7 +171,8 @@ export function validateResult(x: unknown): ResultFile {
 /** Parses JSON text, naming the file in the error. */
 export function parseJson(text: string, what: string): unknown {
   try {
-    return JSON.parse(text);
+    // A byte-order mark is how some editors start UTF-8 files; it is not part of the JSON.
+    return JSON.parse(text.charCodeAt(0) === 0xfeff ? text.slice(1) : text);
   } catch (e) {
     throw new ContractError(what, `is not valid JSON (${(e as Error).message})`);
   }

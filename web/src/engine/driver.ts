@@ -11,7 +11,7 @@ import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, P
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
-  decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; take_rgb(): Uint8Array; free(): void };
+  decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }
 
@@ -37,6 +37,8 @@ export interface Photo {
   /** Interleaved RGB in the displayed frame (EXIF orientation applied). */
   rgb: Uint8Array;
   orientation: number;
+  /** The file broke its format's rules in a way the decoder read past (`decode.rs`). */
+  irregularity?: string;
 }
 
 export type Algorithm = 'fwp' | 'bwp';
@@ -102,17 +104,89 @@ export class CancelledError extends Error {
 /** Photos above this many pixels are refused before decoding work is done on them. */
 export const MAX_PIXELS = 50_000_000;
 
+/** The largest resized photo and working frame planned (pixels): opencv.js holds a few
+ *  bytes per pixel of each in 32-bit WebAssembly memory; the frames of every photo in the
+ *  synthetic sets and the real photos stay under 2 megapixels at 8 px/D. */
+export const MAX_WORKING_PIXELS = 25_000_000;
+
+/** Narrowest cable that can be followed, original pixels: under one pixel it is no longer
+ *  a region of colour with two edges (Algorithm 1 needs both). */
+export const MIN_CABLE_PX = 1;
+
+/** A photo whose pixels' chroma (max − min channel) stays under this at its 99th
+ *  percentile carries no colour to segment by (Algorithm 1 compares colours). */
+export const GRAY_CHROMA = 12;
+
+/** One sentence from anything thrown: opencv.js throws numbers (an exception pointer),
+ *  wasm-bindgen may throw strings. Never "undefined". */
+export function errorMessage(e: unknown): string {
+  if (e instanceof Error) return e.message || e.name;
+  if (typeof e === 'string') return e || 'an empty error';
+  if (typeof e === 'number') return `an internal error in the image library (code ${e})`;
+  try {
+    return `an unexpected error (${JSON.stringify(e) ?? String(e)})`;
+  } catch {
+    return 'an unexpected error';
+  }
+}
+
 /** Decodes JPEG, PNG or WebP bytes (EXIF orientation applied) in the WASM core. */
 export function decodePhoto(core: CoreModule, bytes: Uint8Array): Photo {
   let decoded;
   try {
     decoded = core.decode_image(bytes);
   } catch (e) {
-    throw new Error(`cannot decode the image: ${(e as Error).message}`);
+    throw new Error(`cannot decode the image: ${errorMessage(e)}`);
   }
-  const photo = { width: decoded.width, height: decoded.height, orientation: decoded.orientation, rgb: decoded.take_rgb() };
+  const irregularity = decoded.irregularity;
+  const photo: Photo = { width: decoded.width, height: decoded.height, orientation: decoded.orientation, rgb: decoded.take_rgb() };
+  if (irregularity) photo.irregularity = irregularity;
   decoded.free();
   return photo;
+}
+
+/** The 99th percentile of the photo's chroma, over a sample of at most ~100 000 pixels. */
+export function chromaP99(rgb: Uint8Array): number {
+  const n = rgb.length / 3;
+  const step = Math.max(1, Math.floor(n / 100_000));
+  const hist = new Uint32Array(256);
+  let count = 0;
+  for (let i = 0; i < n; i += step) {
+    const [r, g, b] = [rgb[3 * i]!, rgb[3 * i + 1]!, rgb[3 * i + 2]!];
+    hist[Math.max(r, g, b) - Math.min(r, g, b)]!++;
+    count++;
+  }
+  let seen = 0;
+  for (let c = 0; c < 256; c++) {
+    seen += hist[c]!;
+    if (seen >= 0.99 * count) return c;
+  }
+  return 255;
+}
+
+/**
+ * Plausibility before work: what makes the planned estimation impossible is refused with
+ * the field to change, before opencv.js allocates anything.
+ */
+export function checkPlan(spec: HarnessSpec, plan: FramePlan, width: number, targets: number): void {
+  if (targets === 0) throw new ContractError('exclude', `excludes all ${spec.cables.length} cables: there is nothing to estimate`);
+  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
+  const edgePx = Math.hypot(b[0] - a[0], b[1] - a[1]);
+  if (!(plan.dPx >= MIN_CABLE_PX))
+    throw new ContractError(
+      'cable_diameter_mm',
+      `${spec.cable_diameter_mm} mm is ${plan.dPx.toPrecision(2)} px in this photo (the connector's ${spec.connector.width_mm} mm span ${edgePx.toFixed(1)} px between the corners), under the ${MIN_CABLE_PX} px a cable needs to be followed; check cable_diameter_mm, connector.width_mm and the corners`,
+    );
+  const mp = (v: Vec2) => (v[0] * v[1]) / 1e6;
+  for (const [what, size] of [['resized photo', plan.resized], ['working frame', plan.size]] as const)
+    if (size[0] * size[1] > MAX_WORKING_PIXELS)
+      throw new ContractError(
+        'px_per_d',
+        `${plan.pxPerD} px/D with cables ${plan.dPx.toFixed(1)} px wide makes a ${size[0]}×${size[1]} ${what} (${mp(size).toFixed(0)} megapixels, the limit is ${MAX_WORKING_PIXELS / 1e6}); lower px/D or check cable_diameter_mm`,
+      );
+  // The cables must have room on their side of the connector (2 D at least).
+  if (plan.size[0] - plan.xConnector < 2 * plan.pxPerD)
+    throw new ContractError('exit_side', `the cables would leave the connector towards the ${plan.size[0] - plan.xConnector < 1 ? 'outside' : 'edge'} of the ${width}-px-wide photo, with no room to follow them; flip exit_side (or swap the corners)`);
 }
 
 export interface IterationDebug {
@@ -240,11 +314,20 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   if (options.algorithm !== 'fwp' && options.algorithm !== 'bwp')
     throw new ContractError('algorithm', `must be fwp or bwp, got ${String(options.algorithm)}`);
   checkSpecAgainstImage(spec, photo.width, photo.height);
+  checkOptions(options);
   const mmpp = mmPerPx(spec);
   const plan = planFrame(spec, photo.width, photo.height, pxPerD);
+  const excluded = new Set(spec.exclude ?? []);
+  const targets = spec.cables.filter((c) => !excluded.has(c.id));
+  checkPlan(spec, plan, photo.width, targets.length);
   const notices: string[] = [];
   if (plan.dPx < pxPerD)
     notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
+  if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
+  const chroma = chromaP99(photo.rgb);
+  const colourful = targets.some((c) => Math.max(...c.color_rgb) - Math.min(...c.color_rgb) > 2 * GRAY_CHROMA);
+  if (chroma < GRAY_CHROMA && colourful)
+    notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
 
   const tPre = performance.now();
   const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
@@ -265,8 +348,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
   const toOriginal = invertAffine(plan.toWorking);
-  const excluded = new Set(spec.exclude ?? []);
-  const targets = spec.cables.filter((c) => !excluded.has(c.id));
   const cables: CableResult[] = [];
   const debugCables: CableDebug[] = [];
   const tCables = performance.now();
@@ -296,7 +377,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         estimates.set(c.id, est);
         options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: est.status, iterations: est.iterations.length });
       } catch (e) {
-        failures.set(c.id, (e as Error).message);
+        failures.set(c.id, errorMessage(e));
         options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: 'failed', iterations: 0 });
       }
       elapsed.set(c.id, performance.now() - tc);
@@ -321,7 +402,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     cables.push({
       id: c.id,
       label: c.label,
-      status: est.status,
+      // An irregular photo's curves cannot be vouched for.
+      status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
       polyline: est.status === 'failed' ? [] : polyline.map(round3),
       iterations: est.iterations.length,
       problems: est.problems,
@@ -357,6 +439,35 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const out: EstimateOutput = { result };
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
   return out;
+}
+
+/** Ranges an option override must lie in, whoever sets it (command line, app, caller). */
+export const PARAM_RANGES: Record<keyof IterationSummary['params'], [number, number, string]> = {
+  thr1: [1, 255, 'a colour distance per channel, 1–255'],
+  thr2: [1, 20, 'a ratio of colour distances, 1–20'],
+  thr3: [0.05, 20, 'an edge dilation in px/D units, 0.05–20'],
+  ws_depth: [1, 64, 'a window depth in working pixels, 1–64'],
+  ws_half_height: [1, 64, 'a window half-height in working pixels, 1–64'],
+  mpc_max: [1, 1000, 'a count of consecutive misses, 1–1000'],
+  mp_max: [1, 1000, 'a count of misses, 1–1000'],
+};
+
+/** Canny hysteresis thresholds are gradient magnitudes (L2, 3×3 Sobel of 8-bit colour):
+ *  above 4·255·√2 ≈ 1443 nothing is an edge. */
+export const CANNY_MAX = 1443;
+
+/** Refuses option overrides outside their ranges, naming the option. */
+export function checkOptions(options: Pick<EstimateOptions, 'params' | 'canny'>): void {
+  for (const [k, v] of Object.entries(options.params ?? {})) {
+    const range = PARAM_RANGES[k as keyof typeof PARAM_RANGES];
+    if (!range) throw new ContractError(`params.${k}`, `is not a parameter (known: ${Object.keys(PARAM_RANGES).join(', ')})`);
+    if (typeof v !== 'number' || !Number.isFinite(v) || v < range[0] || v > range[1]) throw new ContractError(`params.${k}`, `must be ${range[2]}, got ${String(v)}`);
+  }
+  if (options.canny) {
+    const { low, high } = options.canny;
+    if (!(Number.isFinite(low) && Number.isFinite(high) && low > 0 && low <= high && high <= CANNY_MAX))
+      throw new ContractError('canny', `needs 0 < low ≤ high ≤ ${CANNY_MAX}, got ${low}, ${high}`);
+  }
 }
 
 /** The core's initial parameters (wasm-core/src/params.rs), for partial overrides. */
