@@ -68,7 +68,12 @@ pub fn decode(bytes: &[u8]) -> Result<DecodedImage, String> {
         ImageFormat::WebP => "WebP",
         _ => return Err("not an image this app reads (JPEG, PNG or WebP expected)".into()),
     };
-    // The size is checked from the header alone, before any decoder allocates for it.
+    // The size is checked from the header alone, before any decoder allocates for it (the
+    // png crate refuses a huge IHDR with its own "memory limit" while building the decoder).
+    if format == ImageFormat::Png && bytes.len() >= 24 && &bytes[12..16] == b"IHDR" {
+        let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        check_size(be(16), be(20))?;
+    }
     reader.no_limits();
     let mut decoder = reader.into_decoder().map_err(|e| damaged(name, &e.to_string()))?;
     let (w, h) = decoder.dimensions();

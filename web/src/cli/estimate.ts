@@ -6,7 +6,7 @@
 // output ever replaces an input, and every output appears whole or not at all.
 
 import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { basename, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
@@ -17,7 +17,15 @@ import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
 import { fsMessage, insideFolder, refuseOverwritingInputs, terminalLine, writeFileAtomic } from './files.ts';
 
-export class UsageError extends Error {}
+export class UsageError extends Error {
+  constructor(
+    message: string,
+    /** Print the usage text after the message. */
+    readonly withUsage = false,
+  ) {
+    super(message);
+  }
+}
 
 const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
@@ -153,7 +161,7 @@ export function findJobs(dir: string): Job[] {
     const truth = files.includes(`${name}.truth.json`) ? join(dir, `${name}.truth.json`) : undefined;
     const job: Job = { spec: join(dir, f), image: sameName ? join(dir, sameName) : join(dir, `${name}.(jpg|png|webp)`), name, ...(truth ? { truth } : {}) };
     if (typeof declared === 'string' && declared !== '') {
-      job.image = join(dir, declared);
+      job.image = resolve(dir, declared);
       if (!insideFolder(dir, job.image)) job.problem = `image: "${declared}" is outside the batch folder; a batch reads only the folder's own files`;
       else if (!existsSync(job.image)) job.problem = `image not found: ${job.image} (named by the spec's image field)`;
     } else if (!sameName) job.problem = `image not found: no ${name}.jpg, .jpeg, .png or .webp beside ${f}, and the spec names no image`;
@@ -181,9 +189,11 @@ function joinNegativeValues(argv: string[]): string[] {
 
 export async function main(argv: string[], rawLog: (s: string) => void = console.log, rawLogErr: (s: string) => void = console.error): Promise<number> {
   // Every printed line is one terminal line: ids, labels and file names from the user's
-  // files cannot move the cursor, colour the terminal or start a forged line.
-  const log = (s: string) => s.split('\n').forEach((l) => rawLog(terminalLine(l)));
-  const logErr = (s: string) => s.split('\n').forEach((l) => rawLogErr(terminalLine(l)));
+  // files cannot move the cursor, colour the terminal or start a forged line. Only the
+  // usage text, which is ours, spans lines.
+  const log = (s: string) => rawLog(terminalLine(s));
+  const logErr = (s: string) => rawLogErr(terminalLine(s));
+  const usage = (print: (s: string) => void) => USAGE.split('\n').forEach((l) => print(l));
   let values: Record<string, unknown>;
   try {
     ({ values } = parseArgs({
@@ -209,11 +219,12 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
       strict: true,
     }));
   } catch (e) {
-    logErr(`error: ${(e as Error).message}\n${USAGE}`);
+    logErr(`error: ${errorMessage(e)}`);
+    usage(rawLogErr);
     return 2;
   }
   if (values.help) {
-    log(USAGE);
+    usage(rawLog);
     return 0;
   }
   try {
@@ -250,7 +261,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
       log(`done: ${jobs.length - failed}/${jobs.length} images estimated in ${((performance.now() - t0) / 1000).toFixed(1)} s${acc}`);
       return failed ? 1 : 0;
     }
-    if (!values.spec || !values.image || !values.out) throw new UsageError(`--spec, --image and --out are required\n${USAGE}`);
+    if (!values.spec || !values.image || !values.out) throw new UsageError('--spec, --image and --out are required', true);
     const inputs: [string, string][] = [['--spec', values.spec as string], ['--image', values.image as string]];
     if (values.score) inputs.push(['--score', values.score as string]);
     const outputs: [string, string][] = [['--out', values.out as string]];
@@ -269,6 +280,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
     return 0;
   } catch (e) {
     logErr(`error: ${errorMessage(e)}`);
+    if (e instanceof UsageError && e.withUsage) usage(rawLogErr);
     return e instanceof UsageError ? 2 : 1;
   }
 }

@@ -34,11 +34,12 @@ function realish(path: string): string {
   return parent === abs ? abs : join(realish(parent), basename(abs));
 }
 
-/** Whether `path` lies inside `folder`, by path segments (not by string prefix: `dist-x`
- *  is not inside `dist`), after symlinks. */
-export function insideFolder(folder: string, path: string): boolean {
+/** Whether `path` lies inside `folder` (or is it, with `orItself`), by path segments (not
+ *  by string prefix: `dist-x` is not inside `dist`), after symlinks. */
+export function insideFolder(folder: string, path: string, orItself = false): boolean {
   const rel = relative(realish(folder), realish(path));
-  return rel !== '' && !isAbsolute(rel) && rel.split(sep)[0] !== '..';
+  if (rel === '') return orItself;
+  return !isAbsolute(rel) && rel.split(sep)[0] !== '..';
 }
 
 /** Refuses outputs that resolve to an input, to each other, or to a folder. */

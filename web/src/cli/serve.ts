@@ -39,7 +39,7 @@ export function serveDirectory(root: string, port = 0, host = '127.0.0.1'): Prom
       const path = decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname);
       let file = normalize(join(base, path));
       // Containment by path segments after symlinks: `/..%2fdist-x/` is not inside `dist`.
-      if (path.includes('\0') || (file !== base && !insideFolder(base, file))) {
+      if (path.includes('\0') || !insideFolder(base, file, true)) {
         res.writeHead(403, { 'content-type': 'text/plain', ...SECURITY_HEADERS }).end('forbidden');
         return;
       }
