@@ -267,6 +267,71 @@ describe('browser app', () => {
     await context.close();
   });
 
+  it('a spec full of markup and script in every text field: nothing runs, the text shows as typed, after a reload too', async () => {
+    const { context, page, errors } = await newPage();
+    const violations: string[] = [];
+    page.on('console', (m) => /Content.Security.Policy|Refused to/i.test(m.text()) && violations.push(m.text()));
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    const payloads = [
+      '"><img src=x onerror="window.__pwned=1">',
+      '<script>window.__pwned=2</script>',
+      "'><svg onload=window.__pwned=3>",
+      '${window.__pwned=4}&amp;<b>bold</b>',
+    ];
+    const hostile: HarnessSpec = {
+      ...demoSpec,
+      image: '<img src=x onerror=window.__pwned=5>.png',
+      cables: demoSpec.cables.map((c, i) => ({ ...c, id: `${payloads[i % payloads.length]}#${i}`, label: payloads[(i + 1) % payloads.length]! })),
+    };
+    await page.getByTestId('spec-input').setInputFiles({ name: '<i>spec</i>.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(hostile)) });
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('<i>spec</i>.json: 10 cables loaded');
+    await page.getByTestId('run').click();
+    // The rows' status fills in once the result for these ids is in.
+    await expect.poll(() => page.getByTestId('cable-status').first().textContent(), { timeout: 90_000, interval: 200 }).toMatch(/ok|uncertain|failed/);
+    await page.getByTestId('cable-row').nth(1).click({ position: { x: 5, y: 5 } });
+    const check = async () => {
+      // No payload became an element, an attribute outside its value, or ran.
+      expect(await page.evaluate(() => (window as unknown as { __pwned?: number }).__pwned)).toBeUndefined();
+      expect(await page.locator('img, svg, script:not([src]), [onerror], [onload], i').count()).toBe(0);
+      const labels = await page.getByTestId('cable-label').evaluateAll((els) => els.map((e) => (e as HTMLInputElement).value));
+      expect(labels).toEqual(hostile.cables.map((c) => c.label));
+    };
+    await check();
+    expect(await page.getByTestId('details').textContent()).toContain(`(${hostile.cables[1]!.id})`);
+    // The session (spec kept in IndexedDB) comes back after a reload and still runs nothing.
+    await page.waitForTimeout(500);
+    await page.reload();
+    await expect.poll(() => page.getByTestId('cable-row').count(), WAIT).toBe(hostile.cables.length);
+    await check();
+    await page.screenshot({ path: `${SHOTS}/hostile-spec.png` });
+    expect(violations, 'nothing even tried to run').toEqual([]);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('a truncated photo is refused and leaves the photo, the annotation and the result as they were', async () => {
+    const { context, page } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    const specBefore = await downloadText(page, 'save-spec');
+    const resultBefore = await downloadText(page, 'export-json');
+    const core = await loadCore();
+    const demo = decodePhoto(core, new Uint8Array(readFileSync(DEMO_PNG)));
+    const jpeg = (core as unknown as { encode_jpeg(w: number, h: number, rgb: Uint8Array, q: number): Uint8Array }).encode_jpeg(demo.width, demo.height, demo.rgb, 90);
+    await page.getByTestId('image-input').setInputFiles({ name: 'cut.jpg', mimeType: 'image/jpeg', buffer: Buffer.from(jpeg.subarray(0, jpeg.length >> 1)) });
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/cut\.jpg: cannot decode the image: the JPEG file is truncated/);
+    expect(await downloadText(page, 'save-spec')).toBe(specBefore);
+    expect(await downloadText(page, 'export-json')).toBe(resultBefore);
+    // The engine still holds the demo photo: running again gives the same result.
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    expect(comparable(JSON.parse(await downloadText(page, 'export-json')) as ResultFile)).toEqual(comparable(JSON.parse(resultBefore) as ResultFile));
+    await context.close();
+  });
+
   it('stays responsive during a long estimation of a 12-megapixel photo, and cancels', async () => {
     const dir = mkdtempSync(join(tmpdir(), 'dlo-e2e-big-'));
     const files = await writeScene(dir, 'big', { seed: 5, width: 4000, height: 3000, n_cables: 11, px_per_mm: 9, background: 'marbled', clutter: 3 }, 90);

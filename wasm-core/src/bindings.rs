@@ -3,8 +3,7 @@
 
 use crate::geometry::Point;
 use crate::pipeline::{
-    estimate_cable_observed, share_near, shared_run, CableRequest, Cache, EngineSettings, SHARED_SHARE,
-    SHARED_TOLERANCE_D,
+    estimate_cable_observed, share_near, shared_run, Cache, EngineSettings, SHARED_SHARE, SHARED_TOLERANCE_D,
 };
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
@@ -110,30 +109,15 @@ impl Engine {
         x_min: u32,
         settings_json: &str,
     ) -> Result<Engine, JsError> {
-        let (w, h) = (width as usize, height as usize);
-        if w < 2 || h < 2 {
-            return Err(err(format!("the working image is {w}×{h} px, too small to analyse")));
-        }
-        if rgb.len() != w * h * 3 || edge_dist.len() != w * h || !(valid.is_empty() || valid.len() == w * h) {
-            return Err(err("engine input buffers do not match the image size"));
-        }
-        let settings: EngineSettings =
-            serde_json::from_str(settings_json).map_err(|e| err(format!("engine settings: {e}")))?;
-        if !(settings.px_per_d.is_finite() && settings.px_per_d > 0.0 && settings.px_per_mm > 0.0) {
-            return Err(err("engine settings: px_per_d and px_per_mm must be positive"));
-        }
-        let valid = (!valid.is_empty()).then(|| valid.iter().map(|&v| v != 0).collect());
-        let frame = Frame { width: w, height: h, rgb, edge_dist, valid, x_min: (x_min as usize).min(w - 1) };
+        let frame = crate::requests::frame_from_parts(width, height, rgb, edge_dist, valid, x_min).map_err(err)?;
+        let settings = crate::requests::parse_settings(settings_json).map_err(err)?;
         Ok(Engine { frame, settings, cache: Cache::default() })
     }
 
     /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
     /// told about each critique iteration as it ends.
     pub fn estimate_cable(&mut self, cable_json: &str, progress: Option<IterationSink>) -> Result<String, JsError> {
-        let cable: CableRequest = serde_json::from_str(cable_json).map_err(|e| err(format!("cable request: {e}")))?;
-        if !(cable.start[0].is_finite() && cable.start[1].is_finite()) {
-            return Err(err(format!("cable {}: start point is not finite", cable.id)));
-        }
+        let cable = crate::requests::parse_cable_request(cable_json).map_err(err)?;
         let mut report = |r: &crate::pipeline::IterationRecord| {
             if let Some(sink) = &progress {
                 // The names the result JSON uses ("P1", "A1.1").

@@ -16,5 +16,6 @@ pub mod mask;
 pub mod params;
 pub mod pipeline;
 pub mod propagation;
+pub mod requests;
 pub mod segmentation;
 pub mod synthetic;
