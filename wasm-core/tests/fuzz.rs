@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 fn cases() -> usize {
-    std::env::var("DLO_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(3_000)
+    std::env::var("DLO_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(2_000)
 }
 
 #[derive(Default)]
@@ -178,10 +178,8 @@ fn fuzz_core_json_entry_points() {
     let counts = Counts::default();
     let started = Instant::now();
     let frame = frame();
-    bolero::check!()
-        .with_type::<(bool, Vec<(u8, u16, u8)>, Vec<(u8, u16, u8)>)>()
-        .with_iterations(cases() / 10)
-        .for_each(|(paper, settings_ops, request_ops)| {
+    bolero::check!().with_type::<(bool, Vec<(u8, u16, u8)>, Vec<(u8, u16, u8)>)>().with_iterations(cases()).for_each(
+        |(paper, settings_ops, request_ops)| {
             let mut settings_json = mutate(SETTINGS, settings_ops);
             if *paper {
                 settings_json = settings_json.replace("true}}", "false}}").replace(":true", ":false");
@@ -203,6 +201,7 @@ fn fuzz_core_json_entry_points() {
                     counts.accepted.fetch_add(1, Relaxed);
                 }
             }
-        });
+        },
+    );
     counts.report("core JSON entry points", started);
 }
