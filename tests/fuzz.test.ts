@@ -45,6 +45,7 @@ function expectSentence(e: unknown): void {
 
 const hostileValue = fc.oneof(
   fc.constantFrom(-1, 0, 1e-9, 1e308, -1e308, 2 ** 53, 0.5, 255, 256, 7000),
+  fc.integer({ min: 0, max: 400 }),
   fc.double({ noNaN: false }),
   fc.string({ maxLength: 12 }),
   fc.constantFrom('', '<img src=x onerror=alert(1)>', '\u001b[31m', '../../etc/passwd', 'left', 'right', '\uFEFF'),
@@ -98,7 +99,7 @@ describe('fuzzing the engine entry points', () => {
   it('mutated specs are refused with a field and a reason, or estimated into a valid result', () => {
     const t = tally();
     fc.assert(
-      fc.property(fc.array(mutation, { minLength: 1, maxLength: 3 }), fc.constantFrom('bwp', 'fwp'), fc.boolean(), (mutations, algorithm, bom) => {
+      fc.property(fc.array(mutation, { minLength: 0, maxLength: 3 }), fc.constantFrom('bwp', 'fwp'), fc.boolean(), (mutations, algorithm, bom) => {
         const s = structuredClone(spec);
         for (const m of mutations) applyMutation(s, m);
         const text = (bom ? '\uFEFF' : '') + JSON.stringify(s);
@@ -172,7 +173,9 @@ describe('fuzzing the command line', () => {
     const flag = fc.constantFrom('--spec', '--image', '--out', '--overlay', '--score', '--px-per-d', '--canny', '--params', '--algorithm', '--no-critique', '--critique', '--enhanced', '--refine', '--batch', '--bogus', '-h');
     const value = fc.constantFrom(files.spec, files.image, files.truth, dir, join(dir, 'out.json'), join(dir, 'o.png'), '-4', '0', '3', '1e308', 'NaN', 'fwp', 'cnn', '{"thr1":1e308}', '{"thr9":1}', '20,60', '1,1e308', '', '\u001b[2J', 'x\nerror: forged');
     await fc.assert(
-      fc.asyncProperty(fc.array(fc.oneof(flag, value), { maxLength: 9 }), async (argv) => {
+      // Half the cases start from a valid command, so the options reach the engine.
+      fc.asyncProperty(fc.boolean(), fc.array(fc.oneof(flag, value), { maxLength: 7 }), async (valid, rest) => {
+        const argv = [...(valid ? ['--spec', files.spec, '--image', files.image, '--out', join(dir, 'out.json')] : []), ...rest];
         for (const [f, bytes] of originals) writeFileSync(f, bytes);
         // The files this command line reads; an output may replace any other file.
         const inputs = argv.flatMap((a, i) => (['--spec', '--image', '--score'].includes(a) && originals.has(argv[i + 1]!) ? [argv[i + 1]!] : []));

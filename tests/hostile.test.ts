@@ -8,7 +8,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { main } from '../web/src/cli/estimate.ts';
-import { insideFolder, terminalLine, writeFileAtomic } from '../web/src/cli/files.ts';
+import { fsMessage, insideFolder, terminalLine, writeFileAtomic } from '../web/src/cli/files.ts';
 import { serveDirectory } from '../web/src/cli/serve.ts';
 import { parseJson, validateHarnessSpec } from '../web/src/contract/validate.ts';
 import { errorMessage, estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
@@ -172,6 +172,7 @@ describe('impossible specs and options are refused before any work', () => {
     ['corners 3 px apart', (s: any) => (s.connector.second_corner = [s.connector.first_corner[0] + 3, s.connector.first_corner[1]]), /cable_diameter_mm: .* px in this photo \(the connector's [\d.]+ mm span 3\.0 px between the corners\)/],
     ['a connector 1e308 mm wide', (s: any) => (s.connector.width_mm = 1e308), /cable_diameter_mm: .* under the 1 px/],
     ['500 cables on a 27 mm connector', (s: any) => ((s.connector.width_mm = 27), (s.cables = Array.from({ length: 500 }, (_, i) => ({ id: `k${i}`, color_rgb: [200, 0, 0] })))), /cables: 500 cables of [\d.]+ mm need [\d.]+ mm side by side, more than the connector's 27 mm/],
+    ['D as wide as the connector', (s: any) => (s.cable_diameter_mm = s.connector.width_mm), /cables: 4 cables of [\d.]+ mm need [\d.]+ mm side by side/],
     ['every cable excluded', (s: any) => (s.exclude = s.cables.map((c: any) => c.id)), /exclude: excludes all 4 cables: there is nothing to estimate/],
     // Corners on the photo's left column, top to bottom, exit "right" (the right-hand normal: −x).
     ['cables leaving off the photo', (s: any) => ((s.connector.first_corner = [1, 100]), (s.connector.second_corner = [1, 300]), (s.exit_side = 'right'), s.cables.forEach((c: any) => delete c.start_px)), /exit_side: the cables would leave the connector towards the outside/],
@@ -199,6 +200,12 @@ describe('impossible specs and options are refused before any work', () => {
     expect(r.err).toEqual([]);
     expect(r.code).toBe(0);
     expect(() => parseJson('\uFEFF{"a":1}', 'x')).not.toThrow();
+  });
+
+  it('file-system errors name the path and the reason in words', () => {
+    expect(fsMessage({ code: 'ENOSPC' }, 'cannot write', '/x/r.json')).toBe('cannot write /x/r.json: the disk is full');
+    expect(fsMessage({ code: 'EISDIR' }, 'cannot read the spec', '/x')).toBe('cannot read the spec /x: it is a folder, not a file');
+    expect(fsMessage({ code: 'EEXIST' }, 'cannot create the folder', '/x')).toMatch(/a file of that name is in the way/);
   });
 
   it('whatever is thrown becomes a sentence', () => {

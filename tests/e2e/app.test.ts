@@ -329,6 +329,11 @@ describe('browser app', () => {
     await page.getByTestId('run').click();
     await waitForResult(page);
     expect(comparable(JSON.parse(await downloadText(page, 'export-json')) as ResultFile)).toEqual(comparable(JSON.parse(resultBefore) as ResultFile));
+    // A diameter no photo can resolve: the message names the field (it once said nothing).
+    await page.getByTestId('diameter-mm').fill('0.01');
+    await page.getByTestId('diameter-mm').press('Enter');
+    await page.getByTestId('run').click();
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/estimation failed: cable_diameter_mm: 0\.01 mm is 0\.0\d+ px in this photo/);
     await context.close();
   });
 

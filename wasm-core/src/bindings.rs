@@ -118,6 +118,7 @@ impl Engine {
     /// told about each critique iteration as it ends.
     pub fn estimate_cable(&mut self, cable_json: &str, progress: Option<IterationSink>) -> Result<String, JsError> {
         let cable = crate::requests::parse_cable_request(cable_json).map_err(err)?;
+        crate::requests::check_request_on_frame(&cable, &self.frame).map_err(err)?;
         let mut report = |r: &crate::pipeline::IterationRecord| {
             if let Some(sink) = &progress {
                 // The names the result JSON uses ("P1", "A1.1").

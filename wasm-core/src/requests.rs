@@ -59,3 +59,16 @@ pub fn parse_cable_request(json: &str) -> Result<CableRequest, String> {
     }
     Ok(c)
 }
+
+/// A request's start must lie on the frame: the driver plans the working frame to hold
+/// every start (`preprocess.ts`, `planFrame`), so one off it is a caller's error, and
+/// propagating from it would run the arithmetic far outside the image (the fuzz target
+/// found a start at x = 1e308 giving a curve of infinities).
+pub fn check_request_on_frame(c: &CableRequest, frame: &Frame) -> Result<(), String> {
+    let [x, y] = c.start;
+    let (w, h) = (frame.width as f64, frame.height as f64);
+    if !(x >= -1.0 && y >= -1.0 && x <= w && y <= h) {
+        return Err(format!("cable {}: start ({x}, {y}) is off the {w}×{h} working frame", c.id));
+    }
+    Ok(())
+}

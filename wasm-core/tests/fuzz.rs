@@ -12,7 +12,7 @@
 
 use dlo_core::decode::{decode, encode_jpeg, encode_png, MAX_PIXELS};
 use dlo_core::pipeline::{estimate_cable_observed, Cache};
-use dlo_core::requests::{frame_from_parts, parse_cable_request, parse_settings};
+use dlo_core::requests::{check_request_on_frame, frame_from_parts, parse_cable_request, parse_settings};
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -188,6 +188,7 @@ fn fuzz_core_json_entry_points() {
             let parsed = counts.time(|| {
                 let s = parse_settings(&settings_json)?;
                 let c = parse_cable_request(&request_json)?;
+                check_request_on_frame(&c, &frame)?;
                 let est = estimate_cable_observed(&frame, &c, &s, &mut Cache::default(), &mut |_| {});
                 Ok::<_, String>(est)
             });
