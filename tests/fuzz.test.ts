@@ -170,12 +170,15 @@ describe('fuzzing the command line', () => {
     const originals = new Map(Object.values(files).map((f) => [f, readFileSync(f)]));
     const hash = (f: string) => createHash('sha256').update(readFileSync(f)).digest('hex');
     const before = new Map([...originals.keys()].map((f) => [f, hash(f)]));
-    const flag = fc.constantFrom('--spec', '--image', '--out', '--overlay', '--score', '--px-per-d', '--canny', '--params', '--algorithm', '--no-critique', '--critique', '--enhanced', '--refine', '--batch', '--bogus', '-h');
-    const value = fc.constantFrom(files.spec, files.image, files.truth, dir, join(dir, 'out.json'), join(dir, 'o.png'), '-4', '0', '3', '1e308', 'NaN', 'fwp', 'cnn', '{"thr1":1e308}', '{"thr9":1}', '20,60', '1,1e308', '', '\u001b[2J', 'x\nerror: forged');
+    const valueFlag = fc.constantFrom('--spec', '--image', '--out', '--overlay', '--score', '--px-per-d', '--canny', '--params', '--algorithm', '--refine', '--batch', '--out-dir');
+    const switchFlag = fc.constantFrom('--no-critique', '--critique', '--enhanced', '--bogus', '-h');
+    const value = fc.constantFrom(files.spec, files.image, files.truth, dir, join(dir, 'out.json'), join(dir, 'o.png'), '-4', '0', '3', '1e308', 'NaN', 'fwp', 'cnn', '{"thr1":1e308}', '{"thr1":70}', '{"thr9":1}', '20,60', '1,1e308', '', '\u001b[2J', 'x\nerror: forged', 'local_fit,nope');
+    // Options as a user types them: a flag with its value, or a switch; half the cases start
+    // from a valid command, so the options reach the engine.
+    const option = fc.oneof(fc.tuple(valueFlag, value), fc.tuple(switchFlag), fc.tuple(value));
     await fc.assert(
-      // Half the cases start from a valid command, so the options reach the engine.
-      fc.asyncProperty(fc.boolean(), fc.array(fc.oneof(flag, value), { maxLength: 7 }), async (valid, rest) => {
-        const argv = [...(valid ? ['--spec', files.spec, '--image', files.image, '--out', join(dir, 'out.json')] : []), ...rest];
+      fc.asyncProperty(fc.boolean(), fc.array(option, { maxLength: 4 }), async (valid, options) => {
+        const argv = [...(valid ? ['--spec', files.spec, '--image', files.image, '--out', join(dir, 'out.json')] : []), ...options.flat()];
         for (const [f, bytes] of originals) writeFileSync(f, bytes);
         // The files this command line reads; an output may replace any other file.
         const inputs = argv.flatMap((a, i) => (['--spec', '--image', '--score'].includes(a) && originals.has(argv[i + 1]!) ? [argv[i + 1]!] : []));
