@@ -5,27 +5,15 @@ import { existsSync, mkdtempSync, readFileSync, writeFileSync, copyFileSync } fr
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { main } from '../web/src/cli/estimate.ts';
 import { validateResult } from '../web/src/contract/validate.ts';
+import { runCli, writeMutatedSpec } from './helpers/cli.ts';
 import { renderScene } from './helpers/scenes.ts';
 
 let dir: string;
 let spec: Record<string, any>;
 
-async function run(args: string[]): Promise<{ code: number; out: string[]; err: string[] }> {
-  const out: string[] = [];
-  const err: string[] = [];
-  const code = await main(args, (s) => out.push(s), (s) => err.push(s));
-  return { code, out, err };
-}
-
-function writeSpec(name: string, mutate: (s: any) => void): string {
-  const s = structuredClone(spec);
-  mutate(s);
-  const p = join(dir, name);
-  writeFileSync(p, JSON.stringify(s));
-  return p;
-}
+const run = runCli;
+const writeSpec = (name: string, mutate: (s: any) => void) => writeMutatedSpec(dir, spec, name, mutate);
 
 beforeAll(async () => {
   dir = mkdtempSync(join(tmpdir(), 'dlo-cli-'));

@@ -7,12 +7,12 @@ import { request } from 'node:http';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { main } from '../web/src/cli/estimate.ts';
 import { fsMessage, insideFolder, terminalLine, writeFileAtomic } from '../web/src/cli/files.ts';
 import { serveDirectory } from '../web/src/cli/serve.ts';
 import { parseJson, validateHarnessSpec } from '../web/src/contract/validate.ts';
 import { errorMessage, estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
+import { runCli, writeMutatedSpec } from './helpers/cli.ts';
 import { renderScene } from './helpers/scenes.ts';
 
 let dir: string;
@@ -24,20 +24,8 @@ let width: number;
 let height: number;
 let rgb: Uint8Array;
 
-async function run(args: string[]): Promise<{ code: number; out: string[]; err: string[] }> {
-  const out: string[] = [];
-  const err: string[] = [];
-  const code = await main(args, (s) => out.push(s), (s) => err.push(s));
-  return { code, out, err };
-}
-
-function writeSpec(name: string, mutate: (s: any) => void): string {
-  const s = structuredClone(spec);
-  mutate(s);
-  const p = join(dir, name);
-  writeFileSync(p, JSON.stringify(s));
-  return p;
-}
+const run = runCli;
+const writeSpec = (name: string, mutate: (s: any) => void) => writeMutatedSpec(dir, spec, name, mutate);
 
 function crc32(bytes: Uint8Array): number {
   let c = ~0;
