@@ -38,6 +38,23 @@ describe('estimate one photo', () => {
     expect(r.out.at(-1)).toMatch(/4 cables: \d ok, \d uncertain, \d failed( \(\d sharing a curve with a cable of their colour\))? in [\d.]+ ms; correct \d\/4/);
   });
 
+  it('runs the full pipeline by default, the paper\'s method with --paper, and switches single refinements off with --without', async () => {
+    const args = (out: string) => ['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', join(dir, out), '--no-critique'];
+    const refinements = (out: string) => JSON.parse(readFileSync(join(dir, out), 'utf8')).refinements as Record<string, boolean>;
+    expect((await run(args('d.json'))).code).toBe(0);
+    expect(Object.values(refinements('d.json')).every(Boolean)).toBe(true);
+    const paper = await run([...args('p.json'), '--paper']);
+    expect(paper.code).toBe(0);
+    expect(paper.out.at(-1)).toMatch(/\(the paper's method\)$/);
+    expect(Object.values(refinements('p.json')).some(Boolean)).toBe(false);
+    expect((await run([...args('w.json'), '--without', 'local_fit,centre_snap'])).code).toBe(0);
+    expect(Object.entries(refinements('w.json')).filter(([, on]) => !on).map(([k]) => k).sort()).toEqual(['centre_snap', 'local_fit']);
+    const bad = await run([...args('x.json'), '--without', 'local_fit,nope']);
+    expect(bad.code).toBe(2);
+    expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: run_candidates, /);
+    expect((await run([...args('x.json'), '--paper', '--without', 'local_fit'])).err[0]).toMatch(/--paper is the paper's method/);
+  });
+
   it('honours --no-critique and --px-per-d', async () => {
     const out = join(dir, 'nc.result.json');
     const r = await run(['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', out, '--no-critique', '--px-per-d', '3']);

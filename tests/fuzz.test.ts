@@ -170,8 +170,8 @@ describe('fuzzing the command line', () => {
     const originals = new Map(Object.values(files).map((f) => [f, readFileSync(f)]));
     const hash = (f: string) => createHash('sha256').update(readFileSync(f)).digest('hex');
     const before = new Map([...originals.keys()].map((f) => [f, hash(f)]));
-    const valueFlag = fc.constantFrom('--spec', '--image', '--out', '--overlay', '--score', '--px-per-d', '--canny', '--params', '--algorithm', '--refine', '--batch', '--out-dir');
-    const switchFlag = fc.constantFrom('--no-critique', '--critique', '--enhanced', '--bogus', '-h');
+    const valueFlag = fc.constantFrom('--spec', '--image', '--out', '--overlay', '--score', '--px-per-d', '--canny', '--params', '--algorithm', '--without', '--batch', '--out-dir');
+    const switchFlag = fc.constantFrom('--no-critique', '--critique', '--paper', '--enhanced', '--bogus', '-h');
     const value = fc.constantFrom(files.spec, files.image, files.truth, dir, join(dir, 'out.json'), join(dir, 'o.png'), '-4', '0', '3', '1e308', 'NaN', 'fwp', 'cnn', '{"thr1":1e308}', '{"thr1":70}', '{"thr9":1}', '20,60', '1,1e308', '', '\u001b[2J', 'x\nerror: forged', 'local_fit,nope');
     // Options as a user types them: a flag with its value, or a switch; half the cases start
     // from a valid command, so the options reach the engine.

@@ -5,7 +5,7 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { runOne } from '../web/src/cli/estimate.ts';
-import { ALL_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, NO_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 
 const REAL = join(import.meta.dirname, '..', '..', 'shared', 'data', 'real');
@@ -43,7 +43,7 @@ describe.skipIf(!present)('shared real photos', () => {
   });
 
   it.each(FLOORS)('$mode $algorithm critique=$critique: at least $floor of 20 cables correct', ({ mode, algorithm, critique, floor }) => {
-    const refinements = mode === 'enhanced' ? ALL_REFINEMENTS : {};
+    const refinements = mode === 'enhanced' ? ALL_REFINEMENTS : NO_REFINEMENTS;
     let correct = 0;
     for (const p of PHOTOS) {
       const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4, refinements }, join(REAL, `${p}.truth.json`));

@@ -7,7 +7,7 @@ import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { ALL_REFINEMENTS, type EngineDeps, type Refinements } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, NO_REFINEMENTS, type EngineDeps, type Refinements } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { estimateAndScore, loadScene, type LoadedScene, type Scored } from './bench/run-set.ts';
 import { REGRESSION, scene } from './bench/set.ts';
@@ -46,7 +46,7 @@ describe('synthetic regression gate', () => {
           algorithm: f.algorithm,
           critique: f.critique,
           pxPerD: 4,
-          ...(f.mode === 'enhanced' ? { refinements: ALL_REFINEMENTS } : {}),
+          refinements: f.mode === 'enhanced' ? ALL_REFINEMENTS : NO_REFINEMENTS,
         });
         correct += score.correct;
         total += score.scored;

@@ -6,11 +6,11 @@ import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
-import { ALL_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, NO_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, enhanced: { type: 'boolean' } } });
-const refinements = values.enhanced ? ALL_REFINEMENTS : {};
+const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' } } });
+const refinements = values.paper ? NO_REFINEMENTS : ALL_REFINEMENTS;
 const runs = Number(values.runs ?? 7);
 const root = join(import.meta.dirname, '..', '..');
 const real = join(root, '..', 'shared', 'data', 'real');
@@ -29,7 +29,7 @@ const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length
 
 const deps = await loadEngine();
 const rows: Record<string, unknown>[] = [];
-console.log(`median of ${runs} runs, ms per harness (decoding excluded), ${values.enhanced ? 'enhanced' : 'paper'} mode; Node ${process.version}`);
+console.log(`median of ${runs} runs, ms per harness (decoding excluded), ${values.paper ? 'paper' : 'default (every refinement)'} mode; Node ${process.version}`);
 console.log(`${'photo'.padEnd(18)} ${'config'.padEnd(6)} px/D  cables  total   preprocess  cables   ratio`);
 for (const p of photos) {
   const spec = validateHarnessSpec(JSON.parse(readFileSync(p.spec, 'utf8')));

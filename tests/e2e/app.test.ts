@@ -119,15 +119,24 @@ describe('browser app', () => {
     // Inspect: selecting a cable shows its status and critique history; debug layers draw.
     await page.getByTestId('cable-row').first().click({ position: { x: 5, y: 5 } });
     await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(fromApp.cables[0]!.status);
-    // The demo's two black cables come out on one curve in paper mode: the details say so.
-    const flagged = fromApp.cables.findIndex((c) => c.shares_curve_with);
-    expect(flagged, 'a cable flagged as sharing its curve').toBeGreaterThanOrEqual(0);
-    expect(await page.getByTestId('cable-row').nth(flagged).getByTestId('cable-shared').count()).toBe(1);
-    expect(await page.getByTestId('cable-shared').count()).toBe(fromApp.cables.filter((c) => c.shares_curve_with).length);
-    await page.getByTestId('cable-row').nth(flagged).click({ position: { x: 5, y: 5 } });
-    await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(`runs on the curve of ${fromApp.cables[flagged]!.shares_curve_with![0]!.id}`);
     for (const layer of ['skeleton', 'windows', 'mask', 'edges']) await page.getByTestId(`layer-${layer}`).check();
     await page.screenshot({ path: `${SHOTS}/demo-layers.png` });
+    expect(fromApp.refinements && Object.values(fromApp.refinements).every(Boolean), 'the full pipeline by default').toBe(true);
+
+    // The paper's method (Advanced): the demo's two black cables come out on one curve, and
+    // the details say so.
+    await page.locator('summary', { hasText: 'Advanced' }).click();
+    await page.getByTestId('paper').check();
+    await page.getByTestId('run').click();
+    await expect.poll(() => page.getByTestId('progress-text').textContent(), { timeout: 90_000, interval: 200 }).toMatch(/the paper's method\)$/);
+    const paper = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(Object.values(paper.refinements ?? {}).some(Boolean)).toBe(false);
+    const flagged = paper.cables.findIndex((c) => c.shares_curve_with);
+    expect(flagged, 'a cable flagged as sharing its curve').toBeGreaterThanOrEqual(0);
+    expect(await page.getByTestId('cable-row').nth(flagged).getByTestId('cable-shared').count()).toBe(1);
+    expect(await page.getByTestId('cable-shared').count()).toBe(paper.cables.filter((c) => c.shares_curve_with).length);
+    await page.getByTestId('cable-row').nth(flagged).click({ position: { x: 5, y: 5 } });
+    await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(`runs on the curve of ${paper.cables[flagged]!.shares_curve_with![0]!.id}`);
     expect(errors).toEqual([]);
     await context.close();
   });
@@ -348,6 +357,10 @@ describe('browser app', () => {
     await expect.poll(() => page.getByTestId('message').textContent(), { timeout: 60_000 }).toContain('4000 × 3000');
     await page.getByTestId('spec-input').setInputFiles(files.harness);
     await page.getByTestId('px-per-d').fill('8');
+    // The paper's method: its critique iterates most, so the run outlasts the checks below
+    // even on a fast machine (the full pipeline can finish before Cancel is clicked).
+    await page.locator('summary', { hasText: 'Advanced' }).click();
+    await page.getByTestId('paper').check();
     await page.getByTestId('run').click();
     await expect.poll(() => page.getByTestId('cancel').isEnabled(), WAIT).toBe(true);
 

@@ -4,7 +4,7 @@
 import type { HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
 import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
 import type { EstimateOutput } from '../engine/driver.ts';
-import { ALL_REFINEMENTS, CancelledError, checkOptions, errorMessage, sharesCurveText } from '../engine/driver.ts';
+import { CancelledError, NO_REFINEMENTS, checkOptions, errorMessage, sharesCurveText } from '../engine/driver.ts';
 import {
   AnnotationHistory,
   addCable,
@@ -321,7 +321,8 @@ interface Settings {
   thr3: number;
   cannyLow: number;
   cannyHigh: number;
-  enhanced: boolean;
+  /** The paper's method instead of the full pipeline. */
+  paper: boolean;
   layers?: Layers;
 }
 
@@ -336,7 +337,7 @@ function readSettings(): Settings {
     thr3: num('thr3'),
     cannyLow: num('canny-low'),
     cannyHigh: num('canny-high'),
-    enhanced: $<HTMLInputElement>('enhanced').checked,
+    paper: $<HTMLInputElement>('paper').checked,
     layers,
   };
 }
@@ -351,7 +352,7 @@ function writeSettings(s: Partial<Settings>): void {
   set('thr3', s.thr3);
   set('canny-low', s.cannyLow);
   set('canny-high', s.cannyHigh);
-  if (s.enhanced !== undefined) $<HTMLInputElement>('enhanced').checked = s.enhanced;
+  if (s.paper !== undefined) $<HTMLInputElement>('paper').checked = s.paper;
   if (s.layers) layers = { ...DEFAULT_LAYERS, ...s.layers };
 }
 
@@ -369,7 +370,7 @@ function workerOptions(s: Settings): WorkerOptions {
     // Only what differs from the defaults is sent, so a default run equals the command line's.
     ...params,
     ...canny,
-    ...(s.enhanced ? { refinements: ALL_REFINEMENTS } : {}),
+    ...(s.paper ? { refinements: NO_REFINEMENTS } : {}),
   };
 }
 
@@ -520,7 +521,7 @@ async function runEstimate(): Promise<void> {
     outputSpec = spec;
     const ok = out.result.cables.filter((c) => c.status === 'ok').length;
     $('result-summary').textContent = `${ok} / ${out.result.cables.length} cables ok`;
-    $('progress-text').textContent = `done in ${out.result.elapsed_ms.toFixed(0)} ms (${options.algorithm.toUpperCase()}${options.critique ? '-C' : ''}, ${options.pxPerD} px/D)`;
+    $('progress-text').textContent = `done in ${out.result.elapsed_ms.toFixed(0)} ms (${options.algorithm.toUpperCase()}${options.critique ? '-C' : ''}, ${options.pxPerD} px/D${options.refinements === NO_REFINEMENTS ? ", the paper's method" : ''})`;
     if (out.result.notices?.length) say(out.result.notices.join('; '));
     setExportsEnabled(true);
   } catch (e) {
@@ -761,7 +762,7 @@ $('cancel').addEventListener('click', () => void engine.cancel());
 $('export-json').addEventListener('click', () => output && download(`${baseName()}.result.json`, resultJson(output.result), 'application/json'));
 $('export-csv').addEventListener('click', () => output && outputSpec && download(`${baseName()}.result.csv`, resultCsv(output.result, outputSpec), 'text/csv'));
 $('export-png').addEventListener('click', () => void exportPng());
-for (const id of ['algorithm', 'critique', 'px-per-d', 'thr1', 'thr2', 'thr3', 'canny-low', 'canny-high', 'enhanced']) $(id).addEventListener('change', persist);
+for (const id of ['algorithm', 'critique', 'px-per-d', 'thr1', 'thr2', 'thr3', 'canny-low', 'canny-high', 'paper']) $(id).addEventListener('change', persist);
 
 window.addEventListener('keydown', (ev) => {
   if ((ev.target as HTMLElement).closest('input,textarea,select')) return;

@@ -11,7 +11,7 @@ import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { ALL_REFINEMENTS, checkOptions, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { checkOptions, NO_REFINEMENTS, withoutRefinements, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
@@ -30,7 +30,8 @@ export class UsageError extends Error {
 const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jpg --out X.result.json
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
          [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
-         [--enhanced | --refine ${Object.keys(ALL_REFINEMENTS).join(',')}]   (changes beyond the paper)
+         [--paper]                      the paper's method (default: the full pipeline, every refinement)
+         [--without a,b]                the full pipeline without some refinements (ablation; names in the README)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readBytes(path: string, what: string): Buffer {
@@ -59,13 +60,14 @@ function options(values: Record<string, unknown>): EstimateOptions {
   if (pxPerD < PX_PER_D_MIN || pxPerD > PX_PER_D_MAX) throw new UsageError(`--px-per-d must be between ${PX_PER_D_MIN} and ${PX_PER_D_MAX}, got ${pxPerD}`);
   if (values.critique && values['no-critique']) throw new UsageError('give --critique or --no-critique, not both');
   const opts: EstimateOptions = { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
-  if (values.enhanced) opts.refinements = { ...ALL_REFINEMENTS };
-  if (values.refine !== undefined) {
-    const known = Object.keys(ALL_REFINEMENTS);
-    opts.refinements = {};
-    for (const r of String(values.refine).split(',').filter(Boolean)) {
-      if (!known.includes(r)) throw new UsageError(`--refine: unknown refinement "${r}" (known: ${known.join(', ')})`);
-      (opts.refinements as Record<string, boolean>)[r] = true;
+  // `--enhanced` is accepted for old scripts: it names what is now the default.
+  if (values.paper && (values.without !== undefined || values.enhanced)) throw new UsageError('--paper is the paper\'s method: give it without --without and --enhanced');
+  if (values.paper) opts.refinements = NO_REFINEMENTS;
+  if (values.without !== undefined) {
+    try {
+      opts.refinements = withoutRefinements(String(values.without).split(',').filter(Boolean));
+    } catch (e) {
+      throw new UsageError(`--${errorMessage(e)}`);
     }
   }
   if (values.canny !== undefined) {
@@ -172,7 +174,7 @@ export function findJobs(dir: string): Job[] {
 
 /** The options that take a value: `--px-per-d -4` passes "-4" to be refused by range, not
  *  read as an unknown flag. */
-const VALUE_OPTIONS = ['spec', 'image', 'out', 'batch', 'out-dir', 'algorithm', 'px-per-d', 'canny', 'refine', 'params', 'score', 'overlay'];
+const VALUE_OPTIONS = ['spec', 'image', 'out', 'batch', 'out-dir', 'algorithm', 'px-per-d', 'canny', 'without', 'params', 'score', 'overlay'];
 
 function joinNegativeValues(argv: string[]): string[] {
   const out: string[] = [];
@@ -210,7 +212,8 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
         'px-per-d': { type: 'string' },
         canny: { type: 'string' },
         enhanced: { type: 'boolean' },
-        refine: { type: 'string' },
+        paper: { type: 'boolean' },
+        without: { type: 'string' },
         params: { type: 'string' },
         score: { type: 'string' },
         overlay: { type: 'string' },
@@ -276,7 +279,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
       log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}`);
     }
     for (const n of r.result.notices ?? []) log(`notice: ${n}`);
-    log(`${values.out}: ${summaryLine(r.result, r.score)}`);
+    log(`${values.out}: ${summaryLine(r.result, r.score)}${opts.refinements === NO_REFINEMENTS ? " (the paper's method)" : ''}`);
     return 0;
   } catch (e) {
     logErr(`error: ${errorMessage(e)}`);

@@ -52,8 +52,9 @@ export interface EstimateOptions {
   canny?: CannySettings;
   /** Overrides of the initial parameters (thr1, thr2, thr3, …). */
   params?: Partial<IterationSummary['params']>;
-  /** Changes beyond the paper (default: none, the paper's method). */
-  refinements?: Partial<Refinements>;
+  /** Changes beyond the paper. Default: every one (the full pipeline, the best measured);
+   *  `NO_REFINEMENTS` is the paper's method. */
+  refinements?: Refinements;
   onProgress?: (p: { done: number; total: number; id: string; status: CableResult['status']; iterations: number }) => void;
   /** After every critique iteration of a cable (problem and action empty when none). */
   onIteration?: (p: { id: string; index: number; iteration: number; problem: string; action: string }) => void;
@@ -91,6 +92,16 @@ export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_ca
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
+
+/** The full pipeline without the named refinements (ablation); unknown names are refused. */
+export function withoutRefinements(names: string[]): Refinements {
+  const out = { ...ALL_REFINEMENTS };
+  for (const n of names) {
+    if (!(n in out)) throw new ContractError('without', `"${n}" is not a refinement (known: ${Object.keys(ALL_REFINEMENTS).join(', ')})`);
+    out[n as keyof Refinements] = false;
+  }
+  return out;
+}
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
 
@@ -343,7 +354,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_starts: spec.cables.map((c) => workingStarts.get(c.id)!),
     debug: options.debug === true,
     initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: { ...NO_REFINEMENTS, ...options.refinements },
+    refinements: options.refinements ?? ALL_REFINEMENTS,
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
@@ -431,7 +442,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     algorithm: options.algorithm,
     critique: options.critique,
     px_per_d: pxPerD,
-    refinements: settings.refinements,
+    refinements: { ...settings.refinements },
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
     timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
     notices,
