@@ -158,8 +158,8 @@ fn points_of(flat: &[f64]) -> Vec<Point> {
     flat.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect()
 }
 
-/// Renders a synthetic harness photo from a JSON config; returns JSON with the PNG
-/// as base64-free byte array omitted: use `synthesize_png` for the bytes.
+/// Renders a synthetic harness photo from a JSON config: its pixels (`rgb`) and its
+/// spec and truth (`description_json`).
 #[wasm_bindgen]
 pub fn synthesize(config_json: &str) -> Result<SyntheticScene, JsError> {
     let cfg: crate::synthetic::SceneConfig =
@@ -186,7 +186,7 @@ impl SyntheticScene {
     pub fn rgb(&self) -> Vec<u8> {
         self.scene.rgb.clone()
     }
-    /// `{ "harness": …, "truth": … }` per ../shared/CONTRACT.md.
+    /// `{ "harness": …, "truth": … }` per docs/CONTRACT.md.
     pub fn description_json(&self) -> Result<String, JsError> {
         serde_json::to_string(&self.scene.description).map_err(err)
     }

@@ -2,7 +2,7 @@
 //! points, is moved across itself onto the centre of its own mask where the mask shows one
 //! cable there, so a fit that cuts a bend or rides one rim of the cable follows its axis.
 
-use crate::geometry::Point;
+use crate::geometry::{polyline_normal, Point};
 use crate::mask::Mask;
 
 /// How far across the curve the mask is looked for, in diameters.
@@ -12,15 +12,6 @@ pub const SNAP_MAX_RUN_D: f64 = 1.5;
 /// Offsets are averaged over this arc length on each side (diameters), so single noisy
 /// pixels do not bend the curve.
 pub const SNAP_SMOOTH_D: f64 = 2.0;
-
-/// Unit normal of the polyline at point `i` (from its neighbours).
-fn normal(pts: &[Point], i: usize) -> Option<(f64, f64)> {
-    let a = pts[i.saturating_sub(1)];
-    let b = pts[(i + 1).min(pts.len() - 1)];
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let len = dx.hypot(dy);
-    (len > 0.0).then(|| (-dy / len, dx / len))
-}
 
 /// The centre offset, along `n` from `p`, of the mask run nearest to `p` within `reach` px,
 /// when that run is at most `max_run` px wide.
@@ -55,7 +46,7 @@ pub fn snap_to_mask_centre(pts: &[Point], mask: &Mask, px_per_d: f64) -> Vec<Poi
     }
     let reach = (SNAP_REACH_D * px_per_d).round() as i64;
     let max_run = SNAP_MAX_RUN_D * px_per_d;
-    let normals: Vec<Option<(f64, f64)>> = (0..pts.len()).map(|i| normal(pts, i)).collect();
+    let normals: Vec<Option<(f64, f64)>> = (0..pts.len()).map(|i| polyline_normal(pts, i, 1)).collect();
     let offsets: Vec<f64> = pts
         .iter()
         .zip(&normals)
@@ -92,7 +83,7 @@ pub fn snap_to_mask_centre(pts: &[Point], mask: &Mask, px_per_d: f64) -> Vec<Poi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::propagation::forward::tests::draw;
+    use crate::test_support::draw;
 
     fn line(y: f64) -> Vec<Point> {
         (0..=50).map(|i| Point::new(10.0 + 2.0 * i as f64, y)).collect()

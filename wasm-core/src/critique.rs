@@ -1,7 +1,7 @@
 //! Self-critique and tuning (Section 3.4, Table 3): detect a problem in an estimate,
 //! pick one corrective action per iteration, cycling through each problem's actions.
 
-use crate::geometry::Point;
+use crate::geometry::{polyline_normal, Point};
 use crate::mask::Mask;
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
@@ -178,9 +178,7 @@ pub fn unsupported_share(mask: &Mask, curve: &[Point]) -> f64 {
     let unsupported = (0..samples.len())
         .filter(|&i| {
             // The normal from the samples two pixels either side: one pixel's step is too coarse.
-            let (a, b) = (samples[i.saturating_sub(2)], samples[(i + 2).min(samples.len() - 1)]);
-            let len = a.dist(b).max(1e-9);
-            let (nx, ny) = (-(b.y - a.y) / len, (b.x - a.x) / len);
+            let (nx, ny) = polyline_normal(&samples, i, 2).unwrap_or((0.0, 0.0));
             let p = samples[i];
             ![0.0, 1.0, -1.0].iter().any(|&t| on(p.x + t * nx, p.y + t * ny))
         })
@@ -191,7 +189,7 @@ pub fn unsupported_share(mask: &Mask, curve: &[Point]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::propagation::forward::tests::draw;
+    use crate::test_support::draw;
 
     fn obs(success: bool) -> Observation {
         Observation {

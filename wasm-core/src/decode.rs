@@ -1,5 +1,5 @@
 //! Photo decoding (JPEG, PNG, WebP) with the EXIF orientation applied, so every
-//! coordinate is in the displayed frame (../shared/CONTRACT.md). The browser and the
+//! coordinate is in the displayed frame (docs/CONTRACT.md). The browser and the
 //! command line both decode here, so they see the same pixels.
 
 use image::metadata::Orientation;
@@ -160,7 +160,6 @@ fn decode_jpeg_checked(bytes: &[u8]) -> Result<(DynamicImage, Option<String>), S
     }
 }
 
-/// Encodes RGB as PNG (the synthetic generator's output).
 /// Interleaved RGB to opaque RGBA (what a canvas `ImageData` holds).
 pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(rgb.len() / 3 * 4);
@@ -170,6 +169,7 @@ pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     out
 }
 
+/// Encodes RGB as PNG (the synthetic generator's output, overlays).
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
     let img = image::RgbImage::from_raw(width, height, rgb.to_vec()).ok_or("RGB buffer does not match the size")?;
     let mut out = Vec::new();

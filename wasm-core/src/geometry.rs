@@ -29,6 +29,15 @@ pub fn polyline_length(points: &[Point]) -> f64 {
 }
 
 /// Direction angle (radians) of the chord from `a` to `b`.
+/// Unit normal of the polyline at point `i`, from the points `span` either side of it
+/// (clamped at the ends); None where they coincide.
+pub fn polyline_normal(pts: &[Point], i: usize, span: usize) -> Option<(f64, f64)> {
+    let (a, b) = (pts[i.saturating_sub(span)], pts[(i + span).min(pts.len() - 1)]);
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len = dx.hypot(dy);
+    (len > 0.0).then(|| (-dy / len, dx / len))
+}
+
 pub fn angle(a: Point, b: Point) -> f64 {
     (b.y - a.y).atan2(b.x - a.x)
 }

@@ -19,3 +19,5 @@ pub mod propagation;
 pub mod requests;
 pub mod segmentation;
 pub mod synthetic;
+#[cfg(test)]
+mod test_support;

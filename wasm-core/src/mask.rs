@@ -36,9 +36,4 @@ impl Mask {
     pub fn count(&self) -> usize {
         self.data.iter().filter(|&&v| v).count()
     }
-
-    #[inline]
-    pub fn contains(&self, x: i64, y: i64) -> bool {
-        x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height
-    }
 }

@@ -4,7 +4,7 @@
 use crate::centring;
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{self, fit_cross_validated, Polynomial};
-use crate::geometry::{polyline_length, segment_dist2, Point, SegmentIndex};
+use crate::geometry::{segment_dist2, Point, SegmentIndex};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::params::{Params, Refinements};
@@ -683,11 +683,6 @@ fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
     all.iter().filter(|&&c| same_color(c, color)).count().max(1)
 }
 
-/// Estimates one cable (Fig. 2), with or without the self-critique.
-pub fn estimate_cable(frame: &Frame, cable: &CableRequest, s: &EngineSettings, cache: &mut Cache) -> CableEstimate {
-    estimate_cable_observed(frame, cable, s, cache, &mut |_| {})
-}
-
 /// `Refinements::support_check`: an estimate with a larger share of its curve unsupported
 /// by its mask is estimated again (our choice on scenes 0–79: 0.1 to 0.25 gained alike, and
 /// the higher the share, the fewer cables pay for a second estimate).
@@ -697,7 +692,7 @@ const SUPPORT_CHECK_SHARE: f64 = 0.25;
 /// two worth most alone on scenes 0–79; A1.1 and A2.1 as well added little and cost time.
 const SUPPORT_CHECK_ACTIONS: [critique::Action; 2] = [critique::Action::A1_2, critique::Action::A2_2];
 
-/// As [`estimate_cable`], telling `on_iteration` about every critique iteration as it ends
+/// Estimates one cable (Fig. 2), with or without the self-critique, telling `on_iteration` about every critique iteration as it ends
 /// (the app shows progress per iteration).
 pub fn estimate_cable_observed(
     frame: &Frame,
@@ -927,12 +922,6 @@ fn estimate_critiqued(
     }
 }
 
-/// Total length of an estimate, working px.
-pub fn estimate_length(e: &CableEstimate) -> f64 {
-    let pts: Vec<Point> = e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect();
-    polyline_length(&pts)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -947,7 +936,7 @@ mod tests {
 
     #[test]
     fn extend_to_border_continues_a_line_hidden_before_the_border_and_nothing_else() {
-        use crate::propagation::forward::tests::{cfg, draw};
+        use crate::test_support::{cfg, draw};
         let f = |x: f64| 30.0 + 0.05 * x;
         let mut m = Mask::new(200, 60);
         draw(&mut m, 0, 180, 4.0, f); // hidden over the last 20 px
@@ -967,7 +956,7 @@ mod tests {
 
     #[test]
     fn bridge_replaces_a_wrong_head_by_the_path_from_the_start_and_leaves_an_unmet_line() {
-        use crate::propagation::forward::tests::{cfg, draw};
+        use crate::test_support::{cfg, draw};
         // The cable runs along y = 30 from the start at x = 0; the BWP line reached the
         // connector along a wrong diagonal from (0, 50) and joins the cable at x = 40.
         let mut m = Mask::new(300, 80);
@@ -1060,7 +1049,7 @@ mod tests {
 
     #[test]
     fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
-        use crate::propagation::forward::tests::draw;
+        use crate::test_support::draw;
         // One cable from the connector (x = 0) that the mask loses at x = 146 of 199: 73 %
         // of the analysed length, enough for the authors' 70 % and short of `BWP_REACH_SHARE`.
         let (w, h) = (200, 60);

@@ -413,11 +413,8 @@ mod tests {
 
     /// A 40 × 30 frame of random colours and edge distances (0–6.4 px), from `seed`.
     fn noise_frame(seed: u64) -> Frame {
-        let mut state = seed;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) as u8
-        };
+        let mut lcg = crate::test_support::Lcg(seed);
+        let mut next = || lcg.u32() as u8;
         let (w, h) = (40, 30);
         let rgb: Vec<u8> = (0..w * h * 3).map(|_| next()).collect();
         let edge_dist: Vec<f32> = (0..w * h).map(|_| next() as f32 / 40.0).collect();

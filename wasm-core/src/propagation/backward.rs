@@ -266,7 +266,7 @@ pub fn choose_line_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::propagation::forward::tests::{cfg, draw};
+    use crate::test_support::{cfg, draw};
 
     fn bwp_cfg(w: usize, n: usize) -> BwpConfig {
         let mut p = cfg(w);

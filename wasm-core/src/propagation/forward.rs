@@ -478,35 +478,9 @@ fn window_rect(p: Point, depth: f64, hh: f64, direction: f64) -> Window {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    /// Draws a cable of width `w` px along y = f(x) for x in [x0, x1].
-    pub fn draw(mask: &mut Mask, x0: usize, x1: usize, w: f64, f: impl Fn(f64) -> f64) {
-        for x in x0..x1.min(mask.width) {
-            let yc = f(x as f64);
-            for y in 0..mask.height {
-                if (y as f64 - yc).abs() <= w / 2.0 {
-                    mask.set(x, y, true);
-                }
-            }
-        }
-    }
-
-    pub fn cfg(w: usize) -> PropagationConfig {
-        PropagationConfig {
-            depth: 8.0,
-            half_height: 6.0,
-            mpc_max: 5,
-            direction: 1.0,
-            x_stop: (w - 1) as f64,
-            x_stop_is_border: true,
-            max_arc: f64::INFINITY,
-            max_turn_deg: 40.0,
-            cable_width: 4.0,
-            refinements: Refinements::default(),
-        }
-    }
+    use crate::test_support::{cfg, draw, Lcg};
 
     fn max_err(points: &[Point], f: impl Fn(f64) -> f64) -> f64 {
         points.iter().map(|p| (p.y - f(p.x)).abs()).fold(0.0, f64::max)
@@ -515,11 +489,8 @@ pub(crate) mod tests {
     #[test]
     fn the_turn_check_agrees_with_the_angle_comparison() {
         let max = 40f64.to_radians();
-        let mut state = 3u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut lcg = Lcg(3);
+        let mut next = || lcg.unit() * 2.0 - 1.0;
         let by_angles = |v: (f64, f64), d: (f64, f64)| angle_diff(v.1.atan2(v.0), d.1.atan2(d.0)) > max;
         for _ in 0..20_000 {
             let (v, d) = ((next() * 9.0, next() * 9.0), (next(), next()));
@@ -581,11 +552,8 @@ pub(crate) mod tests {
     #[test]
     fn window_connectivity_by_bits_equals_the_pixel_flood_fill() {
         // Random masks, windows in both directions: the same reachable set.
-        let mut state = 12345u64;
-        let mut rnd = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) as u32
-        };
+        let mut lcg = Lcg(12345);
+        let mut rnd = move || lcg.u32();
         for trial in 0..300 {
             let mut m = Mask::new(60, 60);
             let density = 30 + trial % 50;

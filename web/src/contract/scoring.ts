@@ -1,4 +1,4 @@
-// Scoring a result against ground truth (../shared/CONTRACT.md, "Scoring"): with
+// Scoring a result against ground truth (docs/CONTRACT.md, "Scoring"): with
 // τ = D, coverage is the share of the true centreline's length within τ of the
 // estimate, precision the share of the estimate's length within τ of the truth;
 // a cable is correct when both are at least 0.95.

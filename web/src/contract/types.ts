@@ -1,4 +1,4 @@
-// The file contract (../shared/CONTRACT.md, copied to docs/CONTRACT.md): harness spec,
+// The file contract (docs/CONTRACT.md, from ../shared/CONTRACT.md): harness spec,
 // result, ground truth. Coordinates are displayed-frame pixels, x right, y down.
 // Fields may be added, never renamed or dropped.
 

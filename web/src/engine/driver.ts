@@ -112,9 +112,6 @@ export class CancelledError extends Error {
   }
 }
 
-/** Photos above this many pixels are refused before decoding work is done on them. */
-export const MAX_PIXELS = 50_000_000;
-
 /** The largest resized photo and working frame planned (pixels): opencv.js holds a few
  *  bytes per pixel of each in 32-bit WebAssembly memory; the frames of every photo in the
  *  synthetic sets and the real photos stay under 2 megapixels at 8 px/D. */
