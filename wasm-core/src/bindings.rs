@@ -81,7 +81,8 @@ pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, JsErro
     crate::decode::encode_png(width, height, rgb).map_err(err)
 }
 
-/// Encodes RGB as JPEG.
+/// Encodes RGB as JPEG (synthetic JPEG scenes, tests).
+#[cfg(feature = "synthetic")]
 #[wasm_bindgen]
 pub fn encode_jpeg(width: u32, height: u32, rgb: &[u8], quality: u8) -> Result<Vec<u8>, JsError> {
     crate::decode::encode_jpeg(width, height, rgb, quality).map_err(err)
@@ -160,6 +161,7 @@ fn points_of(flat: &[f64]) -> Vec<Point> {
 
 /// Renders a synthetic harness photo from a JSON config: its pixels (`rgb`) and its
 /// spec and truth (`description_json`).
+#[cfg(feature = "synthetic")]
 #[wasm_bindgen]
 pub fn synthesize(config_json: &str) -> Result<SyntheticScene, JsError> {
     let cfg: crate::synthetic::SceneConfig =
@@ -168,11 +170,13 @@ pub fn synthesize(config_json: &str) -> Result<SyntheticScene, JsError> {
     Ok(SyntheticScene { scene })
 }
 
+#[cfg(feature = "synthetic")]
 #[wasm_bindgen]
 pub struct SyntheticScene {
     scene: crate::synthetic::Scene,
 }
 
+#[cfg(feature = "synthetic")]
 #[wasm_bindgen]
 impl SyntheticScene {
     #[wasm_bindgen(getter)]

@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod propagation;
 pub mod requests;
 pub mod segmentation;
+#[cfg(feature = "synthetic")]
 pub mod synthetic;
 #[cfg(test)]
 mod test_support;

@@ -1,5 +1,5 @@
-// Loading the engine in Node (command line, tests, benchmarks): the same WASM file and
-// the same opencv.js the browser loads, read from local files.
+// Loading the engine in Node (command line, tests, benchmarks): the browser's engine (its
+// build here adds the synthetic scene generator) and the same opencv.js, from local files.
 
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -34,7 +34,8 @@ export function loadOpenCv(): Promise<OpenCv> {
 }
 
 export async function loadCore(): Promise<CoreModule> {
-  const pkg = `${here}../wasm/pkg/`;
+  // The command line's build: the browser's engine plus the synthetic scene generator.
+  const pkg = `${here}../wasm/pkg-tools/`;
   let bytes: Buffer;
   try {
     bytes = readFileSync(`${pkg}dlo_core_bg.wasm`);
