@@ -22,6 +22,7 @@ if [ ! -d node_modules ] || [ package-lock.json -nt node_modules/.package-lock.j
 fi
 
 bash scripts/build-wasm.sh
+bash scripts/build-cli.sh
 
 # Debian's chromium for the browser tests (playwright-core drives it; no browser download).
 if ! command -v chromium >/dev/null 2>&1; then

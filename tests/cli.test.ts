@@ -107,7 +107,9 @@ describe('bad input: one line naming the problem, non-zero exit, no trace', () =
   it('a real process exits 1 with one line on a corrupt image (no opencv.js source dump)', () => {
     const p = join(dir, 'corrupt2.jpg');
     writeFileSync(p, Buffer.from([0xff, 0xd8, 0xff, 0xe0, 1, 2, 3]));
-    const r = spawnSync('npx', ['tsx', 'web/src/cli/estimate.ts', '--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')], { encoding: 'utf8' });
+    // The command users run: the bundled JavaScript (rebuilt here when a source is newer).
+    spawnSync('bash', ['scripts/build-cli.sh', '--if-stale'], { stdio: 'inherit' });
+    const r = spawnSync('node', ['build/cli/estimate.mjs', '--spec', join(dir, 'scene.harness.json'), '--image', p, '--out', join(dir, 'x.json')], { encoding: 'utf8' });
     expect(r.status).toBe(1);
     expect(r.stderr.trim().split('\n')).toHaveLength(1);
     expect(r.stderr).toMatch(/^error: cannot decode the image/);

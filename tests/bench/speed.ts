@@ -1,8 +1,12 @@
 // Speed benchmark (not a test): every configuration at px/D 2, 3, 4 on each photo,
-// median of repeated runs, per stage; decoding is excluded (done once per photo).
-//   npm run bench:speed [-- --runs N --out bench-out/speed.json]
+// median of repeated runs, per stage; decoding is excluded (done once per photo). Then the
+// cold one-shot command line per photo (a whole process: start, load, decode, estimate,
+// write), the bundled JavaScript beside the TypeScript run through tsx.
+//   npm run bench:speed [-- --runs N --paper --out bench-out/speed.json]
 
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
@@ -59,7 +63,31 @@ for (const p of photos) {
   }
   rows.push(...group);
 }
+// Cold one-shot runs: each a fresh process, so nothing is warm but the OS file cache.
+spawnSync('bash', ['scripts/build-cli.sh', '--if-stale'], { cwd: root, stdio: 'inherit' });
+const tmp = mkdtempSync(join(tmpdir(), 'dlo-speed-'));
+const launchers: [string, string, string[]][] = [
+  ['node build/cli/estimate.mjs', 'node', [join(root, 'build/cli/estimate.mjs')]],
+  ['tsx web/src/cli/estimate.ts', join(root, 'node_modules/.bin/tsx'), [join(root, 'web/src/cli/estimate.ts')]],
+];
+const cold: Record<string, unknown>[] = [];
+console.log(`\ncold one-shot command line, whole process, median of ${runs} runs, ms (BWP-C 4 px/D${values.paper ? ', --paper' : ''})`);
+console.log(`${'photo'.padEnd(18)} ${launchers.map(([l]) => l.padStart(28)).join(' ')}   ratio`);
+for (const p of photos) {
+  const ms = launchers.map(([, cmd, pre]) => {
+    const times: number[] = [];
+    for (let i = 0; i < runs; i++) {
+      const t = performance.now();
+      const r = spawnSync(cmd, [...pre, '--spec', p.spec, '--image', p.image, '--out', join(tmp, 'r.json'), ...(values.paper ? ['--paper'] : [])], { cwd: root, encoding: 'utf8' });
+      if (r.status !== 0) throw new Error(`${cmd} failed: ${r.stderr}`);
+      times.push(performance.now() - t);
+    }
+    return median(times);
+  });
+  cold.push({ photo: p.name, ...Object.fromEntries(launchers.map(([l], i) => [l, ms[i]])) });
+  console.log(`${p.name.padEnd(18)} ${ms.map((m) => m.toFixed(0).padStart(28)).join(' ')}   ${(ms[1]! / ms[0]!).toFixed(2)}`);
+}
 const out = values.out ?? join(root, 'bench-out', 'speed.json');
 mkdirSync(dirname(out), { recursive: true });
-writeFileSync(out, JSON.stringify({ runs, node: process.version, rows }, null, 1));
+writeFileSync(out, JSON.stringify({ runs, node: process.version, rows, cold }, null, 1));
 console.log(`wrote ${out}`);

@@ -103,7 +103,8 @@ describe('browser app', () => {
     expect(text).toBe(`${fromApp.cables.filter((c) => c.status === 'ok').length} / ${fromApp.cables.length} cables ok`);
 
     const out = join(mkdtempSync(join(tmpdir(), 'dlo-e2e-')), 'demo.result.json');
-    execFileSync('npx', ['tsx', 'web/src/cli/estimate.ts', '--spec', 'public/samples/demo.harness.json', '--image', DEMO_PNG, '--out', out], { stdio: 'pipe' });
+    execFileSync('bash', ['scripts/build-cli.sh', '--if-stale']);
+    execFileSync('node', ['build/cli/estimate.mjs', '--spec', 'public/samples/demo.harness.json', '--image', DEMO_PNG, '--out', out], { stdio: 'pipe' });
     const fromCli = JSON.parse(readFileSync(out, 'utf8')) as ResultFile;
     expect(comparable(fromApp)).toEqual(comparable(fromCli));
 

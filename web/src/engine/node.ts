@@ -1,7 +1,7 @@
 // Loading the engine in Node (command line, tests, benchmarks): the browser's engine (its
 // build here adds the synthetic scene generator) and the same opencv.js, from local files.
 
-import { readFileSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
 import type { OpenCv } from './cvops.ts';
@@ -33,9 +33,15 @@ export function loadOpenCv(): Promise<OpenCv> {
   });
 }
 
+/** The command line's WASM build (the browser's engine plus the synthetic scene
+ *  generator), from the sources (web/src/engine/) or from the bundle (build/cli/). */
+function toolsPackage(): string {
+  for (const dir of [`${here}../wasm/pkg-tools/`, `${here}../../web/src/wasm/pkg-tools/`]) if (existsSync(`${dir}dlo_core_bg.wasm`)) return dir;
+  throw new Error('the WASM core is not built: run `npm run setup` first');
+}
+
 export async function loadCore(): Promise<CoreModule> {
-  // The command line's build: the browser's engine plus the synthetic scene generator.
-  const pkg = `${here}../wasm/pkg-tools/`;
+  const pkg = toolsPackage();
   let bytes: Buffer;
   try {
     bytes = readFileSync(`${pkg}dlo_core_bg.wasm`);
