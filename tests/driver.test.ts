@@ -2,7 +2,7 @@
 
 import { beforeAll, describe, expect, it } from 'vitest';
 import { scoreResult } from '../web/src/contract/scoring.ts';
-import { decodePhoto, estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, decodePhoto, estimateHarness, NO_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { mmPerPx } from '../web/src/engine/preprocess.ts';
 import { renderScene } from './helpers/scenes.ts';
@@ -13,6 +13,14 @@ beforeAll(async () => {
 });
 
 const easy = { background: 'homogeneous', n_cables: 5, bend: 0.6, repeated_colors: false, seed: 11, colors: ['red', 'blue', 'green', 'yellow', 'black'] };
+
+describe('the refinements', () => {
+  it('the driver names exactly the core\'s refinements: every one on by default, none in the paper\'s method', () => {
+    expect(Object.keys(ALL_REFINEMENTS).sort()).toEqual(JSON.parse(deps.core.refinement_names()));
+    expect(Object.values(ALL_REFINEMENTS).every(Boolean)).toBe(true);
+    expect(Object.values(NO_REFINEMENTS).some(Boolean)).toBe(false);
+  });
+});
 
 describe('driver on synthetic scenes', () => {
   it.each([0, 90, 180, 270, 25])('finds every cable with the connector at %i°', async (angle) => {

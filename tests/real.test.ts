@@ -17,10 +17,12 @@ if (!present) console.warn(`skipping the real-photo tests: ${REAL} with ${PHOTOS
 // For scale, the authors' code scored the same way: FWP 9, FWP-C 14, BWP 13, BWP-C 11.
 // "paper" is the paper's method as published; "enhanced" adds every refinement beyond it.
 const FLOORS = [
-  { mode: 'paper', algorithm: 'fwp', critique: false, floor: 9 },
-  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 10 },
-  { mode: 'paper', algorithm: 'bwp', critique: false, floor: 13 },
-  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 11 },
+  // Since 2026-12-18 the paper's method includes its own critique return (the last
+  // estimation) and travel direction (two previous points): 9 / 10 / 13 / 11 before.
+  { mode: 'paper', algorithm: 'fwp', critique: false, floor: 10 },
+  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 15 },
+  { mode: 'paper', algorithm: 'bwp', critique: false, floor: 9 },
+  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 13 },
   // 12, not 13: `wider_turns` (+26 synthetic FWP cables on scenes 0–79 without critique,
   // +23 with) costs wh1_multicolor c7 without the critique, which mends it.
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },

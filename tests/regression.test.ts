@@ -17,8 +17,9 @@ import { mmPerPx } from '../web/src/engine/preprocess.ts';
 
 /** Cables strictly correct (contract scoring) over the subset, at 4 px/D. */
 const FLOORS: { mode: 'paper' | 'enhanced'; algorithm: 'fwp' | 'bwp'; critique: boolean; floor: number }[] = [
-  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 34 },
-  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 35 },
+  // The paper's own critique return and travel direction since 2026-12-18 (34 / 35 before).
+  { mode: 'paper', algorithm: 'fwp', critique: true, floor: 31 },
+  { mode: 'paper', algorithm: 'bwp', critique: true, floor: 37 },
   // 59: `support_check` won back the occluded-00 cable that `deep_shadows` had cost here;
   // 60: `connected_turns` follows a tight bend the turn limit cut; 61: `wider_turns`.
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 61 },

@@ -69,6 +69,14 @@ pub fn decode_image(bytes: &[u8]) -> Result<DecodedPhoto, JsError> {
     })
 }
 
+/// The refinements' names, sorted, as JSON: the driver's list is checked against it.
+#[wasm_bindgen]
+pub fn refinement_names() -> String {
+    let all = serde_json::to_value(crate::params::Refinements::all()).unwrap_or_default();
+    let names: Vec<&String> = all.as_object().map(|m| m.keys().collect()).unwrap_or_default();
+    serde_json::to_string(&names).unwrap_or_default()
+}
+
 /// RGB to opaque RGBA for display (one pass in the core, not per pixel in JS).
 #[wasm_bindgen]
 pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {

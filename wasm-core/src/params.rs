@@ -137,6 +137,17 @@ pub struct Refinements {
     /// mask shows one cable within reach (`centring::snap_to_mask_centre`).
     #[serde(default)]
     pub centre_snap: bool,
+    /// The critique returns its best iteration by `pipeline::quality`, and an action that
+    /// made things worse is applied to the parameters before it instead (shown as
+    /// `reverted`). The paper (Section 3.4, Fig. 2) returns the last estimation and always
+    /// applies the next action to the current parameters. Our departure `best_iteration`.
+    #[serde(default)]
+    pub best_iteration: bool,
+    /// The direction of travel is taken over the last three steps and clamped to ±75° of
+    /// the propagation axis (`forward::travel_direction`). The paper (Section 3.2) takes the
+    /// line through the two previous points. Our departure `smoothed_direction`.
+    #[serde(default)]
+    pub smoothed_direction: bool,
 }
 
 impl Refinements {
@@ -165,6 +176,8 @@ impl Refinements {
             connected_turns: true,
             wider_turns: true,
             centre_snap: true,
+            best_iteration: true,
+            smoothed_direction: true,
         }
     }
 }

@@ -795,7 +795,8 @@ fn estimate_critiqued(
         };
         let problem = critique::detect(&obs, &params);
         let q = quality(&attempt, line_lkh, frame, cable);
-        let reverted = previous.is_some_and(|(pq, _)| q < pq - 1e-9);
+        // `Refinements::best_iteration`: an iteration worse than the one before is reverted.
+        let reverted = s.refinements.best_iteration && previous.is_some_and(|(pq, _)| q < pq - 1e-9);
         let mut record = IterationRecord {
             params,
             success: attempt.success,
@@ -825,7 +826,8 @@ fn estimate_critiqued(
             iterations.push(record);
             break;
         }
-        if has_estimate && best.as_ref().is_none_or(|(bq, _, _)| q > *bq) {
+        // The paper returns the last estimation; `Refinements::best_iteration` the best.
+        if has_estimate && (!s.refinements.best_iteration || best.as_ref().is_none_or(|(bq, _, _)| q > *bq)) {
             best = Some((q, it, attempt));
         }
         if it + 1 < max_iter {

@@ -17,7 +17,8 @@ pub fn draw(mask: &mut Mask, x0: usize, x1: usize, w: f64, f: impl Fn(f64) -> f6
     }
 }
 
-/// The propagation settings the tests use on a `w`-px-wide image (the authors' 40° turn).
+/// The propagation settings the tests use on a `w`-px-wide image (the authors' 40° turn;
+/// the direction of travel smoothed, as when the tests were written).
 pub fn cfg(w: usize) -> PropagationConfig {
     PropagationConfig {
         depth: 8.0,
@@ -29,7 +30,7 @@ pub fn cfg(w: usize) -> PropagationConfig {
         max_arc: f64::INFINITY,
         max_turn_deg: 40.0,
         cable_width: 4.0,
-        refinements: Refinements::default(),
+        refinements: Refinements { smoothed_direction: true, ..Refinements::default() },
     }
 }
 

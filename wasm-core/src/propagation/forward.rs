@@ -288,11 +288,21 @@ fn direction_point(p: Point, d: (f64, f64), depth: f64, hh: f64) -> Point {
     Point::new(p.x + t * d.0, p.y + t * d.1)
 }
 
-/// Unit direction of travel from the last points, clamped to ±75° of the propagation
-/// axis: the model is y(x), so a cable cannot turn back (our choice; the paper is silent).
-fn travel_direction(points: &[Point], dir: f64) -> (f64, f64) {
+/// Unit direction of travel from the last points. The paper (Section 3.2): the line
+/// through the two previous points. `Refinements::smoothed_direction`: over up to three
+/// steps, clamped to ±75° of the propagation axis (the model is y(x), so a cable cannot
+/// turn back).
+fn travel_direction(points: &[Point], dir: f64, smoothed: bool) -> (f64, f64) {
     let n = points.len();
     let last = points[n - 1];
+    if !smoothed {
+        let prev = points[n.saturating_sub(2)];
+        let (dx, dy) = (last.x - prev.x, last.y - prev.y);
+        // Every point lies ahead of the one before (windows open along the axis); where two
+        // coincide the axis stands in.
+        let len = dx.hypot(dy);
+        return if dx * dir > 0.0 && len > 0.0 { (dx / len, dy / len) } else { (dir, 0.0) };
+    }
     // Baseline over up to three steps: one step of a few pixels quantises the angle coarsely.
     let from = points[n.saturating_sub(4)];
     let (mut dx, mut dy) = (last.x - from.x, last.y - from.y);
@@ -340,7 +350,11 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
         // First step: direction unknown, so a window twice as deep and high is searched
         // and the candidate with most support on the straight segment wins (authors' code).
         let (step_depth, step_hh) = if first_step { (2 * depth, 2 * hh) } else { (depth, hh) };
-        let d = if first_step { (cfg.direction, 0.0) } else { travel_direction(&out.points, cfg.direction) };
+        let d = if first_step {
+            (cfg.direction, 0.0)
+        } else {
+            travel_direction(&out.points, cfg.direction, cfg.refinements.smoothed_direction)
+        };
         let dp = direction_point(p, d, step_depth as f64, step_hh as f64);
 
         // Without the run refinement every run is split into its pixels (the paper's candidates).
@@ -484,6 +498,24 @@ mod tests {
 
     fn max_err(points: &[Point], f: impl Fn(f64) -> f64) -> f64 {
         points.iter().map(|p| (p.y - f(p.x)).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_paper_travels_along_the_two_previous_points_and_the_smoothed_direction_over_three_steps() {
+        // A path that bends up steeply at its last step.
+        let pts = [Point::new(0.0, 0.0), Point::new(4.0, 0.0), Point::new(8.0, 0.0), Point::new(9.0, 4.0)];
+        let (dx, dy) = travel_direction(&pts, 1.0, false);
+        assert!((dx - 1.0 / 17f64.sqrt()).abs() < 1e-12 && (dy - 4.0 / 17f64.sqrt()).abs() < 1e-12);
+        // Smoothed: from the first point (three steps back), 9 × 4, well within ±75°.
+        let (dx, dy) = travel_direction(&pts, 1.0, true);
+        assert!((dy.atan2(dx) - 4f64.atan2(9.0)).abs() < 1e-12);
+        // Straight up is beyond ±75°: smoothed clamps, the paper follows it.
+        let up = [Point::new(0.0, 0.0), Point::new(0.001, 5.0)];
+        assert!(
+            (travel_direction(&up, 1.0, true).1.atan2(travel_direction(&up, 1.0, true).0) - 75f64.to_radians()).abs()
+                < 1e-9
+        );
+        assert!(travel_direction(&up, 1.0, false).1 > 0.999);
     }
 
     #[test]

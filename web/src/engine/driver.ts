@@ -11,6 +11,8 @@ import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, P
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
+  /** The core's refinement names, sorted, as JSON (`Refinements` in params.rs). */
+  refinement_names(): string;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }
@@ -86,9 +88,13 @@ export interface Refinements {
   centre_snap: boolean;
   real_heads: boolean;
   forward_check: boolean;
+  /** Departure: the critique returns its best iteration and reverts a worse one (the paper: the last). */
+  best_iteration: boolean;
+  /** Departure: travel direction over three steps, clamped to ±75° (the paper: the two previous points). */
+  smoothed_direction: boolean;
 }
 
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true, deep_shadows: true, support_check: true, connected_turns: true, wider_turns: true, centre_snap: true };
+export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true, deep_shadows: true, support_check: true, connected_turns: true, wider_turns: true, centre_snap: true, best_iteration: true, smoothed_direction: true };
 
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
