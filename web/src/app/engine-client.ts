@@ -1,6 +1,7 @@
 // The page's handle on the engine worker: one request at a time, promises for answers,
-// and cancel by terminating the worker (the engine runs synchronously inside it, so a
-// message could not interrupt it) and starting a fresh one with the same photo.
+// and an AbortSignal per estimation. Aborting terminates the worker (the engine runs
+// synchronously inside it, so a message could not interrupt it) and starts a fresh one
+// that adopts the photo already decoded, without decoding it again.
 
 import type { HarnessSpec } from '../contract/types.ts';
 import { CancelledError, type EstimateOutput } from '../engine/driver.ts';
@@ -28,7 +29,8 @@ export class EngineClient {
   private worker!: Worker;
   private job = 0;
   private pending = new Map<number, { resolve: (m: FromWorker) => void; reject: (e: Error) => void; onProgress?: (p: Progress) => void }>();
-  private photoBytes: Uint8Array | null = null;
+  /** The photo the worker holds, as decoded, to hand to a fresh worker. */
+  private photo: DecodedPhoto | null = null;
   /** Resolves when the worker has loaded the WASM core and opencv.js. */
   ready!: Promise<void>;
 
@@ -69,30 +71,42 @@ export class EngineClient {
     });
   }
 
+  /** Decodes a photo in the worker, which keeps it for estimation (and keeps the one before
+   *  when this one fails to decode). */
   async decode(bytes: Uint8Array): Promise<DecodedPhoto> {
-    this.photoBytes = bytes;
-    // The worker gets a copy: the page keeps the bytes to save the session and to re-send after a cancel.
+    // The worker gets a copy: the page keeps the bytes to save the session.
     const copy = bytes.slice();
     const m = await this.send({ type: 'decode', job: ++this.job, bytes: copy }, undefined, [copy.buffer]);
     if (m.type !== 'decoded') throw new EngineError('unexpected answer from the engine');
-    return { width: m.width, height: m.height, orientation: m.orientation, rgba: m.rgba };
+    this.photo = { width: m.width, height: m.height, orientation: m.orientation, rgba: m.rgba };
+    return this.photo;
   }
 
-  async estimate(spec: HarnessSpec, options: WorkerOptions, onProgress?: (p: Progress) => void): Promise<EstimateOutput> {
-    const m = await this.send({ type: 'estimate', job: ++this.job, spec, options }, onProgress);
-    if (m.type !== 'result') throw new EngineError('unexpected answer from the engine');
-    return m.output;
+  /** Estimates the worker's photo; `signal` aborts it (the promise rejects with CancelledError). */
+  async estimate(spec: HarnessSpec, options: WorkerOptions, onProgress?: (p: Progress) => void, signal?: AbortSignal): Promise<EstimateOutput> {
+    if (signal?.aborted) throw new CancelledError();
+    const abort = () => this.restart();
+    signal?.addEventListener('abort', abort, { once: true });
+    try {
+      const m = await this.send({ type: 'estimate', job: ++this.job, spec, options }, onProgress);
+      if (m.type !== 'result') throw new EngineError('unexpected answer from the engine');
+      return m.output;
+    } finally {
+      signal?.removeEventListener('abort', abort);
+    }
   }
 
-  /** Stops whatever runs now; its promise rejects with CancelledError. The photo is reloaded in a new worker. */
-  async cancel(): Promise<void> {
+  /** Stops the worker and whatever it runs (CancelledError for each), and starts a fresh one
+   *  holding the same decoded photo. */
+  private restart(): void {
     this.worker.terminate();
     for (const p of this.pending.values()) p.reject(new CancelledError());
     this.pending.clear();
     this.start();
-    if (this.photoBytes) {
-      const copy = this.photoBytes.slice();
-      await this.send({ type: 'decode', job: ++this.job, bytes: copy }, undefined, [copy.buffer]);
+    if (this.photo) {
+      const { width, height, orientation } = this.photo;
+      const rgba = this.photo.rgba.slice();
+      this.send({ type: 'adopt', job: ++this.job, width, height, orientation, rgba }, undefined, [rgba.buffer]).catch(() => {});
     }
   }
 }

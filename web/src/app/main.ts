@@ -58,6 +58,8 @@ let layers: Layers = { ...DEFAULT_LAYERS };
 let mode: 'idle' | 'corners' | 'pick' = 'idle';
 let pickTarget: string | null = null;
 let running = false;
+/** Aborts the estimation that runs now (the Cancel button). */
+let runAbort: AbortController | null = null;
 
 // ---- messages ------------------------------------------------------------------------
 
@@ -405,9 +407,8 @@ async function openPhoto(bytes: Uint8Array, name: string, opts: { keepAnnotation
     await engine.ready;
     decoded = await engine.decode(bytes);
   } catch (e) {
+    // The worker keeps the previous photo when a new one fails to decode.
     say(`${name}: ${errorText(e)}`, 'error');
-    // The previous photo stays in the worker's place: re-send it so the engine and the page agree.
-    if (photo) await engine.decode(photo.bytes).catch(() => {});
     return false;
   }
   const bitmap = await createImageBitmap(new ImageData(decoded.rgba as Uint8ClampedArray<ArrayBuffer>, decoded.width, decoded.height));
@@ -507,6 +508,7 @@ async function runEstimate(): Promise<void> {
   $('progress-text').textContent = `estimating 0 / ${total}…`;
   say('');
   try {
+    runAbort = new AbortController();
     const out = await engine.estimate(spec, options, (p) => {
       if (p.type === 'iteration') {
         // Within a cable: a sixth of the bar per critique iteration (at most 6, Section 3.4).
@@ -516,7 +518,7 @@ async function runEstimate(): Promise<void> {
       }
       progress.value = p.done;
       $('progress-text').textContent = `cable ${p.done} / ${p.total}: ${p.id} ${p.status} after ${p.iterations} iteration(s)`;
-    });
+    }, runAbort.signal);
     output = out;
     outputSpec = spec;
     const ok = out.result.cables.filter((c) => c.status === 'ok').length;
@@ -528,6 +530,7 @@ async function runEstimate(): Promise<void> {
     if (e instanceof CancelledError) $('progress-text').textContent = 'cancelled';
     else say(`estimation failed: ${errorText(e)}`, 'error');
   } finally {
+    runAbort = null;
     running = false;
     setRunning(false);
     progress.hidden = true;
@@ -758,7 +761,7 @@ const numberField = (id: string, edit: (v: number) => ReturnType<typeof setWidth
 numberField('width-mm', setWidth, 'the connector width');
 numberField('diameter-mm', setDiameter, 'the cable diameter');
 $('run').addEventListener('click', () => void runEstimate());
-$('cancel').addEventListener('click', () => void engine.cancel());
+$('cancel').addEventListener('click', () => runAbort?.abort());
 $('export-json').addEventListener('click', () => output && download(`${baseName()}.result.json`, resultJson(output.result), 'application/json'));
 $('export-csv').addEventListener('click', () => output && outputSpec && download(`${baseName()}.result.csv`, resultCsv(output.result, outputSpec), 'text/csv'));
 $('export-png').addEventListener('click', () => void exportPng());

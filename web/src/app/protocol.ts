@@ -8,11 +8,14 @@ export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'onIteration' |
 export type ToWorker =
   /** Decodes a photo (EXIF orientation applied, in WASM: the same pixels as the command line) and keeps it for estimation. */
   | { type: 'decode'; job: number; bytes: Uint8Array }
+  /** A photo decoded before (by a worker since stopped): taken as it is, not decoded again. */
+  | { type: 'adopt'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
   | { type: 'estimate'; job: number; spec: HarnessSpec; options: WorkerOptions };
 
 export type FromWorker =
   | { type: 'ready' }
   | { type: 'decoded'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
+  | { type: 'adopted'; job: number }
   | { type: 'progress'; job: number; done: number; total: number; id: string; status: string; iterations: number }
   /** A critique iteration of cable number `index` (0-based) has ended. */
   | { type: 'iteration'; job: number; index: number; total: number; id: string; iteration: number; problem: string; action: string }

@@ -47,9 +47,19 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
   try {
     const engine = await deps;
     if (msg.type === 'decode') {
+      // A photo that fails to decode throws here: the previous one stays loaded.
       photo = decodePhoto(engine.core, msg.bytes);
       const rgba = toRgba(photo);
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
+    } else if (msg.type === 'adopt') {
+      const rgb = new Uint8Array(msg.width * msg.height * 3);
+      for (let i = 0, j = 0; j < rgb.length; i += 4, j += 3) {
+        rgb[j] = msg.rgba[i]!;
+        rgb[j + 1] = msg.rgba[i + 1]!;
+        rgb[j + 2] = msg.rgba[i + 2]!;
+      }
+      photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb };
+      post({ type: 'adopted', job: msg.job });
     } else if (msg.type === 'estimate') {
       if (!photo) throw new Error('no photo is loaded');
       const total = msg.spec.cables.length - new Set(msg.spec.exclude ?? []).size;
