@@ -68,7 +68,7 @@ pub struct Refinements {
     #[serde(default)]
     pub bwp_reach: bool,
     /// BWP: a line that ends short of the image border is continued forward through an
-    /// occlusion when that reaches the border (`pipeline::extend_to_border`).
+    /// occlusion when that reaches the border (`pipeline::second_opinions::extend_to_border`).
     #[serde(default)]
     pub extend_to_border: bool,
     /// Algorithm 1's thr2 measures distances to each colour's shading ray (the colour scaled
@@ -77,7 +77,7 @@ pub struct Refinements {
     #[serde(default)]
     pub shading_rays: bool,
     /// BWP: a line that begins well after the start is reached from the start by FWP and
-    /// spliced (`pipeline::bridge_from_start`) instead of extrapolated to the connector.
+    /// spliced (`pipeline::second_opinions::bridge_from_start`) instead of extrapolated to the connector.
     #[serde(default)]
     pub bridge_start: bool,
     /// Algorithm 1's thr2 also rejects pixels closer to a blend of two rival colours (the
@@ -94,7 +94,7 @@ pub struct Refinements {
     #[serde(default)]
     pub real_heads: bool,
     /// BWP: FWP is also run from the start on the returned iteration's mask, and taken when
-    /// it succeeds and captures clearly more pixels (`pipeline::forward_check_prefers`).
+    /// it succeeds and captures clearly more pixels (`pipeline::second_opinions::forward_check_prefers`).
     #[serde(default)]
     pub forward_check: bool,
     /// BWP with repeated colours: when two cables of one colour come out following one
@@ -104,12 +104,12 @@ pub struct Refinements {
     #[serde(default)]
     pub distinct_lines: bool,
     /// With `local_fit`: the local regression's span is chosen by the same cross-validation
-    /// among `pipeline::LOCAL_FIT_SPANS_D`, so tight waves are not smoothed flat.
+    /// among `pipeline::output::LOCAL_FIT_SPANS_D`, so tight waves are not smoothed flat.
     #[serde(default)]
     pub local_fit_span: bool,
     /// BWP: an accepted line that misses the start by more than three diameters gives way to
     /// FWP with its own critique from the known start, when that is accepted
-    /// (`pipeline::FALLBACK_START_ERROR_D`).
+    /// (`pipeline::second_opinions::FALLBACK_START_ERROR_D`).
     #[serde(default)]
     pub forward_fallback: bool,
     /// With `shading_rays`: the rival colours' rays reach deeper into shadow than the cable's
@@ -118,8 +118,8 @@ pub struct Refinements {
     #[serde(default)]
     pub deep_shadows: bool,
     /// An estimate whose curve runs over unsegmented pixels for more than
-    /// `pipeline::SUPPORT_CHECK_SHARE` of its length is estimated again from the initial
-    /// parameters moved by Table 3's `pipeline::SUPPORT_CHECK_ACTIONS` (and, for BWP, by FWP
+    /// `pipeline::second_opinions::SUPPORT_CHECK_SHARE` of its length is estimated again from the initial
+    /// parameters moved by Table 3's `pipeline::second_opinions::SUPPORT_CHECK_ACTIONS` (and, for BWP, by FWP
     /// from the start when those are unsupported too); the estimate whose curve is best
     /// supported by its own mask answers (`critique::unsupported_share`).
     #[serde(default)]

@@ -1,0 +1,241 @@
+//! One attempt of Fig. 2's loop on one mask: FWP (Section 3.2) or BWP (Section 3.3,
+//! Algorithm 2) with its fit, and what the critique needs to judge it.
+
+use super::*;
+
+/// BWP accepts its line when the fit passes within this distance of the start (authors' code).
+pub const BWP_START_TOLERANCE_MM: f64 = 15.0;
+
+/// FWP looks for its initial point within this many diameters of the theoretical one (our choice).
+pub const START_SEARCH_DIAMETERS: f64 = 3.0;
+
+/// Turns sharper than this between two steps are replaced by the direction point (authors' code).
+pub const MAX_TURN_DEG: f64 = 40.0;
+
+/// `Refinements::wider_turns`: the turn limit with it (our choice, measured on scenes 0–79).
+pub const WIDER_TURN_DEG: f64 = 50.0;
+
+/// The turn limit in force.
+pub(super) fn max_turn_deg(r: &Refinements) -> f64 {
+    if r.wider_turns {
+        WIDER_TURN_DEG
+    } else {
+        MAX_TURN_DEG
+    }
+}
+
+/// One propagation outcome, whichever algorithm produced it.
+pub(super) struct Attempt {
+    pub(super) skeleton: Vec<Point>,
+    pub(super) fit: Option<Polynomial>,
+    pub(super) x_from: f64,
+    pub(super) success: bool,
+    pub(super) init_ok: bool,
+    pub(super) mp: u32,
+    pub(super) mpc: u32,
+    pub(super) captured: usize,
+    pub(super) start_error: Option<f64>,
+    pub(super) windows: Vec<Window>,
+    pub(super) lines: Vec<Vec<Point>>,
+}
+
+/// A kept invented tail (it reached the working frame's end) may run past the photo's own
+/// border when the frame is rotated: the part outside the photo is not the cable.
+pub(super) fn drop_invented_outside_photo(r: &mut crate::propagation::forward::Propagation, frame: &Frame) {
+    let Some(valid) = &frame.valid else { return };
+    let inside = |p: &Point| {
+        let (x, y) = (p.x.round(), p.y.round());
+        x >= 0.0
+            && y >= 0.0
+            && (x as usize) < frame.width
+            && (y as usize) < frame.height
+            && valid[y as usize * frame.width + x as usize]
+    };
+    while r.points.len() > 1 && r.invented.last() == Some(&true) && !inside(r.points.last().expect("non-empty")) {
+        r.points.pop();
+        r.invented.pop();
+        r.windows.pop();
+    }
+}
+
+impl Attempt {
+    /// No estimate: FWP found no start (`init_ok` false), or BWP no line.
+    pub(super) fn nothing(x_from: f64, init_ok: bool, lines: Vec<Vec<Point>>) -> Self {
+        Attempt {
+            skeleton: vec![],
+            fit: None,
+            x_from,
+            success: false,
+            init_ok,
+            mp: 0,
+            mpc: 0,
+            captured: 0,
+            start_error: None,
+            windows: vec![],
+            lines,
+        }
+    }
+}
+
+pub(super) fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Params, s: &EngineSettings) -> Attempt {
+    let theoretical = Point::new(cable.start[0], cable.start[1]);
+    let x_stop = (frame.width - 1) as f64;
+    let Some(start) = locate_start(mask, theoretical, START_SEARCH_DIAMETERS * s.px_per_d) else {
+        return Attempt::nothing(theoretical.x, false, vec![]);
+    };
+    let cfg = PropagationConfig {
+        depth: p.ws_depth,
+        half_height: p.ws_half_height,
+        mpc_max: p.mpc_max,
+        direction: 1.0,
+        x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
+        x_stop_is_border: start.x + cable.length_px.unwrap_or(f64::INFINITY) >= x_stop,
+        max_arc: cable.length_px.unwrap_or(f64::INFINITY),
+        max_turn_deg: max_turn_deg(&s.refinements),
+        cable_width: s.px_per_d,
+        refinements: s.refinements,
+    };
+    let mut r = propagate(mask, start, &cfg);
+    drop_invented_outside_photo(&mut r, frame);
+    let fit = fit_cross_validated(&r.points, cable.seed);
+    Attempt {
+        fit,
+        x_from: start.x,
+        success: r.success,
+        init_ok: true,
+        mp: r.mp,
+        mpc: r.mpc,
+        captured: r.captured.len(),
+        start_error: None,
+        windows: r.windows,
+        lines: vec![],
+        skeleton: r.points,
+    }
+}
+
+/// BWP (Section 3.3, Algorithm 2) on `mask`, which must be one of `cache`'s masks.
+pub(super) fn run_bwp(
+    mask: &Mask,
+    frame: &Frame,
+    cable: &CableRequest,
+    p: &Params,
+    s: &EngineSettings,
+    cache: &mut Cache,
+) -> Attempt {
+    let start = Point::new(cable.start[0], cable.start[1]);
+    let x_max = (start.x + cable.length_px.unwrap_or(f64::INFINITY)).min((frame.width - 1) as f64);
+    let cfg = BwpConfig {
+        propagation: PropagationConfig {
+            depth: p.ws_depth,
+            half_height: p.ws_half_height,
+            mpc_max: p.mpc_max,
+            direction: -1.0,
+            x_stop: frame.x_min as f64,
+            x_stop_is_border: true,
+            max_arc: f64::INFINITY,
+            max_turn_deg: max_turn_deg(&s.refinements),
+            cable_width: s.px_per_d,
+            refinements: s.refinements,
+        },
+        x_min: frame.x_min,
+        x_max: x_max.max(0.0) as usize,
+        n_same_color: cables_of_color(cable.color, &s.all_colors),
+        px_per_mm: s.px_per_mm,
+    };
+    // The mask is the cache's own (one per distinct content), so its address names it; the
+    // rest of `cfg` is the same for every cable of the image.
+    let key = (
+        mask as *const Mask as usize,
+        [p.ws_depth.to_bits(), p.ws_half_height.to_bits(), u64::from(p.mpc_max), cfg.n_same_color as u64],
+        cfg.x_max,
+    );
+    let merged = cache.lines.entry(key).or_insert_with(|| Rc::new(merged_lines(mask, &cfg))).clone();
+    let start_aware = s.refinements.start_aware_choice.then_some(StartAwareChoice {
+        tolerance: START_AWARE_TOLERANCE_D * s.px_per_d,
+        reach: START_AWARE_REACH_MM * s.px_per_mm,
+        min_share: START_AWARE_MIN_SHARE,
+    });
+    let other_starts =
+        if s.refinements.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
+    let rules =
+        ChoiceRules { start_aware, other_starts, real_head_run: s.refinements.real_heads.then_some(REAL_HEAD_RUN) };
+    let candidates: Vec<MergedLine> = if cable.avoid.is_empty() {
+        (*merged).clone()
+    } else {
+        merged.iter().filter(|m| !follows_avoided(&m.points, cable, s.px_per_d)).cloned().collect()
+    };
+    let r = choose_line_with(candidates, start, cfg.n_same_color, cable.seed, &rules);
+    let tolerance = BWP_START_TOLERANCE_MM * s.px_per_mm;
+    let lines: Vec<Vec<Point>> = if s.debug { r.merged.iter().map(|m| m.points.clone()).collect() } else { vec![] };
+    match r.chosen {
+        Some((line, fit)) => {
+            // The line's reach is judged before any extension (bwp_reach).
+            let reach = line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x;
+            let bridged = if s.refinements.bridge_start {
+                bridge_from_start(mask, start, &line.points, &cfg.propagation, s.px_per_d, cable.seed)
+            } else {
+                None
+            };
+            let (points, fit, start_error) = match bridged {
+                Some((points, fit)) => {
+                    let err = (fit.eval(start.x) - start.y).abs();
+                    (points, fit, err)
+                }
+                None => (line.points, fit, r.start_error),
+            };
+            let (skeleton, fit) =
+                if s.refinements.extend_to_border && frame.valid.is_none() && x_max >= (frame.width - 1) as f64 {
+                    extend_to_border(mask, points, fit, x_max, &cfg.propagation, cable.seed)
+                } else {
+                    (points, fit)
+                };
+            Attempt {
+                // Beyond the paper (`Refinements::bwp_reach`): like FWP's success, the line must
+                // also reach `BWP_REACH_SHARE` of the analysed length.
+                success: start_error <= tolerance
+                    && (!s.refinements.bwp_reach || reach >= BWP_REACH_SHARE * (x_max - start.x)),
+                init_ok: true,
+                mp: line.invented.iter().filter(|&&v| v).count() as u32,
+                mpc: 0,
+                captured: r.captured,
+                start_error: Some(start_error),
+                windows: vec![],
+                lines,
+                fit: Some(fit),
+                x_from: start.x,
+                skeleton,
+            }
+        }
+        None => Attempt::nothing(start.x, true, lines),
+    }
+}
+
+/// `Refinements::bwp_reach`: the share of the analysed length a BWP line must reach to be
+/// accepted without the critique. FWP's success (authors' code) asks 70 %; a BWP line that
+/// stops between 70 and 75 % has usually lost the cable to a colour it was mistaken for
+/// (our choice: dev 0–79 −1, `wh1_multicolor` c6 found).
+pub const BWP_REACH_SHARE: f64 = 0.75;
+
+/// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
+pub(super) const REAL_HEAD_RUN: usize = 3;
+
+/// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
+pub(super) fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
+    s.all_colors
+        .iter()
+        .zip(&s.all_starts)
+        .map(|(&c, o)| (c, Point::new(o[0], o[1])))
+        .filter(|&(c, o)| same_color(c, color) && o.dist(own) > 0.5)
+        .map(|(_, o)| o)
+        .collect()
+}
+
+/// `Refinements::start_aware_choice`: a line this close to the start (diameters) is taken
+/// from beyond the n largest when none of those is.
+pub(super) const START_AWARE_TOLERANCE_D: f64 = 2.0;
+
+/// `Refinements::start_aware_choice`: the line must reach this close to the start's x (mm).
+pub(super) const START_AWARE_REACH_MM: f64 = 15.0;
+
+/// `Refinements::start_aware_choice`: and hold this share of the pixels of the smallest of the n.
+pub(super) const START_AWARE_MIN_SHARE: f64 = 0.4;

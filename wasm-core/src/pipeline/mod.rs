@@ -1,0 +1,553 @@
+//! The per-cable loop of Fig. 2: segment → propagate (FWP or BWP) → fit → critique,
+//! repeated with retuned parameters until the critique accepts or six iterations pass.
+
+use crate::centring;
+use crate::critique::{self, Algorithm, Critic, Observation, Problem};
+use crate::fitting::{self, fit_cross_validated, Polynomial};
+use crate::geometry::{segment_dist2, Point, SegmentIndex};
+use crate::joining::MergedLine;
+use crate::mask::Mask;
+use crate::params::{Params, Refinements};
+use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, ChoiceRules, StartAwareChoice};
+use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
+use crate::segmentation::{
+    background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame, Rivals,
+};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::rc::Rc;
+
+mod attempt;
+mod cache;
+mod output;
+mod second_opinions;
+mod shared;
+pub use attempt::*;
+pub use cache::*;
+use output::*;
+use second_opinions::*;
+pub use shared::*;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EngineSettings {
+    pub px_per_d: f64,
+    /// Working-frame pixels per millimetre.
+    pub px_per_mm: f64,
+    pub algorithm: Algorithm,
+    pub critique: bool,
+    /// The reference colour of every cable in the harness, excluded ones too (Algorithm 1, c_all;
+    /// also gives n, the number of cables of each colour).
+    pub all_colors: Vec<[u8; 3]>,
+    /// The theoretical start of every cable, working frame, in the order of `all_colors`
+    /// (`Refinements::exclusive_lines`).
+    #[serde(default)]
+    pub all_starts: Vec<[f64; 2]>,
+    /// Return masks, windows and skeletons per iteration.
+    #[serde(default)]
+    pub debug: bool,
+    /// Overrides of the initial parameters.
+    #[serde(default)]
+    pub initial: Option<Params>,
+    /// Changes beyond the paper (all off: the paper's method).
+    #[serde(default)]
+    pub refinements: Refinements,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CableRequest {
+    pub id: String,
+    pub color: [u8; 3],
+    /// Theoretical start in the working frame.
+    pub start: [f64; 2],
+    /// Arc length to analyse, working px; None for the whole image.
+    pub length_px: Option<f64>,
+    /// Seed for the cross-validation split.
+    #[serde(default)]
+    pub seed: u64,
+    /// `Refinements::distinct_lines`: other cables' estimates (working frame) that this
+    /// cable's estimate must not follow.
+    #[serde(default)]
+    pub avoid: Vec<Vec<[f64; 2]>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Ok,
+    Uncertain,
+    Failed,
+}
+
+/// What the app draws for one iteration (only with `debug`).
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationDebug {
+    /// Run-length encoded segmentation mask: pairs of (start index, run length).
+    pub mask_runs: Vec<[u32; 2]>,
+    pub windows: Vec<Window>,
+    pub skeleton: Vec<[f64; 2]>,
+    /// BWP: every merged line before the final choice (Fig. 10(e)).
+    pub lines: Vec<Vec<[f64; 2]>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationRecord {
+    pub params: Params,
+    pub success: bool,
+    pub init_ok: bool,
+    pub mp: u32,
+    pub mpc: u32,
+    pub captured: usize,
+    pub segmented: usize,
+    pub line_likelihood: f64,
+    /// BWP: distance of the chosen fit from the start, px.
+    pub start_error: Option<f64>,
+    pub problem: Option<Problem>,
+    /// The action taken after this iteration, if any.
+    pub action: Option<critique::Action>,
+    /// This iteration was worse than the one before, so its parameters were abandoned.
+    pub reverted: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub debug: Option<IterationDebug>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CableEstimate {
+    pub id: String,
+    pub status: Status,
+    /// Fitted centreline in the working frame, from the start outward.
+    pub polyline: Vec<[f64; 2]>,
+    /// Skeleton points of the returned iteration.
+    pub skeleton: Vec<[f64; 2]>,
+    pub model: Option<Polynomial>,
+    pub iterations: Vec<IterationRecord>,
+    /// Index into `iterations` of the estimate returned.
+    pub chosen_iteration: Option<usize>,
+    pub problems: Vec<Problem>,
+    /// The algorithm whose estimate this is (`Refinements::forward_fallback` and
+    /// `Refinements::support_check` may answer a BWP request with FWP).
+    pub algorithm: Algorithm,
+}
+
+/// Scalar quality used to decide whether an iteration made things worse (our choice):
+/// success dominates, then how far along the analysed length the skeleton reached, then
+/// the line likelihood.
+fn quality(a: &Attempt, line_lkh: f64, frame: &Frame, cable: &CableRequest) -> f64 {
+    let analysed = ((frame.width - 1) as f64 - cable.start[0]).min(cable.length_px.unwrap_or(f64::INFINITY)).max(1.0);
+    let reached = a.skeleton.last().map_or(0.0, |p| ((p.x - cable.start[0]) / analysed).clamp(0.0, 1.0));
+    let reached = if a.skeleton.is_empty() { 0.0 } else { reached };
+    (a.success as u8 as f64) * 10.0 + reached * 2.0 + line_lkh
+}
+
+fn run_length(mask: &Mask) -> Vec<[u32; 2]> {
+    let mut out: Vec<[u32; 2]> = Vec::new();
+    for (i, &v) in mask.data.iter().enumerate() {
+        if v {
+            match out.last_mut() {
+                Some(last) if last[0] + last[1] == i as u32 => last[1] += 1,
+                _ => out.push([i as u32, 1]),
+            }
+        }
+    }
+    out
+}
+
+fn to_arr(p: &[Point]) -> Vec<[f64; 2]> {
+    p.iter().map(|q| [q.x, q.y]).collect()
+}
+
+/// Cables of `color` in the harness (n in Algorithm 2 and Table 3).
+fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
+    all.iter().filter(|&&c| same_color(c, color)).count().max(1)
+}
+
+/// Estimates one cable (Fig. 2), with or without the self-critique, telling `on_iteration` about every critique iteration as it ends
+/// (the app shows progress per iteration).
+pub fn estimate_cable_observed(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> CableEstimate {
+    let first = critiqued_with_fallback(frame, cable, s, cache, on_iteration);
+    if !s.refinements.support_check {
+        return first;
+    }
+    // `Refinements::support_check`: a curve running over unsegmented pixels has likely left
+    // its cable; of the estimates from each alternative start, the best supported answers.
+    let Some(mut best_share) = unsupported(&first, frame, cable, s, cache) else { return first };
+    if best_share <= SUPPORT_CHECK_SHARE {
+        return first;
+    }
+    let initial = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
+    let unchecked = Refinements { support_check: false, ..s.refinements };
+    let from_params = SUPPORT_CHECK_ACTIONS.iter().map(|&action| EngineSettings {
+        initial: Some(critique::apply(action, &initial, s.px_per_d)),
+        refinements: unchecked,
+        ..s.clone()
+    });
+    // Last, for BWP: FWP from the known start, with its critique (+1 BWP-C cable on scenes
+    // 0–79, +6 over 40–59 and 80–159, which decided keeping it).
+    let from_start = (s.algorithm == Algorithm::Bwp).then(|| EngineSettings {
+        algorithm: Algorithm::Fwp,
+        refinements: unchecked,
+        ..s.clone()
+    });
+    let mut best = first;
+    for again in from_params.chain(from_start) {
+        let e = critiqued_with_fallback(frame, cable, &again, cache, on_iteration);
+        if let Some(share) = unsupported(&e, frame, cable, &again, cache) {
+            if share < best_share {
+                (best, best_share) = (e, share);
+            }
+        }
+        if best_share <= SUPPORT_CHECK_SHARE {
+            break; // supported well enough: the remaining starts are not needed
+        }
+    }
+    best
+}
+
+/// The critique loop, then `Refinements::forward_fallback`: an accepted BWP line that misses
+/// the start by more than `FALLBACK_START_ERROR_D` diameters is likely a neighbour's; FWP
+/// with its own critique, which starts at the known start, answers instead when it is
+/// accepted. (The fallback runs the loop again for FWP, after it, never from inside it.)
+fn critiqued_with_fallback(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> CableEstimate {
+    let Critiqued { estimate, accepted, forward_taken } = estimate_critiqued(frame, cable, s, cache, on_iteration);
+    if !(s.refinements.forward_fallback && s.algorithm == Algorithm::Bwp && accepted && !forward_taken) {
+        return estimate;
+    }
+    let missed = estimate
+        .chosen_iteration
+        .and_then(|it| estimate.iterations[it].start_error)
+        .is_some_and(|e| e > FALLBACK_START_ERROR_D * s.px_per_d);
+    if missed {
+        let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
+        let forward = estimate_critiqued(frame, cable, &fwp, cache, on_iteration).estimate;
+        if forward.status == Status::Ok {
+            let followed = forward.skeleton.iter().map(|p| Point::new(p[0], p[1])).collect::<Vec<_>>();
+            if !follows_avoided(&followed, cable, s.px_per_d) {
+                return forward;
+            }
+        }
+    }
+    estimate
+}
+
+/// What the critique loop returns: the estimate, whether the critique accepted an
+/// iteration, and whether the forward check's FWP answer replaced BWP's.
+struct Critiqued {
+    estimate: CableEstimate,
+    accepted: bool,
+    forward_taken: bool,
+}
+
+/// The critique loop (Fig. 2) with the forward check after it.
+fn estimate_critiqued(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> Critiqued {
+    let n_same_color = cables_of_color(cable.color, &s.all_colors);
+    let mut params = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
+    let max_iter = if s.critique { critique::MAX_ITERATIONS } else { 1 };
+    let mut critic = Critic::default();
+    let mut iterations: Vec<IterationRecord> = Vec::new();
+    let mut best: Option<(f64, usize, Attempt)> = None;
+    let mut previous: Option<(f64, Params)> = None;
+    let mut accepted = false;
+
+    for it in 0..max_iter {
+        let mask = cache.mask(frame, cable.color, &params, s);
+        let segmented = mask.count();
+        let attempt = match s.algorithm {
+            Algorithm::Fwp => run_fwp(&mask, frame, cable, &params, s),
+            Algorithm::Bwp => run_bwp(&mask, frame, cable, &params, s, cache),
+        };
+        let line_lkh = critique::line_likelihood(&mask, &attempt.skeleton, s.px_per_d);
+        let obs = Observation {
+            algorithm: s.algorithm,
+            success: attempt.success,
+            captured: attempt.captured,
+            segmented,
+            n_same_color,
+            line_likelihood: line_lkh,
+            init_ok: attempt.init_ok,
+            mp: attempt.mp,
+        };
+        let problem = critique::detect(&obs, &params);
+        let q = quality(&attempt, line_lkh, frame, cable);
+        // `Refinements::best_iteration`: an iteration worse than the one before is reverted.
+        let reverted = s.refinements.best_iteration && previous.is_some_and(|(pq, _)| q < pq - 1e-9);
+        let mut record = IterationRecord {
+            params,
+            success: attempt.success,
+            init_ok: attempt.init_ok,
+            mp: attempt.mp,
+            mpc: attempt.mpc,
+            captured: attempt.captured,
+            segmented,
+            line_likelihood: line_lkh,
+            start_error: attempt.start_error,
+            problem,
+            action: None,
+            reverted,
+            debug: s.debug.then(|| IterationDebug {
+                mask_runs: run_length(&mask),
+                windows: attempt.windows.clone(),
+                skeleton: to_arr(&attempt.skeleton),
+                lines: attempt.lines.iter().map(|l| to_arr(l)).collect(),
+            }),
+        };
+        let has_estimate = attempt.fit.is_some() && !attempt.skeleton.is_empty();
+        if problem.is_none() && has_estimate {
+            // The critique accepts: this iteration is the answer.
+            best = Some((q, it, attempt));
+            accepted = true;
+            on_iteration(&record);
+            iterations.push(record);
+            break;
+        }
+        // The paper returns the last estimation; `Refinements::best_iteration` the best.
+        if has_estimate && (!s.refinements.best_iteration || best.as_ref().is_none_or(|(bq, _, _)| q > *bq)) {
+            best = Some((q, it, attempt));
+        }
+        if it + 1 < max_iter {
+            if let Some(problem) = problem {
+                // Return to the previous parameters when this iteration made things worse.
+                let base = if reverted { previous.map(|(_, p)| p).unwrap_or(params) } else { params };
+                let action = critic.next_action(problem);
+                record.action = Some(action);
+                if !reverted {
+                    previous = Some((q, params));
+                }
+                params = critique::apply(action, &base, s.px_per_d);
+            }
+        }
+        on_iteration(&record);
+        iterations.push(record);
+    }
+
+    let problems = {
+        let mut v: Vec<Problem> = Vec::new();
+        for p in iterations.iter().filter_map(|r| r.problem) {
+            if !v.contains(&p) {
+                v.push(p);
+            }
+        }
+        v
+    };
+    let mut forward_taken = false;
+    if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.refinements.forward_check) {
+        let p = iterations[*it].params;
+        let mask = cache.mask(frame, cable.color, &p, s);
+        let forward = run_fwp(&mask, frame, cable, &p, s);
+        if forward_check_prefers(&forward, a) && !follows_avoided(&forward.skeleton, cable, s.px_per_d) {
+            *a = forward;
+            forward_taken = true;
+        }
+    }
+    let estimate = match best {
+        Some((_, it, a)) => {
+            let mut polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
+            if s.refinements.centre_snap && polyline.len() >= 2 {
+                let mask = cache.mask(frame, cable.color, &iterations[it].params, s);
+                polyline = centring::snap_to_mask_centre(&polyline, &mask, s.px_per_d);
+            }
+            let status = if polyline.len() < 2 {
+                Status::Failed
+            } else if accepted {
+                Status::Ok
+            } else {
+                Status::Uncertain
+            };
+            CableEstimate {
+                id: cable.id.clone(),
+                status,
+                polyline: if status == Status::Failed { vec![] } else { to_arr(&polyline) },
+                skeleton: to_arr(&a.skeleton),
+                model: a.fit,
+                iterations,
+                chosen_iteration: Some(it),
+                problems,
+                algorithm: s.algorithm,
+            }
+        }
+        None => CableEstimate {
+            id: cable.id.clone(),
+            status: Status::Failed,
+            polyline: vec![],
+            skeleton: vec![],
+            model: None,
+            iterations,
+            chosen_iteration: None,
+            problems,
+            algorithm: s.algorithm,
+        },
+    };
+    Critiqued { estimate, accepted, forward_taken }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn attempt(skeleton: Vec<Point>, fit: Polynomial, x_from: f64) -> Attempt {
+        Attempt { skeleton, fit: Some(fit), success: true, ..Attempt::nothing(x_from, true, vec![]) }
+    }
+
+    fn request(start: [f64; 2]) -> CableRequest {
+        CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1, avoid: vec![] }
+    }
+
+    #[test]
+    fn extend_to_border_continues_a_line_hidden_before_the_border_and_nothing_else() {
+        use crate::test_support::{cfg, draw};
+        let f = |x: f64| 30.0 + 0.05 * x;
+        let mut m = Mask::new(200, 60);
+        draw(&mut m, 0, 180, 4.0, f); // hidden over the last 20 px
+        let line: Vec<Point> = (0..23).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect();
+        let fit = fitting::fit_order(&line, 1).unwrap();
+        let mut back = cfg(200);
+        back.direction = -1.0;
+        let (ext, refit) = extend_to_border(&m, line.clone(), fit.clone(), 199.0, &back, 1);
+        assert!(ext.last().unwrap().x >= 198.0, "reaches the border");
+        assert!((refit.eval(195.0) - f(195.0)).abs() < 1.0);
+        // When the cable simply ends well before the border, nothing is added.
+        let mut short = Mask::new(300, 60);
+        draw(&mut short, 0, 180, 4.0, f);
+        let (same, _) = extend_to_border(&short, line.clone(), fit, 299.0, &back, 1);
+        assert_eq!(same.len(), line.len());
+    }
+
+    #[test]
+    fn bridge_replaces_a_wrong_head_by_the_path_from_the_start_and_leaves_an_unmet_line() {
+        use crate::test_support::{cfg, draw};
+        // The cable runs along y = 30 from the start at x = 0; the BWP line reached the
+        // connector along a wrong diagonal from (0, 50) and joins the cable at x = 40.
+        let mut m = Mask::new(300, 80);
+        draw(&mut m, 0, 300, 4.0, |_| 30.0);
+        let mut line: Vec<Point> = (0..6).map(|i| Point::new(i as f64 * 8.0, 50.0 - 0.5 * i as f64 * 8.0)).collect();
+        line.extend((6..37).map(|i| Point::new(i as f64 * 8.0, 30.0)));
+        let mut back = cfg(300);
+        back.direction = -1.0;
+        let start = Point::new(0.0, 30.0);
+        let (spliced, fit) = bridge_from_start(&m, start, &line, &back, 4.0, 1).expect("the bridge meets the line");
+        assert!(spliced.iter().all(|p| (p.y - 30.0).abs() < 1.0), "the diagonal head is gone");
+        assert!(spliced.windows(2).all(|w| w[0].x < w[1].x));
+        assert!((fit.eval(0.0) - 30.0).abs() < 1.0);
+        // A line the path from the start never meets (another cable) is left alone.
+        let other: Vec<Point> = (0..37).map(|i| Point::new(i as f64 * 8.0, 60.0)).collect();
+        assert!(bridge_from_start(&m, start, &other, &back, 4.0, 1).is_none());
+    }
+
+    #[test]
+    fn share_near_measures_how_much_of_a_curve_follows_another() {
+        let along = |y: f64, n: usize| (0..n).map(|i| Point::new(i as f64 * 8.0, y)).collect::<Vec<_>>();
+        let other = along(20.0, 10);
+        assert_eq!(share_near(&along(22.0, 10), &other, 4.0), 1.0);
+        assert_eq!(share_near(&along(30.0, 10), &other, 4.0), 0.0);
+        // Half of a twice-as-long curve runs beside it: a share of one half, not "follows".
+        let half = share_near(&along(21.0, 20), &other, 4.0);
+        assert!((half - 0.5).abs() < 0.06, "{half}");
+        let mut cable = request([0.0, 20.0]);
+        cable.avoid = vec![other.iter().map(|p| [p.x, p.y]).collect()];
+        assert!(follows_avoided(&along(21.0, 10), &cable, 4.0));
+        assert!(!follows_avoided(&along(40.0, 10), &cable, 4.0));
+        // Two cables running side by side, one diameter apart, do not follow each other.
+        assert!(!follows_avoided(&along(24.0, 10), &cable, 4.0));
+    }
+
+    #[test]
+    fn shared_run_is_the_longest_stretch_on_the_other_curve() {
+        let other: Vec<Point> = (0..=20).map(|i| Point::new(i as f64 * 10.0, 50.0)).collect();
+        // On the other curve from x = 40 to x = 120, off it before and after.
+        let points: Vec<Point> = (0..=20)
+            .map(|i| i as f64 * 10.0)
+            .map(|x| Point::new(x, if (40.0..=120.0).contains(&x) { 51.0 } else { 60.0 }))
+            .collect();
+        assert_eq!(shared_run(&points, &other, 2.0), 80.0);
+        // A curve beside it one diameter (4 px) away shares nothing at half a diameter.
+        let beside: Vec<Point> = other.iter().map(|p| Point::new(p.x, p.y + 4.0)).collect();
+        assert_eq!(shared_run(&beside, &other, 2.0), 0.0);
+    }
+
+    #[test]
+    fn forward_check_takes_fwp_only_when_it_succeeds_and_captures_clearly_more() {
+        let line: Vec<Point> = (0..10).map(|i| Point::new(i as f64 * 8.0, 20.0)).collect();
+        let fit = fitting::fit_order(&line, 1).unwrap();
+        let with =
+            |captured: usize, success: bool| Attempt { captured, success, ..attempt(line.clone(), fit.clone(), 0.0) };
+        let backward = with(500, true);
+        assert!(forward_check_prefers(&with(600, true), &backward));
+        assert!(!forward_check_prefers(&with(510, true), &backward), "within the margin: BWP stays");
+        assert!(!forward_check_prefers(&with(900, false), &backward), "FWP that did not succeed is no check");
+        assert!(!forward_check_prefers(
+            &Attempt { captured: 900, success: true, ..Attempt::nothing(0.0, true, vec![]) },
+            &backward
+        ));
+    }
+
+    #[test]
+    fn anchor_bends_the_extrapolated_stretch_onto_the_start_and_leaves_the_rest() {
+        // Skeleton from x = 40 (the first 40 px occluded), fitted line y = 50; the start is at y = 56.
+        let skeleton: Vec<Point> = (0..20).map(|i| Point::new(40.0 + 8.0 * i as f64, 50.0)).collect();
+        let fit = fitting::fit_order(&skeleton, 1).unwrap();
+        let a = attempt(skeleton, fit, 0.0);
+        let cable = request([0.0, 56.0]);
+        let plain = output_polyline(&a, &cable, 4.0, &Refinements::default());
+        let anchored = output_polyline(&a, &cable, 4.0, &Refinements { anchor_start: true, ..Refinements::default() });
+        assert!((plain[0].y - 50.0).abs() < 1e-6);
+        assert!((anchored[0].y - 56.0).abs() < 1e-6, "starts at the start point");
+        let y_at =
+            |pts: &[Point], x: f64| pts.iter().min_by(|p, q| (p.x - x).abs().total_cmp(&(q.x - x).abs())).unwrap().y;
+        assert!(y_at(&anchored, 20.0) > 50.0 && y_at(&anchored, 20.0) < 56.0, "blends over the gap");
+        assert!((y_at(&anchored, 60.0) - 50.0).abs() < 1e-6, "beyond the first skeleton point + 3 D: unchanged");
+        // An offset of more than 4 D is another cable's line: no anchoring.
+        let far = output_polyline(
+            &a,
+            &request([0.0, 70.0]),
+            4.0,
+            &Refinements { anchor_start: true, ..Refinements::default() },
+        );
+        assert!((far[0].y - 50.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
+        use crate::test_support::draw;
+        // One cable from the connector (x = 0) that the mask loses at x = 146 of 199: 73 %
+        // of the analysed length, enough for the authors' 70 % and short of `BWP_REACH_SHARE`.
+        let (w, h) = (200, 60);
+        let mut m = Mask::new(w, h);
+        draw(&mut m, 0, 146, 4.0, |_| 30.0);
+        let frame =
+            Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
+        let settings = |bwp_reach| EngineSettings {
+            px_per_d: 4.0,
+            px_per_mm: 4.0,
+            algorithm: Algorithm::Bwp,
+            critique: true,
+            all_colors: vec![[0, 0, 0]],
+            all_starts: vec![[0.0, 30.0]],
+            debug: false,
+            initial: None,
+            refinements: Refinements { bwp_reach, ..Refinements::default() },
+        };
+        let p = Params::initial(4.0);
+        let run =
+            |bwp_reach| run_bwp(&m, &frame, &request([0.0, 30.0]), &p, &settings(bwp_reach), &mut Cache::default());
+        let reaching = run(true);
+        assert!(reaching.fit.is_some() && reaching.start_error.unwrap() < 4.0, "the line is found and meets the start");
+        assert!(!reaching.success, "73 % is short of the required reach");
+        assert!(run(false).success, "without bwp_reach the start alone decides");
+    }
+}
