@@ -1,10 +1,7 @@
 //! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
-use crate::geometry::Point;
-use crate::pipeline::{
-    estimate_cable_observed, share_near, shared_run, Cache, EngineSettings, SHARED_SHARE, SHARED_TOLERANCE_D,
-};
+use crate::pipeline::{estimate_cable_observed, harness_pass, Cache, EngineSettings, HarnessCable};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -103,6 +100,8 @@ pub struct Engine {
     frame: Frame,
     settings: EngineSettings,
     cache: Cache,
+    /// Every cable estimated so far, in order, for the harness-level pass.
+    harness: Vec<HarnessCable>,
 }
 
 #[wasm_bindgen]
@@ -120,7 +119,7 @@ impl Engine {
     ) -> Result<Engine, JsError> {
         let frame = crate::requests::frame_from_parts(width, height, rgb, edge_dist, valid, x_min).map_err(err)?;
         let settings = crate::requests::parse_settings(settings_json).map_err(err)?;
-        Ok(Engine { frame, settings, cache: Cache::default() })
+        Ok(Engine { frame, settings, cache: Cache::default(), harness: Vec::new() })
     }
 
     /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
@@ -139,32 +138,26 @@ impl Engine {
             }
         };
         let est = estimate_cable_observed(&self.frame, &cable, &self.settings, &mut self.cache, &mut report);
-        serde_json::to_string(&est).map_err(err)
+        let json = serde_json::to_string(&est).map_err(err)?;
+        self.harness.push(HarnessCable { request: cable, estimate: Some(est) });
+        Ok(json)
     }
 
-    /// Whether two reference colours are one (the rule that counts n in Algorithm 2).
-    pub fn same_color(&self, a: &[u8], b: &[u8]) -> bool {
-        let rgb = |v: &[u8]| [0, 1, 2].map(|k| v.get(k).copied().unwrap_or(0));
-        crate::segmentation::same_color(rgb(a), rgb(b))
+    /// The harness-level pass over every cable estimated (`pipeline::harness`), once per
+    /// photo: `{ "estimated_again": [id], "estimates": { id: estimate }, "shared": [[id, [{ id, length_d }]]] }`,
+    /// `estimates` holding the current estimate of each cable estimated again.
+    pub fn finish_harness(&mut self) -> Result<String, JsError> {
+        let margin = self.settings.px_per_d; // one diameter
+        let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness, margin);
+        let estimates: serde_json::Map<String, serde_json::Value> = self
+            .harness
+            .iter()
+            .filter(|c| pass.estimated_again.contains(&c.request.id))
+            .filter_map(|c| Some((c.request.id.clone(), serde_json::to_value(c.estimate.as_ref()?).ok()?)))
+            .collect();
+        let out = serde_json::json!({ "estimated_again": pass.estimated_again, "estimates": estimates, "shared": pass.shared });
+        serde_json::to_string(&out).map_err(err)
     }
-
-    /// `Refinements::distinct_lines`: whether the working-frame polyline `points` (x, y
-    /// pairs) follows `other` (`pipeline::SHARED_SHARE` of it within `SHARED_TOLERANCE_D`).
-    pub fn follows(&self, points: &[f64], other: &[f64]) -> bool {
-        share_near(&points_of(points), &points_of(other), SHARED_TOLERANCE_D * self.settings.px_per_d) > SHARED_SHARE
-    }
-
-    /// The longest stretch of the working-frame polyline `points` within
-    /// `SHARED_TOLERANCE_D` of `other`, in diameters (`pipeline::shared_run`).
-    pub fn shared_run_d(&self, points: &[f64], other: &[f64]) -> f64 {
-        let d = self.settings.px_per_d;
-        shared_run(&points_of(points), &points_of(other), SHARED_TOLERANCE_D * d) / d
-    }
-}
-
-/// Points from flat x, y pairs, as the driver passes polylines.
-fn points_of(flat: &[f64]) -> Vec<Point> {
-    flat.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect()
 }
 
 /// Renders a synthetic harness photo from a JSON config: its pixels (`rgb`) and its

@@ -19,11 +19,13 @@ use std::rc::Rc;
 
 mod attempt;
 mod cache;
+mod harness;
 mod output;
 mod second_opinions;
 mod shared;
 pub use attempt::*;
 pub use cache::*;
+pub use harness::*;
 use output::*;
 use second_opinions::*;
 pub use shared::*;

@@ -19,12 +19,8 @@ export interface CoreModule {
 
 export interface CoreEngine {
   estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
-  /** Whether a working-frame polyline (x, y pairs) follows another. */
-  follows(points: Float64Array, other: Float64Array): boolean;
-  /** The longest stretch of one working-frame polyline within D/2 of another, diameters. */
-  shared_run_d(points: Float64Array, other: Float64Array): number;
-  /** Whether two reference colours count as one (Algorithm 2's n). */
-  same_color(a: Uint8Array, b: Uint8Array): boolean;
+  /** The harness-level pass over every cable estimated so far (`pipeline::harness`). */
+  finish_harness(): string;
   free(): void;
 }
 
@@ -241,82 +237,24 @@ interface CableRequest {
   start: Vec2;
   length_px: number | null;
   seed: number;
-  /** `distinct_lines`: curves (working frame) this cable's estimate must not follow. */
-  avoid?: Vec2[][];
 }
 
-const flat = (pl: Vec2[]) => Float64Array.from(pl.flat());
-
-/** BWP's start error of an estimate's returned iteration, working px. An FWP answer
- * (`forward_fallback`) has none and counts as infinite, so of a pair it is the one estimated
- * again; counting it as 0 (it begins at the start) measured 2 cables worse on scenes 80–99. */
-const startError = (e: CoreEstimate) => e.iterations[e.chosen_iteration ?? 0]?.start_error ?? Infinity;
-
-/** Every pair of estimated (not failed) cables of one colour, in request order. The
- * estimates are read as the pair comes up, so a pair sees what earlier pairs replaced. */
-function* sameColourPairs(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>) {
-  for (let i = 0; i < requests.length; i++)
-    for (let j = i + 1; j < requests.length; j++) {
-      const [ri, rj] = [requests[i]!, requests[j]!];
-      const [ei, ej] = [estimates.get(ri.id), estimates.get(rj.id)];
-      if (!ei || !ej || ei.status === 'failed' || ej.status === 'failed' || !engine.same_color(Uint8Array.from(ri.color), Uint8Array.from(rj.color))) continue;
-      yield { ri, rj, ei, ej };
-    }
-}
-
-/**
- * `Refinements::distinct_lines`: two cables of one colour whose curves follow each other
- * cannot both be right: one took the other's line. When one's line passes clearly farther
- * from its start (by more than `margin`, one diameter), that one is estimated again with the
- * other's curve to avoid, and the new estimate replaces it if it no longer follows that
- * curve. When the two start errors are as close as that, neither is judged and both stay.
- * Returns the ids of the cables estimated again.
- */
-function resolveSharedCurves(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>, margin: number): Set<string> {
-  const changed = new Set<string>();
-  const follows = (a: CoreEstimate, b: CoreEstimate) => engine.follows(flat(a.polyline), flat(b.polyline)) || engine.follows(flat(b.polyline), flat(a.polyline));
-  for (const { ri, rj, ei, ej } of sameColourPairs(engine, requests, estimates)) {
-    if (!follows(ei, ej)) continue;
-    const [si, sj] = [startError(ei), startError(ej)];
-    if (!(Math.abs(si - sj) > margin)) continue;
-    const [thief, owner] = si > sj ? [ri, ej] : [rj, ei];
-    changed.add(thief.id);
-    let again: CoreEstimate;
-    try {
-      again = JSON.parse(engine.estimate_cable(JSON.stringify({ ...thief, avoid: [owner.polyline] }))) as CoreEstimate;
-    } catch {
-      continue; // the first estimate stands
-    }
-    if (again.status !== 'failed' && !follows(again, owner)) estimates.set(thief.id, again);
-  }
-  return changed;
+/** What `CoreEngine.finish_harness` returns. */
+interface HarnessPass {
+  /** Cables estimated again by `distinct_lines`, with their current estimates. */
+  estimated_again: string[];
+  estimates: Record<string, CoreEstimate>;
+  shared: [string, SharedStretch[]][];
 }
 
 /** Two curves of one colour running together this long (diameters, within D/2) flag each
- * other: two cables cannot lie on one path. Enhanced BWP-C on the synthetic scenes 0–79 and
- * 240–279 flags 17 pairs, none of two correct cables (correct pairs of one colour there
- * share under 3 D). */
+ *  other (`pipeline::harness::SHARED_STRETCH_D`, shown here for the app's help text). */
 export const SHARED_STRETCH_D = 5;
 
 /** What a cable's `shares_curve_with` means, in one sentence for the app and the command line. */
 export function sharesCurveText(list: SharedStretch[]): string {
   const others = list.map((s) => `${s.id} for ${s.length_d.toFixed(1)} D`).join(', ');
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
-}
-
-/** For each cable, the other cables of its colour whose curves its own runs along for
- * `SHARED_STRETCH_D` or more (`CableResult.shares_curve_with`). */
-function sharedStretches(engine: CoreEngine, requests: CableRequest[], estimates: Map<string, CoreEstimate>): Map<string, SharedStretch[]> {
-  const out = new Map<string, SharedStretch[]>();
-  for (const { ri, rj, ei, ej } of sameColourPairs(engine, requests, estimates)) {
-    const [a, b] = [flat(ei.polyline), flat(ej.polyline)];
-    const length = Math.max(engine.shared_run_d(a, b), engine.shared_run_d(b, a));
-    if (!(length >= SHARED_STRETCH_D)) continue;
-    const length_d = Math.round(length * 10) / 10;
-    out.set(ri.id, [...(out.get(ri.id) ?? []), { id: rj.id, length_d }]);
-    out.set(rj.id, [...(out.get(rj.id) ?? []), { id: ri.id, length_d }]);
-  }
-  return out;
 }
 
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
@@ -365,7 +303,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const cables: CableResult[] = [];
   const debugCables: CableDebug[] = [];
   const tCables = performance.now();
-  const requests: CableRequest[] = [];
   const estimates = new Map<string, CoreEstimate>();
   let shared = new Map<string, SharedStretch[]>();
   const failures = new Map<string, string>();
@@ -380,7 +317,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
         seed: k + 1,
       };
-      requests.push(request);
       const tc = performance.now();
       try {
         let iteration = 0;
@@ -396,13 +332,13 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       }
       elapsed.set(c.id, performance.now() - tc);
     });
-    if (settings.refinements.distinct_lines && options.algorithm === 'bwp') {
-      const tr = performance.now();
-      const changed = resolveSharedCurves(engine, requests, estimates, pxPerD);
-      // The second estimates' time is shared out among the cables estimated again.
-      for (const id of changed) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / changed.size);
-    }
-    shared = sharedStretches(engine, requests, estimates);
+    // The harness-level pass, in the core: `distinct_lines`, then the shared-curve flags.
+    const tr = performance.now();
+    const pass = JSON.parse(engine.finish_harness()) as HarnessPass;
+    for (const [id, est] of Object.entries(pass.estimates)) estimates.set(id, est);
+    // The second estimates' time is shared out among the cables estimated again.
+    for (const id of pass.estimated_again) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / pass.estimated_again.length);
+    shared = new Map(pass.shared);
   } finally {
     engine.free();
   }
