@@ -1,10 +1,10 @@
 // The UI: wires the DOM to the annotation history, the viewport, the overlay renderer
 // and the engine worker. State lives in those modules; this file only reacts to events.
 
-import type { HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
+import type { HarnessSpec, Vec2 } from '../contract/types.ts';
 import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
 import type { EstimateOutput } from '../engine/driver.ts';
-import { CancelledError, NO_REFINEMENTS, checkOptions, errorMessage, sharesCurveText } from '../engine/driver.ts';
+import { CancelledError, NO_REFINEMENTS, checkOptions, errorMessage } from '../engine/driver.ts';
 import {
   AnnotationHistory,
   addCable,
@@ -24,7 +24,9 @@ import {
   updateCable,
   type Annotation,
 } from './annotation.ts';
+import { dropZone } from './dom.ts';
 import { EngineClient, type DecodedPhoto } from './engine-client.ts';
+import { cableDetails, cableRow, hex } from './features/cable-table.ts';
 import { download, resultCsv, resultJson } from './exports.ts';
 import { DEFAULT_LAYERS, drawScene, HANDLE, LayerCache, type Layers } from './overlay.ts';
 import type { WorkerOptions } from './protocol.ts';
@@ -115,13 +117,6 @@ function fit(): void {
 
 // ---- the panel ---------------------------------------------------------------------------
 
-const hex = (c: Rgb) => '#' + c.map((v) => v.toString(16).padStart(2, '0')).join('');
-const fromHex = (s: string): Rgb | null => {
-  const m = /^#?([0-9a-f]{6})$/i.exec(s.trim());
-  if (!m) return null;
-  const n = parseInt(m[1]!, 16);
-  return [(n >> 16) & 255, (n >> 8) & 255, n & 255];
-};
 
 function renderPanel(a: Annotation): void {
   const width = $<HTMLInputElement>('width-mm');
@@ -139,73 +134,24 @@ function renderPanel(a: Annotation): void {
   const focused = document.activeElement as HTMLElement | null;
   const focusKey = focused?.dataset.key;
   tbody.replaceChildren(
-    ...a.cables.map((c, index) => {
-      const tr = document.createElement('tr');
-      tr.dataset.testid = 'cable-row';
-      tr.setAttribute('data-testid', 'cable-row');
-      tr.dataset.id = c.id;
-      if (c.id === selected) tr.classList.add('selected');
-      const res = output?.result.cables.find((r) => r.id === c.id);
-      const label = el('input', { type: 'text', 'data-key': `label-${c.id}`, 'data-testid': 'cable-label' });
-      const hexIn = el('input', { type: 'text', class: 'hex', 'data-key': `hex-${c.id}`, 'data-testid': 'cable-hex' });
-      const len = el('input', { type: 'number', min: '0', step: '1', 'data-key': `len-${c.id}`, 'data-testid': 'cable-length' });
-      const swatch = el('button', { type: 'button', class: 'swatch', 'data-testid': 'cable-pick', title: "pick this cable's colour on the photo" });
-      const exclude = el('input', { type: 'checkbox', 'data-testid': 'cable-exclude', title: 'exclude from the estimation' });
-      const remove = el('button', { type: 'button', 'data-testid': 'cable-remove', title: 'remove' }, '✕');
-      const handle = el('span', { class: 'handle', draggable: 'true', title: 'drag to reorder' }, '⠿');
-      const statusCell = el('td', {}, remove, ' ', el('span', { class: res ? `status-${res.status}` : '', 'data-testid': 'cable-status' }, res ? res.status : ''));
-      if (res?.shares_curve_with)
-        statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-shared', title: sharesCurveText(res.shares_curve_with) }, 'shared'));
-      tr.append(el('td', {}, handle), el('td', {}, label), el('td', {}, swatch, ' ', hexIn), el('td', {}, len), el('td', {}, exclude), statusCell);
-      label.value = c.label;
-      hexIn.value = hex(c.color_rgb);
-      len.value = c.length_mm === null ? '' : String(c.length_mm);
-      swatch.style.background = hex(c.color_rgb);
-      if (pickTarget === c.id) swatch.classList.add('picking');
-      exclude.checked = c.excluded;
-
-      tr.addEventListener('click', (ev) => {
-        if ((ev.target as HTMLElement).closest('input,button')) return;
-        select(selected === c.id ? null : c.id);
-      });
-      label.addEventListener('change', () => history.apply(updateCable(c.id, { label: label.value })));
-      hexIn.addEventListener('change', () => {
-        const rgb = fromHex(hexIn.value);
-        if (!rgb) {
-          say(`colour of ${c.id}: "${hexIn.value}" is not a colour like #a0b1c2`, 'error');
-          hexIn.value = hex(c.color_rgb);
-          return;
-        }
-        history.apply(updateCable(c.id, { color_rgb: rgb }));
-      });
-      len.addEventListener('change', () => {
-        const v = len.value.trim() === '' ? null : Number(len.value);
-        if (v !== null && !(v > 0)) {
-          say(`length of ${c.id} must be a positive number of mm, or empty for "to the image end"`, 'error');
-          len.value = c.length_mm === null ? '' : String(c.length_mm);
-          return;
-        }
-        history.apply(updateCable(c.id, { length_mm: v }));
-      });
-      exclude.addEventListener('change', () => history.apply(updateCable(c.id, { excluded: exclude.checked })));
-      swatch.addEventListener('click', () => {
-        if (!photo) return say('open a photo first to pick colours on it', 'error');
-        pickTarget = pickTarget === c.id ? null : c.id;
-        setMode(pickTarget ? 'pick' : 'idle');
-        renderPanel(history.state);
-      });
-      remove.addEventListener('click', () => history.apply(removeCable(c.id)));
-      // Drag to reorder (HTML drag and drop on the handle, drop on any row).
-      handle.addEventListener('dragstart', (ev) => {
-        ev.dataTransfer!.setData('text/x-cable-index', String(index));
-        ev.dataTransfer!.effectAllowed = 'move';
-      });
-      dropZone(tr, 'text/x-cable-index', 'drop-target', (data) => {
-        const from = Number(data.getData('text/x-cable-index'));
-        if (Number.isInteger(from)) history.apply(moveCable(from, index));
-      });
-      return tr;
-    }),
+    ...a.cables.map((c, index) =>
+      cableRow(c, index, {
+        result: output?.result.cables.find((r) => r.id === c.id),
+        selected: c.id === selected,
+        picking: pickTarget === c.id,
+        select: () => select(selected === c.id ? null : c.id),
+        edit: (change) => history.apply(updateCable(c.id, change)),
+        remove: () => history.apply(removeCable(c.id)),
+        move: (from) => history.apply(moveCable(from, index)),
+        pick: () => {
+          if (!photo) return say('open a photo first to pick colours on it', 'error');
+          pickTarget = pickTarget === c.id ? null : c.id;
+          setMode(pickTarget ? 'pick' : 'idle');
+          renderPanel(history.state);
+        },
+        refuse: (message) => say(message, 'error'),
+      }),
+    ),
   );
   if (focusKey) [...tbody.querySelectorAll<HTMLElement>('[data-key]')].find((e) => e.dataset.key === focusKey)?.focus();
   renderDetails();
@@ -222,50 +168,7 @@ function renderDetails(): void {
     details.textContent = `${selected}: not estimated yet.`;
     return;
   }
-  const fixed = (v: number, digits: number) => v.toFixed(digits);
-  const cells = (tag: 'td' | 'th', values: string[]) => el('tr', {}, ...values.map((v) => el(tag, {}, v)));
-  const table = el(
-    'table',
-    { class: 'history' },
-    cells('th', ['#', 'problem', 'action', 'thr1', 'thr2', 'thr3', 'depth', 'mp/mpc', 'lkh', '']),
-    ...(res.history ?? []).map((h, i) =>
-      cells('td', [String(i + 1), h.problem ?? '—', h.action ?? '—', fixed(h.params.thr1, 0), fixed(h.params.thr2, 2), fixed(h.params.thr3, 2), fixed(h.params.ws_depth, 1), `${h.mp}/${h.mpc}`, fixed(h.line_likelihood, 2), h.reverted ? 'reverted' : '']),
-    ),
-  );
-  const by = res.algorithm ? `, by ${res.algorithm.toUpperCase()} from the start (the other algorithm's line missed the start or ran off its mask)` : '';
-  const time = res.elapsed_ms !== undefined ? `, ${res.elapsed_ms.toFixed(1)} ms` : '';
-  details.replaceChildren(
-    el('div', {}, el('b', {}, res.label ?? res.id), ` (${res.id}): `, el('span', { class: `status-${res.status}` }, res.status), `, ${res.iterations} iteration(s), ${res.polyline.length} points${by}${time}`),
-    ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
-    ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
-    el('div', {}, `problems: ${res.problems.length ? res.problems.join(', ') : 'none'}`),
-    table,
-  );
-}
-
-/** Accepts drops carrying `type`, marking the element with `cls` while something hovers. */
-function dropZone(el: HTMLElement, type: string, cls: string, onDrop: (data: DataTransfer) => void): void {
-  el.addEventListener('dragover', (ev) => {
-    if (!ev.dataTransfer?.types.includes(type)) return;
-    ev.preventDefault();
-    el.classList.add(cls);
-  });
-  el.addEventListener('dragleave', () => el.classList.remove(cls));
-  el.addEventListener('drop', (ev) => {
-    if (!ev.dataTransfer?.types.includes(type)) return;
-    ev.preventDefault();
-    el.classList.remove(cls);
-    onDrop(ev.dataTransfer);
-  });
-}
-
-/** An element with attributes set through the DOM and children appended as nodes or text:
- *  data from a spec, a result or a file is never parsed as markup. */
-function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string, string>, ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-  e.append(...children);
-  return e;
+  details.replaceChildren(...cableDetails(res));
 }
 
 function select(id: string | null): void {
