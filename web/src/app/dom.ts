@@ -1,5 +1,8 @@
 // DOM helpers for the app: elements built through the DOM API only (data is never parsed
-// as markup) and drop targets.
+// as markup), lookups by id, and drop targets.
+
+/** The page's element with this id. */
+export const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 /** Accepts drops carrying `type`, marking the element with `cls` while something hovers. */
 export function dropZone(el: HTMLElement, type: string, cls: string, onDrop: (data: DataTransfer) => void): void {

@@ -4,7 +4,7 @@
 import type { HarnessSpec, Vec2 } from '../contract/types.ts';
 import { ContractError, parseJson, validateHarnessSpec } from '../contract/validate.ts';
 import type { EstimateOutput } from '../engine/driver.ts';
-import { CancelledError, NO_REFINEMENTS, checkOptions, errorMessage } from '../engine/driver.ts';
+import { CancelledError, NO_REFINEMENTS, errorMessage } from '../engine/driver.ts';
 import {
   AnnotationHistory,
   addCable,
@@ -24,9 +24,10 @@ import {
   updateCable,
   type Annotation,
 } from './annotation.ts';
-import { dropZone } from './dom.ts';
+import { $, dropZone } from './dom.ts';
 import { EngineClient, type DecodedPhoto } from './engine-client.ts';
 import { cableDetails, cableRow, hex } from './features/cable-table.ts';
+import { DEFAULT_ESTIMATE_SETTINGS, readEstimateSettings, workerOptions, writeEstimateSettings, type EstimateSettings } from './features/estimate-settings.ts';
 import { download, resultCsv, resultJson } from './exports.ts';
 import { DEFAULT_LAYERS, drawScene, HANDLE, LayerCache, type Layers } from './overlay.ts';
 import type { WorkerOptions } from './protocol.ts';
@@ -36,7 +37,6 @@ import { fitToView, imageToScreen, medianColor, pan, pixelUnder, screenToImage, 
 /** Files above this size are refused before reading (a 50-megapixel JPEG is far smaller). */
 const MAX_FILE_BYTES = 200 * 1024 * 1024;
 
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const canvas = $<HTMLCanvasElement>('view');
 const stage = $<HTMLElement>('stage');
 const ctx = canvas.getContext('2d')!;
@@ -217,66 +217,14 @@ function setMode(m: typeof mode): void {
 
 // ---- settings ----------------------------------------------------------------------------
 
-interface Settings {
-  algorithm: 'bwp' | 'fwp';
-  critique: boolean;
-  pxPerD: number;
-  thr1: number;
-  thr2: number;
-  thr3: number;
-  cannyLow: number;
-  cannyHigh: number;
-  /** The paper's method instead of the full pipeline. */
-  paper: boolean;
-  layers?: Layers;
-}
+/** What a session keeps: the estimation settings and the layers. */
+type Settings = EstimateSettings & { layers?: Layers };
 
-function readSettings(): Settings {
-  const num = (id: string) => Number($<HTMLInputElement>(id).value);
-  return {
-    algorithm: $<HTMLSelectElement>('algorithm').value as 'bwp' | 'fwp',
-    critique: $<HTMLInputElement>('critique').checked,
-    pxPerD: num('px-per-d'),
-    thr1: num('thr1'),
-    thr2: num('thr2'),
-    thr3: num('thr3'),
-    cannyLow: num('canny-low'),
-    cannyHigh: num('canny-high'),
-    paper: $<HTMLInputElement>('paper').checked,
-    layers,
-  };
-}
+const readSettings = (): Settings => ({ ...readEstimateSettings(), layers });
 
 function writeSettings(s: Partial<Settings>): void {
-  const set = (id: string, v: unknown) => v !== undefined && ($<HTMLInputElement>(id).value = String(v));
-  set('algorithm', s.algorithm);
-  if (s.critique !== undefined) $<HTMLInputElement>('critique').checked = s.critique;
-  set('px-per-d', s.pxPerD);
-  set('thr1', s.thr1);
-  set('thr2', s.thr2);
-  set('thr3', s.thr3);
-  set('canny-low', s.cannyLow);
-  set('canny-high', s.cannyHigh);
-  if (s.paper !== undefined) $<HTMLInputElement>('paper').checked = s.paper;
+  writeEstimateSettings(s);
   if (s.layers) layers = { ...DEFAULT_LAYERS, ...s.layers };
-}
-
-function workerOptions(s: Settings): WorkerOptions {
-  const bad = (field: string, why: string) => new ContractError(field, why);
-  if (!(Number.isInteger(s.pxPerD) && s.pxPerD >= 2 && s.pxPerD <= 8)) throw bad('px/D', `must be an integer from 2 to 8, got ${s.pxPerD}`);
-  const params = s.thr1 !== 60 || s.thr2 !== 1.5 || s.thr3 !== 1 ? { params: { thr1: s.thr1, thr2: s.thr2, thr3: s.thr3 } } : {};
-  const canny = s.cannyLow !== 20 || s.cannyHigh !== 60 ? { canny: { low: s.cannyLow, high: s.cannyHigh } } : {};
-  checkOptions({ ...params, ...canny }); // the same ranges as the command line's
-  return {
-    algorithm: s.algorithm,
-    critique: s.critique,
-    pxPerD: s.pxPerD,
-    debug: true,
-    // Only what differs from the defaults is sent, so a default run equals the command line's.
-    ...params,
-    ...canny,
-    ...(s.paper ? { refinements: NO_REFINEMENTS } : {}),
-  };
 }
 
 // ---- persistence -----------------------------------------------------------------------------
@@ -698,6 +646,7 @@ new ResizeObserver(() => redraw()).observe(stage);
 // ---- start ---------------------------------------------------------------------------------------
 
 async function start(): Promise<void> {
+  writeEstimateSettings(DEFAULT_ESTIMATE_SETTINGS);
   renderLayers();
   setMode('idle');
   renderPanel(history.state);
