@@ -39,6 +39,28 @@ describe('driver on synthetic scenes', () => {
     expect(score.mean_error_d).toBeLessThan(0.5);
   });
 
+  it.each([0, 90, 180, 270, 25])('corners swapped, cables reversed and exit side flipped (the same harness) give the same curves, connector at %i°', async (angle) => {
+    const sc = await renderScene({ ...easy, exit_angle_deg: angle, width: 560, height: 560 });
+    const mirrored = structuredClone(sc.spec);
+    [mirrored.connector.first_corner, mirrored.connector.second_corner] = [mirrored.connector.second_corner, mirrored.connector.first_corner];
+    mirrored.cables.reverse();
+    mirrored.exit_side = mirrored.exit_side === 'left' ? 'right' : 'left';
+    const d = sc.spec.cable_diameter_mm / mmPerPx(sc.spec);
+    // FWP only: BWP is not invariant yet (its seeds and each cable's cross-validation seed
+    // follow the list order and the pixel grid; issue 15): up to 0.35 D off on these scenes.
+    for (const algorithm of ['fwp'] as const) {
+      const a = estimateHarness(deps, sc.photo, sc.spec, { algorithm, critique: true, pxPerD: 4 }).result;
+      const b = estimateHarness(deps, sc.photo, mirrored, { algorithm, critique: true, pxPerD: 4 }).result;
+      for (const c of a.cables) {
+        const other = b.cables.find((k) => k.id === c.id)!;
+        expect(other.status, `${algorithm} ${c.id}`).toBe(c.status);
+        // Every point of one curve within D/4 of the other (the frames differ by a reflection).
+        const far = c.polyline.filter((p) => distanceToPolyline(p, other.polyline) > d / 4).length;
+        expect(far, `${algorithm} ${c.id}: points farther than D/4`).toBe(0);
+      }
+    }
+  });
+
   it('BWP finds the cables without following them from their starts', async () => {
     const sc = await renderScene(easy);
     const { result } = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4 });
@@ -153,3 +175,14 @@ describe('decoding', () => {
     expect(() => decodePhoto(deps.core, new Uint8Array(0))).toThrow(/empty/);
   });
 });
+
+function distanceToPolyline(p: [number, number], pl: [number, number][]): number {
+  let best = Infinity;
+  for (let i = 0; i + 1 < pl.length; i++) {
+    const [a, b] = [pl[i]!, pl[i + 1]!];
+    const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+    const t = Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy || 1)));
+    best = Math.min(best, Math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy));
+  }
+  return pl.length === 1 ? Math.hypot(p[0] - pl[0]![0], p[1] - pl[0]![1]) : best;
+}
