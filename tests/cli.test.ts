@@ -48,7 +48,7 @@ describe('estimate one photo', () => {
     expect(paper.out.at(-1)).toMatch(/\(the paper's method\)$/);
     expect(Object.values(refinements('p.json')).some(Boolean)).toBe(false);
     expect((await run([...args('w.json'), '--without', 'local_fit,centre_snap'])).code).toBe(0);
-    expect(Object.entries(refinements('w.json')).filter(([, on]) => !on).map(([k]) => k).sort()).toEqual(['centre_snap', 'local_fit']);
+    expect(Object.entries(refinements('w.json')).filter(([, on]) => !on).map(([k]) => k).sort()).toEqual(['centre_snap', 'local_fit', 'local_fit_span']); // local_fit_span refines local_fit
     const bad = await run([...args('x.json'), '--without', 'local_fit,nope']);
     expect(bad.code).toBe(2);
     expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: run_candidates, /);

@@ -2,7 +2,7 @@
 
 import { beforeAll, describe, expect, it } from 'vitest';
 import { scoreResult } from '../web/src/contract/scoring.ts';
-import { ALL_REFINEMENTS, decodePhoto, estimateHarness, NO_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, decodePhoto, estimateHarness, NO_REFINEMENTS, REFINEMENT_REQUIRES, withoutRefinements, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { mmPerPx } from '../web/src/engine/preprocess.ts';
 import { renderScene } from './helpers/scenes.ts';
@@ -19,6 +19,16 @@ describe('the refinements', () => {
     expect(Object.keys(ALL_REFINEMENTS).sort()).toEqual(JSON.parse(deps.core.refinement_names()));
     expect(Object.values(ALL_REFINEMENTS).every(Boolean)).toBe(true);
     expect(Object.values(NO_REFINEMENTS).some(Boolean)).toBe(false);
+    expect(REFINEMENT_REQUIRES).toEqual(JSON.parse(deps.core.refinement_requirements()));
+  });
+
+  it('a refinement cannot be on without the one it refines', async () => {
+    const sc = await renderScene(easy);
+    expect(withoutRefinements(['local_fit']).local_fit_span).toBe(false);
+    expect(withoutRefinements(['shading_rays']).deep_shadows).toBe(false);
+    expect(withoutRefinements(['connected_candidates']).connected_turns).toBe(false);
+    const impossible = { ...ALL_REFINEMENTS, local_fit: false };
+    expect(() => estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: false, pxPerD: 4, refinements: impossible })).toThrow(/refinements: local_fit_span refines local_fit, which is off/);
   });
 });
 

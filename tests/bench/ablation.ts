@@ -7,7 +7,7 @@
 
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { ALL_REFINEMENTS, type Algorithm, type Refinements } from '../../web/src/engine/driver.ts';
+import { ALL_REFINEMENTS, withoutRefinements, type Algorithm, type Refinements } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
@@ -46,7 +46,8 @@ const label = `${algorithm.toUpperCase()}-C`;
 console.log(`${label} at 4 px/D, cables strictly correct; synthetic scenes ${first}–${first + perGroup - 1} of each group`);
 console.log(`${'configuration'.padEnd(34)}${'synthetic'.padEnd(12)}real`);
 const configs: [string, Refinements][] = [['all refinements', ALL_REFINEMENTS]];
-for (const k of only) configs.push([`all but ${k}`, { ...ALL_REFINEMENTS, [k]: false }]);
+// Off with it go the refinements that refine it (`REFINEMENT_REQUIRES`).
+for (const k of only) configs.push([`all but ${k}`, withoutRefinements([k])]);
 for (const [name, refinements] of configs) {
   console.log(`${name.padEnd(34)}${correct(synthetic, refinements).padEnd(12)}${real.length ? correct(real, refinements) : '-'}`);
 }

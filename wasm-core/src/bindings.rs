@@ -74,6 +74,12 @@ pub fn refinement_names() -> String {
     serde_json::to_string(&names).unwrap_or_default()
 }
 
+/// The refinements that need another, as JSON pairs [refinement, prerequisite].
+#[wasm_bindgen]
+pub fn refinement_requirements() -> String {
+    serde_json::to_string(&crate::params::REQUIRES).unwrap_or_default()
+}
+
 /// RGB to opaque RGBA for display (one pass in the core, not per pixel in JS).
 #[wasm_bindgen]
 pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {

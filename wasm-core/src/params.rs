@@ -150,7 +150,22 @@ pub struct Refinements {
     pub smoothed_direction: bool,
 }
 
+/// Refinements that refine another and mean nothing without it: (the one, what it needs).
+/// A combination with one on and its prerequisite off is refused, so it cannot be run.
+pub const REQUIRES: [(&str, &str); 3] =
+    [("local_fit_span", "local_fit"), ("deep_shadows", "shading_rays"), ("connected_turns", "connected_candidates")];
+
 impl Refinements {
+    /// The first refinement on without the one it refines (`REQUIRES`), if any.
+    pub fn unmet_requirement(&self) -> Option<(&'static str, &'static str)> {
+        let unmet = [
+            self.local_fit_span && !self.local_fit,
+            self.deep_shadows && !self.shading_rays,
+            self.connected_turns && !self.connected_candidates,
+        ];
+        unmet.iter().zip(REQUIRES).find(|(u, _)| **u).map(|(_, r)| r)
+    }
+
     /// Every refinement on.
     pub fn all() -> Self {
         Self {

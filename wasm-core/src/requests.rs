@@ -33,6 +33,9 @@ pub fn parse_settings(json: &str) -> Result<EngineSettings, String> {
     if !(positive(s.px_per_d) && s.px_per_d <= 64.0 && positive(s.px_per_mm)) {
         return Err("engine settings: px_per_d must be in (0, 64] and px_per_mm positive".into());
     }
+    if let Some((refinement, needs)) = s.refinements.unmet_requirement() {
+        return Err(format!("engine settings: the refinement {refinement} needs {needs}"));
+    }
     if s.all_starts.iter().flatten().any(|v| !v.is_finite()) {
         return Err("engine settings: every start must be finite".into());
     }
@@ -71,4 +74,23 @@ pub fn check_request_on_frame(c: &CableRequest, frame: &Frame) -> Result<(), Str
         return Err(format!("cable {}: start ({x}, {y}) is off the {w}×{h} working frame", c.id));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refinement_without_the_one_it_refines_is_refused() {
+        let settings = |refinements: &str| {
+            format!(
+                r#"{{"px_per_d":4,"px_per_mm":3,"algorithm":"bwp","critique":true,"all_colors":[[1,2,3]],"refinements":{refinements}}}"#
+            )
+        };
+        assert!(parse_settings(&settings(r#"{"local_fit":true,"local_fit_span":true}"#)).is_ok());
+        for (on, needs) in crate::params::REQUIRES {
+            let err = parse_settings(&settings(&format!(r#"{{"{on}":true}}"#))).map(|_| ()).unwrap_err();
+            assert!(err.contains(on) && err.contains(needs), "{err}");
+        }
+    }
 }

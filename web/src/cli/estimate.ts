@@ -31,7 +31,7 @@ const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jp
          [--algorithm fwp|bwp] [--critique|--no-critique] [--px-per-d 2..8] [--score X.truth.json] [--overlay out.png]
          [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
          [--paper]                      the paper's method (default: the full pipeline, every refinement)
-         [--without a,b]                the full pipeline without some refinements (ablation; names in the README)
+         [--without a,b]                the full pipeline without some refinements and those refining them (ablation; docs/refinements.md)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readBytes(path: string, what: string): Buffer {

@@ -13,6 +13,8 @@ export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
   /** The core's refinement names, sorted, as JSON (`Refinements` in params.rs). */
   refinement_names(): string;
+  /** The core's `params::REQUIRES`, as JSON pairs. */
+  refinement_requirements(): string;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }
@@ -95,14 +97,30 @@ export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_ca
 /** The paper's method: every refinement off (the result records each switch). */
 export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
 
-/** The full pipeline without the named refinements (ablation); unknown names are refused. */
+/** Refinements that refine another and mean nothing without it: [the one, what it needs]
+ *  (`params::REQUIRES` in the core; a test checks the two agree). */
+export const REFINEMENT_REQUIRES: [keyof Refinements, keyof Refinements][] = [
+  ['local_fit_span', 'local_fit'],
+  ['deep_shadows', 'shading_rays'],
+  ['connected_turns', 'connected_candidates'],
+];
+
+/** The full pipeline without the named refinements (ablation), and without those that
+ *  refine one of them (`REFINEMENT_REQUIRES`); unknown names are refused. */
 export function withoutRefinements(names: string[]): Refinements {
   const out = { ...ALL_REFINEMENTS };
   for (const n of names) {
     if (!(n in out)) throw new ContractError('without', `"${n}" is not a refinement (known: ${Object.keys(ALL_REFINEMENTS).join(', ')})`);
     out[n as keyof Refinements] = false;
   }
+  for (const [refinement, needs] of REFINEMENT_REQUIRES) if (!out[needs]) out[refinement] = false;
   return out;
+}
+
+/** Refuses a set of refinements with one on and its prerequisite off. */
+function checkRefinements(r: Refinements): void {
+  for (const [refinement, needs] of REFINEMENT_REQUIRES)
+    if (r[refinement] && !r[needs]) throw new ContractError('refinements', `${refinement} refines ${needs}, which is off: switch both off or ${needs} on`);
 }
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
@@ -267,6 +285,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     throw new ContractError('algorithm', `must be fwp or bwp, got ${String(options.algorithm)}`);
   checkSpecAgainstImage(spec, photo.width, photo.height);
   checkOptions(options);
+  checkRefinements(options.refinements ?? ALL_REFINEMENTS);
   const mmpp = mmPerPx(spec);
   const plan = planFrame(spec, photo.width, photo.height, pxPerD);
   const excluded = new Set(spec.exclude ?? []);
