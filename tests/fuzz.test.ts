@@ -184,7 +184,15 @@ describe('fuzzing the command line', () => {
         const inputs = argv.flatMap((a, i) => (['--spec', '--image', '--score'].includes(a) && originals.has(argv[i + 1]!) ? [argv[i + 1]!] : []));
         const out: string[] = [];
         const err: string[] = [];
-        const code = await main(['--no-critique', ...argv], (s) => out.push(s), (s) => err.push(s));
+        // Relative outputs (`--out cnn`) land in the temporary folder, not in the checkout.
+        const cwd = process.cwd();
+        process.chdir(dir);
+        let code: number;
+        try {
+          code = await main(['--no-critique', ...argv], (s) => out.push(s), (s) => err.push(s));
+        } finally {
+          process.chdir(cwd);
+        }
         expect(Number.isInteger(code)).toBe(true);
         t.add(`exit ${code}`);
         for (const line of [...out, ...err]) expect(line).not.toMatch(/[\u0000-\u0009\u000b-\u001f]/);
