@@ -86,6 +86,12 @@ pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     crate::decode::rgb_to_rgba(rgb)
 }
 
+/// RGBA back to RGB (a worker adopting a photo another one decoded).
+#[wasm_bindgen]
+pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
+    crate::decode::rgba_to_rgb(rgba)
+}
+
 /// Encodes RGB as PNG.
 #[wasm_bindgen]
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, JsError> {

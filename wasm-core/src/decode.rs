@@ -160,6 +160,11 @@ fn decode_jpeg_checked(bytes: &[u8]) -> Result<(DynamicImage, Option<String>), S
     }
 }
 
+/// RGBA (a canvas `ImageData`) back to interleaved RGB, alpha dropped.
+pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
+    rgba.chunks_exact(4).flat_map(|px| [px[0], px[1], px[2]]).collect()
+}
+
 /// Interleaved RGB to opaque RGBA (what a canvas `ImageData` holds).
 pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(rgb.len() / 3 * 4);
@@ -204,6 +209,7 @@ mod tests {
     fn rgba_is_rgb_with_opaque_alpha() {
         assert_eq!(rgb_to_rgba(&[1, 2, 3, 4, 5, 6]), vec![1, 2, 3, 255, 4, 5, 6, 255]);
         assert!(rgb_to_rgba(&[]).is_empty());
+        assert_eq!(rgba_to_rgb(&rgb_to_rgba(&[1, 2, 3, 4, 5, 6])), vec![1, 2, 3, 4, 5, 6]);
     }
 
     #[test]

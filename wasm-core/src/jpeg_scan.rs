@@ -31,36 +31,67 @@ struct Frame {
     sequential_huffman: bool,
 }
 
-/// A canonical Huffman table (ITU T.81 Annex C), decoded length by length.
-#[derive(Clone, Default)]
+/// Codes up to this many bits are decoded with one table lookup.
+const LOOKUP_BITS: u32 = 9;
+
+/// A canonical Huffman table (ITU T.81 Annex C): a lookup for short codes, length by length
+/// for the rest.
+#[derive(Clone)]
 struct Huffman {
     /// For each code length 1..=16: (first code, count, index of its first symbol).
     lengths: [(u32, u32, usize); 17],
     symbols: Vec<u8>,
+    /// By the next `LOOKUP_BITS` bits: (symbol, code length), length 0 when the code is longer.
+    lookup: Vec<(u8, u8)>,
+}
+
+impl Default for Huffman {
+    fn default() -> Self {
+        Huffman::new(&[0; 16], Vec::new())
+    }
 }
 
 impl Huffman {
     fn new(counts: &[u8; 16], symbols: Vec<u8>) -> Huffman {
         let mut lengths = [(0, 0, 0); 17];
+        let mut lookup = vec![(0u8, 0u8); 1 << LOOKUP_BITS];
         let (mut code, mut index) = (0u32, 0usize);
-        for len in 1..=16 {
-            let n = u32::from(counts[len - 1]);
-            lengths[len] = (code, n, index);
+        for len in 1..=16u32 {
+            let n = u32::from(counts[len as usize - 1]);
+            lengths[len as usize] = (code, n, index);
+            if len <= LOOKUP_BITS {
+                for k in 0..n {
+                    let Some(&sym) = symbols.get(index + k as usize) else { break };
+                    let shift = LOOKUP_BITS - len;
+                    let from = ((code + k) << shift) as usize;
+                    for entry in lookup.iter_mut().skip(from).take(1 << shift) {
+                        *entry = (sym, len as u8);
+                    }
+                }
+            }
             code = (code + n) << 1;
             index += n as usize;
         }
-        Huffman { lengths, symbols }
+        Huffman { lengths, symbols, lookup }
     }
 
     fn decode(&self, bits: &mut Bits) -> Result<u8, Stop> {
-        let mut code = 0u32;
-        for len in 1..=16 {
-            code = (code << 1) | bits.bit()?;
-            let (first, n, index) = self.lengths[len];
+        let peek = bits.peek16();
+        let (sym, len) = self.lookup[(peek >> (16 - LOOKUP_BITS)) as usize];
+        if len > 0 {
+            bits.consume(u32::from(len))?;
+            return Ok(sym);
+        }
+        for len in LOOKUP_BITS + 1..=16 {
+            let code = peek >> (16 - len);
+            let (first, n, index) = self.lengths[len as usize];
             if code >= first && code < first + n {
+                bits.consume(len)?;
                 return self.symbols.get(index + (code - first) as usize).copied().ok_or(Stop::Corrupt);
             }
         }
+        // No code matches the next 16 bits: corrupt, unless they run past the data.
+        bits.consume(16)?;
         Err(Stop::Corrupt)
     }
 }
@@ -73,48 +104,78 @@ enum Stop {
     Corrupt,
 }
 
-/// Bits of one scan's entropy-coded data: stuffed zero bytes removed, stopping at markers.
+/// Bits of one scan's entropy-coded data, buffered: stuffed zero bytes removed, stopping at
+/// markers (a restart marker is stepped over by `restart`).
 struct Bits<'a> {
     data: &'a [u8],
     pos: usize,
-    acc: u32,
-    left: u32,
+    /// The next bits, most significant first, `count` of them valid.
+    acc: u64,
+    count: u32,
+    /// A marker or the end of the file was reached: no more bytes until a restart.
+    ended: bool,
 }
 
 impl Bits<'_> {
-    fn bit(&mut self) -> Result<u32, Stop> {
-        if self.left == 0 {
-            let b = *self.data.get(self.pos).ok_or(Stop::RanOut)?;
+    fn new(data: &[u8], pos: usize) -> Bits<'_> {
+        Bits { data, pos, acc: 0, count: 0, ended: false }
+    }
+
+    fn fill(&mut self) {
+        while self.count <= 56 && !self.ended {
+            let Some(&b) = self.data.get(self.pos) else {
+                self.ended = true;
+                break;
+            };
             if b == 0xFF {
-                match self.data.get(self.pos + 1) {
-                    Some(0x00) => self.pos += 2,
-                    _ => return Err(Stop::RanOut), // a marker: this scan's data is over
+                if self.data.get(self.pos + 1) != Some(&0x00) {
+                    self.ended = true; // a marker: this scan's data (or interval) is over
+                    break;
                 }
+                self.pos += 2;
             } else {
                 self.pos += 1;
             }
-            self.acc = u32::from(b);
-            self.left = 8;
+            self.acc |= u64::from(b) << (56 - self.count);
+            self.count += 8;
         }
-        self.left -= 1;
-        Ok((self.acc >> self.left) & 1)
     }
 
-    fn skip(&mut self, n: u8) -> Result<(), Stop> {
-        for _ in 0..n {
-            self.bit()?;
+    /// The next 16 bits, zeros past the data.
+    fn peek16(&mut self) -> u32 {
+        if self.count < 16 {
+            self.fill();
         }
+        (self.acc >> 48) as u32
+    }
+
+    fn consume(&mut self, n: u32) -> Result<(), Stop> {
+        if n > self.count {
+            self.fill();
+            if n > self.count {
+                return Err(Stop::RanOut);
+            }
+        }
+        self.acc <<= n;
+        self.count -= n;
         Ok(())
     }
 
+    fn skip(&mut self, n: u8) -> Result<(), Stop> {
+        self.consume(u32::from(n))
+    }
+
     /// At a restart interval's end: drop the padding bits and step over an RSTn marker.
+    /// (Where no marker follows, a malformed file, the buffered bytes go with the padding.)
     fn restart(&mut self) {
-        self.left = 0;
+        self.acc = 0;
+        self.count = 0;
         if self.data.get(self.pos) == Some(&0xFF)
             && self.data.get(self.pos + 1).is_some_and(|m| (0xD0..=0xD7).contains(m))
         {
             self.pos += 2;
         }
+        self.ended = false;
     }
 }
 
@@ -252,7 +313,7 @@ fn scan_blocks(
         let mh = f.height.div_ceil(8 * vmax);
         (mw * mh, mh, members.iter().map(|&(c, d, a)| (c.h * c.v, d, a)).collect())
     };
-    let mut bits = Bits { data: bytes, pos: start, acc: 0, left: 0 };
+    let mut bits = Bits::new(bytes, start);
     for unit in 0..units {
         if restart_interval > 0 && unit > 0 && unit % restart_interval == 0 {
             bits.restart();

@@ -52,13 +52,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const rgba = toRgba(photo);
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
     } else if (msg.type === 'adopt') {
-      const rgb = new Uint8Array(msg.width * msg.height * 3);
-      for (let i = 0, j = 0; j < rgb.length; i += 4, j += 3) {
-        rgb[j] = msg.rgba[i]!;
-        rgb[j + 1] = msg.rgba[i + 1]!;
-        rgb[j + 2] = msg.rgba[i + 2]!;
-      }
-      photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb };
+      photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb: glue.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
       post({ type: 'adopted', job: msg.job });
     } else if (msg.type === 'estimate') {
       if (!photo) throw new Error('no photo is loaded');
