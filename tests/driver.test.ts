@@ -2,7 +2,7 @@
 
 import { beforeAll, describe, expect, it } from 'vitest';
 import { scoreResult } from '../web/src/contract/scoring.ts';
-import { ALL_REFINEMENTS, decodePhoto, estimateHarness, NO_REFINEMENTS, REFINEMENT_REQUIRES, withoutRefinements, type EngineDeps } from '../web/src/engine/driver.ts';
+import { BEST_PIPELINE, decodePhoto, estimateHarness, PAPER_PIPELINE, pipelineWithout, REFINEMENTS, type EngineDeps, type PipelineOptions } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { mmPerPx } from '../web/src/engine/preprocess.ts';
 import { renderScene } from './helpers/scenes.ts';
@@ -14,21 +14,23 @@ beforeAll(async () => {
 
 const easy = { background: 'homogeneous', n_cables: 5, bend: 0.6, repeated_colors: false, seed: 11, colors: ['red', 'blue', 'green', 'yellow', 'black'] };
 
-describe('the refinements', () => {
-  it('the driver names exactly the core\'s refinements: every one on by default, none in the paper\'s method', () => {
-    expect(Object.keys(ALL_REFINEMENTS).sort()).toEqual(JSON.parse(deps.core.refinement_names()));
-    expect(Object.values(ALL_REFINEMENTS).every(Boolean)).toBe(true);
-    expect(Object.values(NO_REFINEMENTS).some(Boolean)).toBe(false);
-    expect(REFINEMENT_REQUIRES).toEqual(JSON.parse(deps.core.refinement_requirements()));
+describe('the pipeline options', () => {
+  const flags = (p: PipelineOptions) => JSON.parse(deps.core.refinement_flags(JSON.stringify(p))) as Record<string, boolean>;
+  it('every change is on by default and off in the paper\'s method, by the core\'s names', () => {
+    expect(Object.keys(flags(BEST_PIPELINE))).toEqual([...REFINEMENTS]);
+    expect(Object.values(flags(BEST_PIPELINE)).every(Boolean)).toBe(true);
+    expect(Object.values(flags(PAPER_PIPELINE)).some(Boolean)).toBe(false);
   });
 
-  it('a refinement cannot be on without the one it refines', async () => {
+  it('switching a change off takes the levels built on it along, and an unknown name is refused', async () => {
+    expect(pipelineWithout(deps.core, ['local_fit']).output_curve.local_fit).toBe('off');
+    expect(pipelineWithout(deps.core, ['local_fit_span']).output_curve.local_fit).toBe('fixed_span');
+    expect(pipelineWithout(deps.core, ['deep_shadows']).segmentation.shading).toBe('rays');
+    expect(pipelineWithout(deps.core, ['connected_candidates']).propagation.connectivity).toBe('off');
+    expect(() => pipelineWithout(deps.core, ['local_fits'])).toThrow(/without: "local_fits" is not a refinement/);
     const sc = await renderScene(easy);
-    expect(withoutRefinements(['local_fit']).local_fit_span).toBe(false);
-    expect(withoutRefinements(['shading_rays']).deep_shadows).toBe(false);
-    expect(withoutRefinements(['connected_candidates']).connected_turns).toBe(false);
-    const impossible = { ...ALL_REFINEMENTS, local_fit: false };
-    expect(() => estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: false, pxPerD: 4, refinements: impossible })).toThrow(/refinements: local_fit_span refines local_fit, which is off/);
+    const typo = { ...BEST_PIPELINE, segmentation: { ...BEST_PIPELINE.segmentation, shading: 'deeper' } } as unknown as PipelineOptions;
+    expect(() => estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: false, pxPerD: 4, pipeline: typo })).toThrow(/unknown variant `deeper`/);
   });
 });
 

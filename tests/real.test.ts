@@ -5,7 +5,7 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { runOne } from '../web/src/cli/estimate.ts';
-import { ALL_REFINEMENTS, NO_REFINEMENTS, type EngineDeps } from '../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 
 const REAL = join(import.meta.dirname, '..', '..', 'shared', 'data', 'real');
@@ -45,10 +45,10 @@ describe.skipIf(!present)('shared real photos', () => {
   });
 
   it.each(FLOORS)('$mode $algorithm critique=$critique: at least $floor of 20 cables correct', ({ mode, algorithm, critique, floor }) => {
-    const refinements = mode === 'enhanced' ? ALL_REFINEMENTS : NO_REFINEMENTS;
+    const pipeline = mode === 'enhanced' ? BEST_PIPELINE : PAPER_PIPELINE;
     let correct = 0;
     for (const p of PHOTOS) {
-      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4, refinements }, join(REAL, `${p}.truth.json`));
+      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm, critique, pxPerD: 4, pipeline }, join(REAL, `${p}.truth.json`));
       expect(r.result.image_size).toEqual(p === 'wh1_pinkblue' ? [1600, 1017] : [1280, 922]); // EXIF orientation 8 applied
       correct += r.score!.correct;
     }
@@ -61,7 +61,7 @@ describe.skipIf(!present)('shared real photos', () => {
     // wh1_pinkblue c10 passes under the blue cable to the image border; its curve takes the
     // other yellow cable's path there instead and reports ok. The two curves share ~14 D.
     for (const p of PHOTOS) {
-      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: ALL_REFINEMENTS }, join(REAL, `${p}.truth.json`));
+      const r = runOne(deps, join(REAL, `${p}.harness.json`), join(REAL, `${p}.jpeg`), { algorithm: 'bwp', critique: true, pxPerD: 4, pipeline: BEST_PIPELINE }, join(REAL, `${p}.truth.json`));
       const correct = new Map(r.score!.cables.map((c) => [c.id, c.correct]));
       for (const c of r.result.cables)
         for (const s of c.shares_curve_with ?? []) expect(correct.get(c.id) && correct.get(s.id), `${p} ${c.id} and ${s.id} both correct yet flagged`).toBe(false);

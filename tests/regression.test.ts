@@ -7,7 +7,7 @@ import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { ALL_REFINEMENTS, NO_REFINEMENTS, type EngineDeps, type Refinements } from '../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, type EngineDeps, type Refinement } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { estimateAndScore, loadScene, type LoadedScene, type Scored } from './bench/run-set.ts';
 import { REGRESSION, scene } from './bench/set.ts';
@@ -47,7 +47,7 @@ describe('synthetic regression gate', () => {
           algorithm: f.algorithm,
           critique: f.critique,
           pxPerD: 4,
-          refinements: f.mode === 'enhanced' ? ALL_REFINEMENTS : NO_REFINEMENTS,
+          pipeline: f.mode === 'enhanced' ? BEST_PIPELINE : PAPER_PIPELINE,
         });
         correct += score.correct;
         total += score.scored;
@@ -61,8 +61,8 @@ describe('synthetic regression gate', () => {
 // The mechanism tests below: one benchmark scene, enhanced BWP-C with some refinements
 // switched, and whether a cable came out strictly correct.
 const mechanismScene = (group: 'complex' | 'occluded', n: number) => loadScene(deps, mkdtempSync(join(tmpdir(), `dlo-${group}-${n}-`)), scene(group, n));
-const bwpC = (sc: LoadedScene, switches: Partial<Refinements>) =>
-  estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, refinements: { ...ALL_REFINEMENTS, ...switches } });
+const bwpC = (sc: LoadedScene, switches: Partial<Record<Refinement, boolean>>) =>
+  estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, without: Object.entries(switches).filter(([, on]) => !on).map(([name]) => name) });
 const isCorrect = (r: Scored, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
 
 describe('distinct_lines', () => {

@@ -7,7 +7,7 @@
 
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { ALL_REFINEMENTS, withoutRefinements, type Algorithm, type Refinements } from '../../web/src/engine/driver.ts';
+import { REFINEMENTS, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
@@ -18,8 +18,8 @@ if (algorithm !== 'bwp' && algorithm !== 'fwp') throw new Error(`--algorithm mus
 const perGroup = Number(values['per-group'] ?? 7);
 const first = Number(values.first ?? 5);
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
-const names = Object.keys(ALL_REFINEMENTS) as (keyof Refinements)[];
-const only = values.only === undefined ? names : (values.only.split(',') as (keyof Refinements)[]);
+const names: readonly string[] = REFINEMENTS;
+const only = values.only === undefined ? names : values.only.split(',');
 const unknown = only.filter((k) => !names.includes(k));
 if (unknown.length) {
   console.error(`--only: unknown refinement ${unknown.join(', ')}; known: ${names.join(', ')}`);
@@ -31,11 +31,11 @@ const synthetic: LoadedScene[] = [];
 for (const s of benchmarkSet(perGroup, first)) synthetic.push(await loadScene(deps, join(outDir, 'scenes'), s));
 const real = loadRealPhotos(deps);
 
-const correct = (scenes: LoadedScene[], refinements: Refinements) => {
+const correct = (scenes: LoadedScene[], without: string[]) => {
   let ok = 0;
   let all = 0;
   for (const s of scenes) {
-    const { score } = estimateAndScore(deps, s, { algorithm, critique: true, pxPerD: 4, refinements });
+    const { score } = estimateAndScore(deps, s, { algorithm, critique: true, pxPerD: 4, without });
     ok += score.correct;
     all += score.scored;
   }
@@ -45,9 +45,9 @@ const correct = (scenes: LoadedScene[], refinements: Refinements) => {
 const label = `${algorithm.toUpperCase()}-C`;
 console.log(`${label} at 4 px/D, cables strictly correct; synthetic scenes ${first}–${first + perGroup - 1} of each group`);
 console.log(`${'configuration'.padEnd(34)}${'synthetic'.padEnd(12)}real`);
-const configs: [string, Refinements][] = [['all refinements', ALL_REFINEMENTS]];
-// Off with it go the refinements that refine it (`REFINEMENT_REQUIRES`).
-for (const k of only) configs.push([`all but ${k}`, withoutRefinements([k])]);
-for (const [name, refinements] of configs) {
-  console.log(`${name.padEnd(34)}${correct(synthetic, refinements).padEnd(12)}${real.length ? correct(real, refinements) : '-'}`);
+const configs: [string, string[]][] = [['all refinements', []]];
+// Off with one go the levels built on it (`options::Refinement::switch_off`).
+for (const k of only) configs.push([`all but ${k}`, [k]]);
+for (const [name, without] of configs) {
+  console.log(`${name.padEnd(34)}${correct(synthetic, without).padEnd(12)}${real.length ? correct(real, without) : '-'}`);
 }

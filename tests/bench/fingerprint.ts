@@ -9,7 +9,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { createHash } from 'node:crypto';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { ALL_REFINEMENTS, NO_REFINEMENTS, type Algorithm } from '../../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
@@ -24,9 +24,9 @@ const scenes: LoadedScene[] = [];
 for (const s of benchmarkSet(perGroup, first)) scenes.push(await loadScene(deps, join(outDir, 'scenes'), s));
 scenes.push(...loadRealPhotos(deps));
 
-const configs: { name: string; algorithm: Algorithm; refinements: typeof ALL_REFINEMENTS }[] = [];
-for (const [mode, refinements] of [['default', ALL_REFINEMENTS], ['paper', NO_REFINEMENTS]] as const)
-  for (const algorithm of ['fwp', 'bwp'] as const) configs.push({ name: `${mode} ${algorithm.toUpperCase()}-C`, algorithm, refinements });
+const configs: { name: string; algorithm: Algorithm; pipeline: typeof BEST_PIPELINE }[] = [];
+for (const [mode, pipeline] of [['default', BEST_PIPELINE], ['paper', PAPER_PIPELINE]] as const)
+  for (const algorithm of ['fwp', 'bwp'] as const) configs.push({ name: `${mode} ${algorithm.toUpperCase()}-C`, algorithm, pipeline });
 
 const prints: Record<string, Record<string, string>> = {};
 for (const c of configs) {
@@ -34,7 +34,7 @@ for (const c of configs) {
   const all = createHash('sha256');
   prints[c.name] = {};
   for (const s of scenes) {
-    const { result } = estimateAndScore(deps, s, { algorithm: c.algorithm, critique: true, pxPerD: 4, refinements: c.refinements });
+    const { result } = estimateAndScore(deps, s, { algorithm: c.algorithm, critique: true, pxPerD: 4, pipeline: c.pipeline });
     for (const cable of result.cables) {
       const h = createHash('sha256').update(JSON.stringify([cable.status, cable.polyline, cable.algorithm ?? null, cable.shares_curve_with ?? null])).digest('hex').slice(0, 16);
       prints[c.name]![`${s.spec.name}/${cable.id}`] = h;

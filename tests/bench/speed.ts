@@ -10,11 +10,11 @@ import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
-import { ALL_REFINEMENTS, NO_REFINEMENTS, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' } } });
-const refinements = values.paper ? NO_REFINEMENTS : ALL_REFINEMENTS;
+const pipeline = values.paper ? PAPER_PIPELINE : BEST_PIPELINE;
 const runs = Number(values.runs ?? 7);
 const root = join(import.meta.dirname, '..', '..');
 const real = join(root, '..', 'shared', 'data', 'real');
@@ -45,9 +45,9 @@ for (const p of photos) {
       const total: number[] = [];
       const pre: number[] = [];
       const cab: number[] = [];
-      estimateHarness(deps, photo, spec, { ...c, pxPerD, refinements }); // warm-up
+      estimateHarness(deps, photo, spec, { ...c, pxPerD, pipeline }); // warm-up
       for (let i = 0; i < runs; i++) {
-        const r = estimateHarness(deps, photo, spec, { ...c, pxPerD, refinements }).result;
+        const r = estimateHarness(deps, photo, spec, { ...c, pxPerD, pipeline }).result;
         total.push(r.elapsed_ms);
         pre.push(r.timings_ms!.preprocess!);
         cab.push(r.timings_ms!.cables!);

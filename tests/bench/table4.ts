@@ -10,7 +10,7 @@ import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { percentile } from '../../web/src/contract/scoring.ts';
-import { ALL_REFINEMENTS, NO_REFINEMENTS, type Algorithm } from '../../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet, GROUPS } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
@@ -74,7 +74,7 @@ for (const mode of modes)
     for (const pxPerD of pxList) {
       const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[]; pairs: number; pairsOk: number; wrongFlagged: number }>();
       for (const sc of scenes) {
-        const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, refinements: mode === 'enhanced' ? ALL_REFINEMENTS : NO_REFINEMENTS });
+        const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, pipeline: mode === 'enhanced' ? BEST_PIPELINE : PAPER_PIPELINE });
         const correct = new Map(r.score.cables.map((k) => [k.id, k.correct]));
         const flagged = r.result.cables.filter((k) => k.shares_curve_with);
         const pairs = flagged.flatMap((k) => k.shares_curve_with!.filter((s) => k.id < s.id).map((s) => [k.id, s.id] as const));

@@ -66,18 +66,17 @@ pub fn decode_image(bytes: &[u8]) -> Result<DecodedPhoto, JsError> {
     })
 }
 
-/// The refinements' names, sorted, as JSON: the driver's list is checked against it.
+/// Pipeline options (JSON, `options::PipelineOptions`) with the named changes (a JSON list
+/// of `options::Refinement` names) switched off: ablation, `--without a,b`.
 #[wasm_bindgen]
-pub fn refinement_names() -> String {
-    let all = serde_json::to_value(crate::params::Refinements::all()).unwrap_or_default();
-    let names: Vec<&String> = all.as_object().map(|m| m.keys().collect()).unwrap_or_default();
-    serde_json::to_string(&names).unwrap_or_default()
+pub fn pipeline_without(options_json: &str, names_json: &str) -> Result<String, JsError> {
+    crate::requests::pipeline_without(options_json, names_json).map_err(err)
 }
 
-/// The refinements that need another, as JSON pairs [refinement, prerequisite].
+/// Pipeline options (JSON) as one switch per change: the result's `refinements` record.
 #[wasm_bindgen]
-pub fn refinement_requirements() -> String {
-    serde_json::to_string(&crate::params::REQUIRES).unwrap_or_default()
+pub fn refinement_flags(options_json: &str) -> Result<String, JsError> {
+    crate::requests::refinement_flags(options_json).map_err(err)
 }
 
 /// RGB to opaque RGBA for display (one pass in the core, not per pixel in JS).

@@ -4,14 +4,7 @@
 
 use crate::geometry::{polyline_normal, Point};
 use crate::mask::Mask;
-
-/// How far across the curve the mask is looked for, in diameters.
-pub const SNAP_REACH_D: f64 = 0.75;
-/// A run across the curve wider than this (diameters) is more than one cable: left alone.
-pub const SNAP_MAX_RUN_D: f64 = 1.5;
-/// Offsets are averaged over this arc length on each side (diameters), so single noisy
-/// pixels do not bend the curve.
-pub const SNAP_SMOOTH_D: f64 = 2.0;
+use crate::options::{SNAP_MAX_RUN_D, SNAP_REACH_D, SNAP_SMOOTH_D};
 
 /// The centre offset, along `n` from `p`, of the mask run nearest to `p` within `reach` px,
 /// when that run is at most `max_run` px wide.

@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod joining;
 pub mod jpeg_scan;
 pub mod mask;
+pub mod options;
 pub mod params;
 pub mod pipeline;
 pub mod propagation;

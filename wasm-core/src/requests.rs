@@ -2,6 +2,7 @@
 //! driver sends, parsed and checked, one sentence per failure. `bindings.rs` turns the
 //! sentences into JS errors; the fuzz target (`tests/fuzz.rs`) calls these directly.
 
+use crate::options::{PipelineOptions, Refinement};
 use crate::pipeline::{CableRequest, EngineSettings};
 use crate::segmentation::Frame;
 
@@ -32,9 +33,6 @@ pub fn parse_settings(json: &str) -> Result<EngineSettings, String> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !(positive(s.px_per_d) && s.px_per_d <= 64.0 && positive(s.px_per_mm)) {
         return Err("engine settings: px_per_d must be in (0, 64] and px_per_mm positive".into());
-    }
-    if let Some((refinement, needs)) = s.refinements.unmet_requirement() {
-        return Err(format!("engine settings: the refinement {refinement} needs {needs}"));
     }
     if s.all_starts.iter().flatten().any(|v| !v.is_finite()) {
         return Err("engine settings: every start must be finite".into());
@@ -76,21 +74,54 @@ pub fn check_request_on_frame(c: &CableRequest, frame: &Frame) -> Result<(), Str
     Ok(())
 }
 
+/// `options` with the changes named in `names` (a JSON list) switched off.
+pub fn pipeline_without(options: &str, names: &str) -> Result<String, String> {
+    let o: PipelineOptions = serde_json::from_str(options).map_err(|e| format!("pipeline options: {e}"))?;
+    let names: Vec<String> = serde_json::from_str(names).map_err(|e| format!("without: {e}"))?;
+    let changes = names
+        .iter()
+        .map(|n| {
+            Refinement::from_name(n).ok_or_else(|| {
+                let known: Vec<String> = Refinement::ALL.iter().map(|r| r.name()).collect();
+                format!("without: \"{n}\" is not a refinement (known: {})", known.join(", "))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    serde_json::to_string(&o.without(&changes)).map_err(|e| e.to_string())
+}
+
+/// `options` as one switch per change (`options::refinement_flags`).
+pub fn refinement_flags(options: &str) -> Result<String, String> {
+    let o: PipelineOptions = serde_json::from_str(options).map_err(|e| format!("pipeline options: {e}"))?;
+    serde_json::to_string(&crate::options::refinement_flags(&o)).map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const SETTINGS: &str = r#"{"px_per_d":4,"px_per_mm":3,"algorithm":"bwp","critique":true,"all_colors":[[1,2,3]]"#;
+
     #[test]
-    fn a_refinement_without_the_one_it_refines_is_refused() {
-        let settings = |refinements: &str| {
-            format!(
-                r#"{{"px_per_d":4,"px_per_mm":3,"algorithm":"bwp","critique":true,"all_colors":[[1,2,3]],"refinements":{refinements}}}"#
-            )
-        };
-        assert!(parse_settings(&settings(r#"{"local_fit":true,"local_fit_span":true}"#)).is_ok());
-        for (on, needs) in crate::params::REQUIRES {
-            let err = parse_settings(&settings(&format!(r#"{{"{on}":true}}"#))).map(|_| ()).unwrap_err();
-            assert!(err.contains(on) && err.contains(needs), "{err}");
-        }
+    fn settings_take_the_best_pipeline_unless_told_and_refuse_unknown_fields() {
+        assert_eq!(parse_settings(&format!("{SETTINGS}}}")).unwrap().pipeline, PipelineOptions::best());
+        let paper = serde_json::to_string(&PipelineOptions::paper()).unwrap();
+        assert_eq!(
+            parse_settings(&format!(r#"{SETTINGS},"pipeline":{paper}}}"#)).unwrap().pipeline,
+            PipelineOptions::paper()
+        );
+        // The boolean switches of before are not silently ignored.
+        let err = parse_settings(&format!(r#"{SETTINGS},"refinements":{{"local_fit":true}}}}"#)).unwrap_err();
+        assert!(err.contains("refinements"), "{err}");
+    }
+
+    #[test]
+    fn without_names_the_unknown_change() {
+        let best = serde_json::to_string(&PipelineOptions::best()).unwrap();
+        let out = pipeline_without(&best, r#"["deep_shadows"]"#).unwrap();
+        let o: PipelineOptions = serde_json::from_str(&out).unwrap();
+        assert_eq!(o.segmentation.shading, crate::options::Shading::Rays);
+        let err = pipeline_without(&best, r#"["deep_shadow"]"#).unwrap_err();
+        assert!(err.contains("\"deep_shadow\" is not a refinement") && err.contains("deep_shadows"), "{err}");
     }
 }

@@ -2,7 +2,7 @@
 //! and a small deterministic generator.
 
 use crate::mask::Mask;
-use crate::params::Refinements;
+use crate::options::{PipelineOptions, PropagationOptions, TravelDirection};
 use crate::propagation::forward::PropagationConfig;
 
 /// Draws a cable of width `w` px along y = f(x) for x in [x0, x1].
@@ -30,7 +30,7 @@ pub fn cfg(w: usize) -> PropagationConfig {
         max_arc: f64::INFINITY,
         max_turn_deg: 40.0,
         cable_width: 4.0,
-        refinements: Refinements { smoothed_direction: true, ..Refinements::default() },
+        options: PropagationOptions { direction: TravelDirection::Smoothed, ..PipelineOptions::paper().propagation },
     }
 }
 

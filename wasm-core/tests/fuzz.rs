@@ -117,7 +117,7 @@ fn fuzz_decoder() {
 }
 
 /// Valid JSON the driver sends, for the string mutations to start from.
-const SETTINGS: &str = r#"{"px_per_d":4,"px_per_mm":3.03,"algorithm":"bwp","critique":true,"all_colors":[[200,30,30],[30,30,200]],"all_starts":[[3,20],[3,31]],"debug":false,"initial":null,"refinements":{"run_candidates":true,"connected_candidates":true,"local_fit":true,"anchor_start":true,"start_aware_choice":true,"background_colors":true,"bwp_reach":true,"extend_to_border":true,"shading_rays":true,"bridge_start":true,"mixed_pixels":true,"exclusive_lines":true,"distinct_lines":true,"local_fit_span":true,"forward_fallback":true,"deep_shadows":true,"support_check":true,"connected_turns":true,"wider_turns":true,"centre_snap":true,"real_heads":true,"forward_check":true}}"#;
+const SETTINGS: &str = r#"{"px_per_d":4,"px_per_mm":3.03,"algorithm":"bwp","critique":true,"all_colors":[[200,30,30],[30,30,200]],"all_starts":[[3,20],[3,31]],"debug":false,"initial":null}"#;
 const REQUEST: &str =
     r#"{"id":"c1","color":[200,30,30],"start":[3,20],"length_px":null,"seed":1,"avoid":[[[3,31],[60,31]]]}"#;
 const TOKENS: [&str; 12] =

@@ -9,15 +9,9 @@ pub const BWP_START_TOLERANCE_MM: f64 = 15.0;
 /// FWP looks for its initial point within this many diameters of the theoretical one (our choice).
 pub const START_SEARCH_DIAMETERS: f64 = 3.0;
 
-/// Turns sharper than this between two steps are replaced by the direction point (authors' code).
-pub const MAX_TURN_DEG: f64 = 40.0;
-
-/// `Refinements::wider_turns`: the turn limit with it (our choice, measured on scenes 0–79).
-pub const WIDER_TURN_DEG: f64 = 50.0;
-
 /// The turn limit in force.
-pub(super) fn max_turn_deg(r: &Refinements) -> f64 {
-    if r.wider_turns {
+pub(super) fn max_turn_deg(o: &PropagationOptions) -> f64 {
+    if o.wider_turns {
         WIDER_TURN_DEG
     } else {
         MAX_TURN_DEG
@@ -91,9 +85,9 @@ pub(super) fn run_fwp(mask: &Mask, frame: &Frame, cable: &CableRequest, p: &Para
         x_stop: x_stop.min(start.x + cable.length_px.unwrap_or(f64::INFINITY)),
         x_stop_is_border: start.x + cable.length_px.unwrap_or(f64::INFINITY) >= x_stop,
         max_arc: cable.length_px.unwrap_or(f64::INFINITY),
-        max_turn_deg: max_turn_deg(&s.refinements),
+        max_turn_deg: max_turn_deg(&s.pipeline.propagation),
         cable_width: s.px_per_d,
-        refinements: s.refinements,
+        options: s.pipeline.propagation,
     };
     let mut r = propagate(mask, start, &cfg);
     drop_invented_outside_photo(&mut r, frame);
@@ -133,9 +127,9 @@ pub(super) fn run_bwp(
             x_stop: frame.x_min as f64,
             x_stop_is_border: true,
             max_arc: f64::INFINITY,
-            max_turn_deg: max_turn_deg(&s.refinements),
+            max_turn_deg: max_turn_deg(&s.pipeline.propagation),
             cable_width: s.px_per_d,
-            refinements: s.refinements,
+            options: s.pipeline.propagation,
         },
         x_min: frame.x_min,
         x_max: x_max.max(0.0) as usize,
@@ -150,15 +144,18 @@ pub(super) fn run_bwp(
         cfg.x_max,
     );
     let merged = cache.lines.entry(key).or_insert_with(|| Rc::new(merged_lines(mask, &cfg))).clone();
-    let start_aware = s.refinements.start_aware_choice.then_some(StartAwareChoice {
+    let start_aware = s.pipeline.line_choice.start_aware_choice.then_some(StartAwareChoice {
         tolerance: START_AWARE_TOLERANCE_D * s.px_per_d,
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
     let other_starts =
-        if s.refinements.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
-    let rules =
-        ChoiceRules { start_aware, other_starts, real_head_run: s.refinements.real_heads.then_some(REAL_HEAD_RUN) };
+        if s.pipeline.line_choice.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
+    let rules = ChoiceRules {
+        start_aware,
+        other_starts,
+        real_head_run: s.pipeline.line_choice.real_heads.then_some(REAL_HEAD_RUN),
+    };
     let candidates: Vec<MergedLine> = if cable.avoid.is_empty() {
         (*merged).clone()
     } else {
@@ -171,7 +168,7 @@ pub(super) fn run_bwp(
         Some((line, fit)) => {
             // The line's reach is judged before any extension (bwp_reach).
             let reach = line.points.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max) - start.x;
-            let bridged = if s.refinements.bridge_start {
+            let bridged = if s.pipeline.second_opinions.bridge_start {
                 bridge_from_start(mask, start, &line.points, &cfg.propagation, s.px_per_d, cable.seed)
             } else {
                 None
@@ -183,17 +180,19 @@ pub(super) fn run_bwp(
                 }
                 None => (line.points, fit, r.start_error),
             };
-            let (skeleton, fit) =
-                if s.refinements.extend_to_border && frame.valid.is_none() && x_max >= (frame.width - 1) as f64 {
-                    extend_to_border(mask, points, fit, x_max, &cfg.propagation, cable.seed)
-                } else {
-                    (points, fit)
-                };
+            let (skeleton, fit) = if s.pipeline.second_opinions.extend_to_border
+                && frame.valid.is_none()
+                && x_max >= (frame.width - 1) as f64
+            {
+                extend_to_border(mask, points, fit, x_max, &cfg.propagation, cable.seed)
+            } else {
+                (points, fit)
+            };
             Attempt {
                 // Beyond the paper (`Refinements::bwp_reach`): like FWP's success, the line must
                 // also reach `BWP_REACH_SHARE` of the analysed length.
                 success: start_error <= tolerance
-                    && (!s.refinements.bwp_reach || reach >= BWP_REACH_SHARE * (x_max - start.x)),
+                    && (!s.pipeline.line_choice.bwp_reach || reach >= BWP_REACH_SHARE * (x_max - start.x)),
                 init_ok: true,
                 mp: line.invented.iter().filter(|&&v| v).count() as u32,
                 mpc: 0,
@@ -210,15 +209,6 @@ pub(super) fn run_bwp(
     }
 }
 
-/// `Refinements::bwp_reach`: the share of the analysed length a BWP line must reach to be
-/// accepted without the critique. FWP's success (authors' code) asks 70 %; a BWP line that
-/// stops between 70 and 75 % has usually lost the cable to a colour it was mistaken for
-/// (our choice: dev 0–79 −1, `wh1_multicolor` c6 found).
-pub const BWP_REACH_SHARE: f64 = 0.75;
-
-/// `Refinements::real_heads`: consecutive segmented points that mark where a line's head is real.
-pub(super) const REAL_HEAD_RUN: usize = 3;
-
 /// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
 pub(super) fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
     s.all_colors
@@ -229,13 +219,3 @@ pub(super) fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettin
         .map(|(_, o)| o)
         .collect()
 }
-
-/// `Refinements::start_aware_choice`: a line this close to the start (diameters) is taken
-/// from beyond the n largest when none of those is.
-pub(super) const START_AWARE_TOLERANCE_D: f64 = 2.0;
-
-/// `Refinements::start_aware_choice`: the line must reach this close to the start's x (mm).
-pub(super) const START_AWARE_REACH_MM: f64 = 15.0;
-
-/// `Refinements::start_aware_choice`: and hold this share of the pixels of the smallest of the n.
-pub(super) const START_AWARE_MIN_SHARE: f64 = 0.4;

@@ -54,7 +54,7 @@ impl Cache {
                     previous.map_or((p.thr1, radius), |ev| (ev.thr1_limit.max(p.thr1), ev.edge_limit.max(radius)));
                 // Room for the critique's thr2 increases (A2.1, A2.3) without recomputing.
                 let t2 = previous.map_or(0.0, |ev| ev.thr2_limit).max(p.thr2 * EVIDENCE_THR2_HEADROOM);
-                let background: &[[u8; 3]] = if s.refinements.background_colors {
+                let background: &[[u8; 3]] = if s.pipeline.segmentation.background_colors {
                     self.background.get_or_insert_with(|| background_palette(frame, s.px_per_d))
                 } else {
                     &[]
@@ -62,9 +62,8 @@ impl Cache {
                 let rivals = Rivals {
                     harness: &s.all_colors,
                     background,
-                    shading_rays: s.refinements.shading_rays,
-                    deep_shadows: s.refinements.deep_shadows,
-                    mixed_pixels: s.refinements.mixed_pixels,
+                    shading: s.pipeline.segmentation.shading,
+                    mixed_pixels: s.pipeline.segmentation.mixed_pixels,
                     thr2_limit: Some(t2),
                 };
                 let ev = Rc::new(color_evidence(frame, color, &rivals, t1, r, previous.map(|ev| ev.as_ref())));

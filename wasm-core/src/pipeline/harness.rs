@@ -67,7 +67,7 @@ pub fn harness_pass(
     };
     let mut pass = HarnessPass::default();
     let n = cables.len();
-    if s.refinements.distinct_lines && s.algorithm == Algorithm::Bwp {
+    if s.pipeline.second_opinions.distinct_lines && s.algorithm == Algorithm::Bwp {
         for i in 0..n {
             for j in i + 1..n {
                 if !same_colour_pair(cables, i, j) {

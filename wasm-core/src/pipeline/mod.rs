@@ -7,7 +7,8 @@ use crate::fitting::{self, fit_cross_validated, Polynomial};
 use crate::geometry::{segment_dist2, Point, SegmentIndex};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
-use crate::params::{Params, Refinements};
+use crate::options::*;
+use crate::params::Params;
 use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, ChoiceRules, StartAwareChoice};
 use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
 use crate::segmentation::{
@@ -31,6 +32,7 @@ use second_opinions::*;
 pub use shared::*;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EngineSettings {
     pub px_per_d: f64,
     /// Working-frame pixels per millimetre.
@@ -50,9 +52,10 @@ pub struct EngineSettings {
     /// Overrides of the initial parameters.
     #[serde(default)]
     pub initial: Option<Params>,
-    /// Changes beyond the paper (all off: the paper's method).
+    /// The pipeline's options by stage (default: the best measured; `PipelineOptions::paper`
+    /// is the paper's method).
     #[serde(default)]
-    pub refinements: Refinements,
+    pub pipeline: PipelineOptions,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -172,7 +175,7 @@ pub fn estimate_cable_observed(
     on_iteration: &mut dyn FnMut(&IterationRecord),
 ) -> CableEstimate {
     let first = critiqued_with_fallback(frame, cable, s, cache, on_iteration);
-    if !s.refinements.support_check {
+    if !s.pipeline.second_opinions.support_check {
         return first;
     }
     // `Refinements::support_check`: a curve running over unsegmented pixels has likely left
@@ -182,17 +185,17 @@ pub fn estimate_cable_observed(
         return first;
     }
     let initial = s.initial.unwrap_or_else(|| Params::initial(s.px_per_d));
-    let unchecked = Refinements { support_check: false, ..s.refinements };
+    let unchecked = s.pipeline.without(&[Refinement::SupportCheck]);
     let from_params = SUPPORT_CHECK_ACTIONS.iter().map(|&action| EngineSettings {
         initial: Some(critique::apply(action, &initial, s.px_per_d)),
-        refinements: unchecked,
+        pipeline: unchecked,
         ..s.clone()
     });
     // Last, for BWP: FWP from the known start, with its critique (+1 BWP-C cable on scenes
     // 0–79, +6 over 40–59 and 80–159, which decided keeping it).
     let from_start = (s.algorithm == Algorithm::Bwp).then(|| EngineSettings {
         algorithm: Algorithm::Fwp,
-        refinements: unchecked,
+        pipeline: unchecked,
         ..s.clone()
     });
     let mut best = first;
@@ -222,7 +225,7 @@ fn critiqued_with_fallback(
     on_iteration: &mut dyn FnMut(&IterationRecord),
 ) -> CableEstimate {
     let Critiqued { estimate, accepted, forward_taken } = estimate_critiqued(frame, cable, s, cache, on_iteration);
-    if !(s.refinements.forward_fallback && s.algorithm == Algorithm::Bwp && accepted && !forward_taken) {
+    if !(s.pipeline.second_opinions.forward_fallback && s.algorithm == Algorithm::Bwp && accepted && !forward_taken) {
         return estimate;
     }
     let missed = estimate
@@ -288,7 +291,8 @@ fn estimate_critiqued(
         let problem = critique::detect(&obs, &params);
         let q = quality(&attempt, line_lkh, frame, cable);
         // `Refinements::best_iteration`: an iteration worse than the one before is reverted.
-        let reverted = s.refinements.best_iteration && previous.is_some_and(|(pq, _)| q < pq - 1e-9);
+        let best_iteration = s.pipeline.critique.returns == CritiqueReturns::Best;
+        let reverted = best_iteration && previous.is_some_and(|(pq, _)| q < pq - 1e-9);
         let mut record = IterationRecord {
             params,
             success: attempt.success,
@@ -319,7 +323,7 @@ fn estimate_critiqued(
             break;
         }
         // The paper returns the last estimation; `Refinements::best_iteration` the best.
-        if has_estimate && (!s.refinements.best_iteration || best.as_ref().is_none_or(|(bq, _, _)| q > *bq)) {
+        if has_estimate && (!best_iteration || best.as_ref().is_none_or(|(bq, _, _)| q > *bq)) {
             best = Some((q, it, attempt));
         }
         if it + 1 < max_iter {
@@ -348,7 +352,8 @@ fn estimate_critiqued(
         v
     };
     let mut forward_taken = false;
-    if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.refinements.forward_check) {
+    if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.pipeline.second_opinions.forward_check)
+    {
         let p = iterations[*it].params;
         let mask = cache.mask(frame, cable.color, &p, s);
         let forward = run_fwp(&mask, frame, cable, &p, s);
@@ -359,8 +364,8 @@ fn estimate_critiqued(
     }
     let estimate = match best {
         Some((_, it, a)) => {
-            let mut polyline = output_polyline(&a, cable, s.px_per_d, &s.refinements);
-            if s.refinements.centre_snap && polyline.len() >= 2 {
+            let mut polyline = output_polyline(&a, cable, s.px_per_d, &s.pipeline.output_curve);
+            if s.pipeline.output_curve.centre_snap && polyline.len() >= 2 {
                 let mask = cache.mask(frame, cable.color, &iterations[it].params, s);
                 polyline = centring::snap_to_mask_centre(&polyline, &mask, s.px_per_d);
             }
@@ -399,157 +404,4 @@ fn estimate_critiqued(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn attempt(skeleton: Vec<Point>, fit: Polynomial, x_from: f64) -> Attempt {
-        Attempt { skeleton, fit: Some(fit), success: true, ..Attempt::nothing(x_from, true, vec![]) }
-    }
-
-    fn request(start: [f64; 2]) -> CableRequest {
-        CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1, avoid: vec![] }
-    }
-
-    #[test]
-    fn extend_to_border_continues_a_line_hidden_before_the_border_and_nothing_else() {
-        use crate::test_support::{cfg, draw};
-        let f = |x: f64| 30.0 + 0.05 * x;
-        let mut m = Mask::new(200, 60);
-        draw(&mut m, 0, 180, 4.0, f); // hidden over the last 20 px
-        let line: Vec<Point> = (0..23).map(|i| Point::new(i as f64 * 8.0, f(i as f64 * 8.0))).collect();
-        let fit = fitting::fit_order(&line, 1).unwrap();
-        let mut back = cfg(200);
-        back.direction = -1.0;
-        let (ext, refit) = extend_to_border(&m, line.clone(), fit.clone(), 199.0, &back, 1);
-        assert!(ext.last().unwrap().x >= 198.0, "reaches the border");
-        assert!((refit.eval(195.0) - f(195.0)).abs() < 1.0);
-        // When the cable simply ends well before the border, nothing is added.
-        let mut short = Mask::new(300, 60);
-        draw(&mut short, 0, 180, 4.0, f);
-        let (same, _) = extend_to_border(&short, line.clone(), fit, 299.0, &back, 1);
-        assert_eq!(same.len(), line.len());
-    }
-
-    #[test]
-    fn bridge_replaces_a_wrong_head_by_the_path_from_the_start_and_leaves_an_unmet_line() {
-        use crate::test_support::{cfg, draw};
-        // The cable runs along y = 30 from the start at x = 0; the BWP line reached the
-        // connector along a wrong diagonal from (0, 50) and joins the cable at x = 40.
-        let mut m = Mask::new(300, 80);
-        draw(&mut m, 0, 300, 4.0, |_| 30.0);
-        let mut line: Vec<Point> = (0..6).map(|i| Point::new(i as f64 * 8.0, 50.0 - 0.5 * i as f64 * 8.0)).collect();
-        line.extend((6..37).map(|i| Point::new(i as f64 * 8.0, 30.0)));
-        let mut back = cfg(300);
-        back.direction = -1.0;
-        let start = Point::new(0.0, 30.0);
-        let (spliced, fit) = bridge_from_start(&m, start, &line, &back, 4.0, 1).expect("the bridge meets the line");
-        assert!(spliced.iter().all(|p| (p.y - 30.0).abs() < 1.0), "the diagonal head is gone");
-        assert!(spliced.windows(2).all(|w| w[0].x < w[1].x));
-        assert!((fit.eval(0.0) - 30.0).abs() < 1.0);
-        // A line the path from the start never meets (another cable) is left alone.
-        let other: Vec<Point> = (0..37).map(|i| Point::new(i as f64 * 8.0, 60.0)).collect();
-        assert!(bridge_from_start(&m, start, &other, &back, 4.0, 1).is_none());
-    }
-
-    #[test]
-    fn share_near_measures_how_much_of_a_curve_follows_another() {
-        let along = |y: f64, n: usize| (0..n).map(|i| Point::new(i as f64 * 8.0, y)).collect::<Vec<_>>();
-        let other = along(20.0, 10);
-        assert_eq!(share_near(&along(22.0, 10), &other, 4.0), 1.0);
-        assert_eq!(share_near(&along(30.0, 10), &other, 4.0), 0.0);
-        // Half of a twice-as-long curve runs beside it: a share of one half, not "follows".
-        let half = share_near(&along(21.0, 20), &other, 4.0);
-        assert!((half - 0.5).abs() < 0.06, "{half}");
-        let mut cable = request([0.0, 20.0]);
-        cable.avoid = vec![other.iter().map(|p| [p.x, p.y]).collect()];
-        assert!(follows_avoided(&along(21.0, 10), &cable, 4.0));
-        assert!(!follows_avoided(&along(40.0, 10), &cable, 4.0));
-        // Two cables running side by side, one diameter apart, do not follow each other.
-        assert!(!follows_avoided(&along(24.0, 10), &cable, 4.0));
-    }
-
-    #[test]
-    fn shared_run_is_the_longest_stretch_on_the_other_curve() {
-        let other: Vec<Point> = (0..=20).map(|i| Point::new(i as f64 * 10.0, 50.0)).collect();
-        // On the other curve from x = 40 to x = 120, off it before and after.
-        let points: Vec<Point> = (0..=20)
-            .map(|i| i as f64 * 10.0)
-            .map(|x| Point::new(x, if (40.0..=120.0).contains(&x) { 51.0 } else { 60.0 }))
-            .collect();
-        assert_eq!(shared_run(&points, &other, 2.0), 80.0);
-        // A curve beside it one diameter (4 px) away shares nothing at half a diameter.
-        let beside: Vec<Point> = other.iter().map(|p| Point::new(p.x, p.y + 4.0)).collect();
-        assert_eq!(shared_run(&beside, &other, 2.0), 0.0);
-    }
-
-    #[test]
-    fn forward_check_takes_fwp_only_when_it_succeeds_and_captures_clearly_more() {
-        let line: Vec<Point> = (0..10).map(|i| Point::new(i as f64 * 8.0, 20.0)).collect();
-        let fit = fitting::fit_order(&line, 1).unwrap();
-        let with =
-            |captured: usize, success: bool| Attempt { captured, success, ..attempt(line.clone(), fit.clone(), 0.0) };
-        let backward = with(500, true);
-        assert!(forward_check_prefers(&with(600, true), &backward));
-        assert!(!forward_check_prefers(&with(510, true), &backward), "within the margin: BWP stays");
-        assert!(!forward_check_prefers(&with(900, false), &backward), "FWP that did not succeed is no check");
-        assert!(!forward_check_prefers(
-            &Attempt { captured: 900, success: true, ..Attempt::nothing(0.0, true, vec![]) },
-            &backward
-        ));
-    }
-
-    #[test]
-    fn anchor_bends_the_extrapolated_stretch_onto_the_start_and_leaves_the_rest() {
-        // Skeleton from x = 40 (the first 40 px occluded), fitted line y = 50; the start is at y = 56.
-        let skeleton: Vec<Point> = (0..20).map(|i| Point::new(40.0 + 8.0 * i as f64, 50.0)).collect();
-        let fit = fitting::fit_order(&skeleton, 1).unwrap();
-        let a = attempt(skeleton, fit, 0.0);
-        let cable = request([0.0, 56.0]);
-        let plain = output_polyline(&a, &cable, 4.0, &Refinements::default());
-        let anchored = output_polyline(&a, &cable, 4.0, &Refinements { anchor_start: true, ..Refinements::default() });
-        assert!((plain[0].y - 50.0).abs() < 1e-6);
-        assert!((anchored[0].y - 56.0).abs() < 1e-6, "starts at the start point");
-        let y_at =
-            |pts: &[Point], x: f64| pts.iter().min_by(|p, q| (p.x - x).abs().total_cmp(&(q.x - x).abs())).unwrap().y;
-        assert!(y_at(&anchored, 20.0) > 50.0 && y_at(&anchored, 20.0) < 56.0, "blends over the gap");
-        assert!((y_at(&anchored, 60.0) - 50.0).abs() < 1e-6, "beyond the first skeleton point + 3 D: unchanged");
-        // An offset of more than 4 D is another cable's line: no anchoring.
-        let far = output_polyline(
-            &a,
-            &request([0.0, 70.0]),
-            4.0,
-            &Refinements { anchor_start: true, ..Refinements::default() },
-        );
-        assert!((far[0].y - 50.0).abs() < 1e-6);
-    }
-
-    #[test]
-    fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
-        use crate::test_support::draw;
-        // One cable from the connector (x = 0) that the mask loses at x = 146 of 199: 73 %
-        // of the analysed length, enough for the authors' 70 % and short of `BWP_REACH_SHARE`.
-        let (w, h) = (200, 60);
-        let mut m = Mask::new(w, h);
-        draw(&mut m, 0, 146, 4.0, |_| 30.0);
-        let frame =
-            Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
-        let settings = |bwp_reach| EngineSettings {
-            px_per_d: 4.0,
-            px_per_mm: 4.0,
-            algorithm: Algorithm::Bwp,
-            critique: true,
-            all_colors: vec![[0, 0, 0]],
-            all_starts: vec![[0.0, 30.0]],
-            debug: false,
-            initial: None,
-            refinements: Refinements { bwp_reach, ..Refinements::default() },
-        };
-        let p = Params::initial(4.0);
-        let run =
-            |bwp_reach| run_bwp(&m, &frame, &request([0.0, 30.0]), &p, &settings(bwp_reach), &mut Cache::default());
-        let reaching = run(true);
-        assert!(reaching.fit.is_some() && reaching.start_error.unwrap() < 4.0, "the line is found and meets the start");
-        assert!(!reaching.success, "73 % is short of the required reach");
-        assert!(run(false).success, "without bwp_reach the start alone decides");
-    }
-}
+mod tests;

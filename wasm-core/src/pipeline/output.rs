@@ -4,23 +4,14 @@
 
 use super::*;
 
-/// `Refinements::local_fit`: the polynomial must stay within this many diameters of every skeleton point.
-pub(super) const LOCAL_FIT_TRIGGER: f64 = 0.5;
-
-/// `Refinements::local_fit`: half the span of the local regression, diameters.
-pub(super) const LOCAL_FIT_HALF_WIDTH_D: f64 = 5.0;
-
-/// `Refinements::local_fit_span`: the spans the cross-validation chooses among, diameters.
-pub(super) const LOCAL_FIT_SPANS_D: [f64; 3] = [5.0, 3.0, 0.0];
-
 /// The fitted curve from the start's x to the skeleton's end, cut at the analysed arc length.
 pub(super) fn output_polyline(
     a: &Attempt,
     cable: &CableRequest,
     px_per_d: f64,
-    refinements: &Refinements,
+    options: &OutputCurveOptions,
 ) -> Vec<Point> {
-    let local_fit = refinements.local_fit;
+    let local_fit = options.local_fit != LocalFit::Off;
     let half_width = LOCAL_FIT_HALF_WIDTH_D * px_per_d;
     let (Some(fit), Some(last)) = (&a.fit, a.skeleton.iter().map(|p| p.x).reduce(f64::max)) else {
         return vec![];
@@ -28,7 +19,7 @@ pub(super) fn output_polyline(
     // Half a diameter between points keeps the contract's "at most one diameter" after mapping.
     let step = px_per_d * 0.5;
     let x1 = last.max(a.x_from);
-    let spans: Vec<f64> = if refinements.local_fit_span {
+    let spans: Vec<f64> = if options.local_fit == LocalFit::SpanByCrossValidation {
         LOCAL_FIT_SPANS_D.iter().map(|d| d * px_per_d).collect()
     } else {
         vec![half_width]
@@ -50,7 +41,7 @@ pub(super) fn output_polyline(
     } else {
         fit.sample(a.x_from, x1, step)
     };
-    if refinements.anchor_start {
+    if options.anchor_start {
         anchor_at_start(&mut pts, a, cable, px_per_d);
     }
     if let Some(limit) = cable.length_px {

@@ -4,16 +4,6 @@
 
 use super::*;
 
-/// `Refinements::bridge_start`: how far past the line's first point the bridge may meet it (diameters).
-pub(super) const BRIDGE_REACH_D: f64 = 25.0;
-
-/// `Refinements::bridge_start`: the cable must be segmented this close to the start (diameters);
-/// FWP's wider search (`START_SEARCH_DIAMETERS`) finds a neighbour when the start is hidden.
-pub(super) const BRIDGE_START_D: f64 = 1.5;
-
-/// `Refinements::bridge_start`: the bridge meets the line when it passes this close (diameters).
-pub(super) const BRIDGE_MEET_D: f64 = 0.5;
-
 /// `Refinements::bridge_start`: a BWP line that begins well after the start leaves the
 /// stretch to the connector to the polynomial's extrapolation, which can land on another
 /// slot. The start is known, so FWP (Section 3.2) is run from it; when its skeleton meets
@@ -86,12 +76,6 @@ pub(super) fn extend_to_border(
     }
 }
 
-/// `Refinements::forward_fallback`: BWP start error beyond which FWP is asked (diameters).
-pub(super) const FALLBACK_START_ERROR_D: f64 = 3.0;
-
-/// `Refinements::forward_check`: FWP must capture this share more pixels than BWP's line.
-pub(super) const FORWARD_CHECK_MARGIN: f64 = 0.05;
-
 /// `Refinements::forward_check`: BWP's chosen line against FWP (Section 3.2) run from the
 /// known start on the same mask. A line that captures fewer of the mask's pixels than the
 /// propagation from the start, which must succeed on its own terms, has left the cable
@@ -101,16 +85,6 @@ pub(super) fn forward_check_prefers(forward: &Attempt, backward: &Attempt) -> bo
         && forward.fit.is_some()
         && forward.captured as f64 > (1.0 + FORWARD_CHECK_MARGIN) * backward.captured as f64
 }
-
-/// `Refinements::support_check`: an estimate with a larger share of its curve unsupported
-/// by its mask is estimated again (our choice on scenes 0–79: 0.1 to 0.25 gained alike, and
-/// the higher the share, the fewer cables pay for a second estimate).
-pub(super) const SUPPORT_CHECK_SHARE: f64 = 0.25;
-
-/// `Refinements::support_check`: the estimates again start from the initial parameters with
-/// one of Table 3's colour-filter actions applied, thr1 lowered (A1.2) and raised (A2.2): the
-/// two worth most alone on scenes 0–79; A1.1 and A2.1 as well added little and cost time.
-pub(super) const SUPPORT_CHECK_ACTIONS: [critique::Action; 2] = [critique::Action::A1_2, critique::Action::A2_2];
 
 /// `Refinements::support_check`: the unsupported share of an estimate's curve on the mask of
 /// its returned iteration (None when it has no curve).

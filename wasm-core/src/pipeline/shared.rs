@@ -3,10 +3,6 @@
 
 use super::*;
 
-/// `Refinements::distinct_lines`: a curve follows another when this share of its points lies
-/// within `SHARED_TOLERANCE_D` diameters of it.
-pub const SHARED_SHARE: f64 = 0.5;
-
 /// Half a diameter: two cables running side by side are a diameter apart and do not count;
 /// a cable on another's line is on it.
 pub const SHARED_TOLERANCE_D: f64 = 0.5;

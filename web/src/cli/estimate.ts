@@ -11,7 +11,7 @@ import { parseArgs } from 'node:util';
 import type { HarnessSpec, ResultFile } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { checkOptions, NO_REFINEMENTS, withoutRefinements, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { checkOptions, PAPER_PIPELINE, REFINEMENTS, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
@@ -62,13 +62,12 @@ function options(values: Record<string, unknown>): EstimateOptions {
   const opts: EstimateOptions = { algorithm: algorithm as Algorithm, critique: !values['no-critique'], pxPerD };
   // `--enhanced` is accepted for old scripts: it names what is now the default.
   if (values.paper && (values.without !== undefined || values.enhanced)) throw new UsageError('--paper is the paper\'s method: give it without --without and --enhanced');
-  if (values.paper) opts.refinements = NO_REFINEMENTS;
+  if (values.paper) opts.pipeline = PAPER_PIPELINE;
   if (values.without !== undefined) {
-    try {
-      opts.refinements = withoutRefinements(String(values.without).split(',').filter(Boolean));
-    } catch (e) {
-      throw new UsageError(`--${errorMessage(e)}`);
-    }
+    const names = String(values.without).split(',').filter(Boolean);
+    const unknown = names.find((n) => !(REFINEMENTS as readonly string[]).includes(n));
+    if (unknown !== undefined) throw new UsageError(`--without: "${unknown}" is not a refinement (known: ${REFINEMENTS.join(', ')})`);
+    opts.without = names;
   }
   if (values.canny !== undefined) {
     const parts = String(values.canny).split(',');
@@ -279,7 +278,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
       log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}`);
     }
     for (const n of r.result.notices ?? []) log(`notice: ${n}`);
-    log(`${values.out}: ${summaryLine(r.result, r.score)}${opts.refinements === NO_REFINEMENTS ? " (the paper's method)" : ''}`);
+    log(`${values.out}: ${summaryLine(r.result, r.score)}${opts.pipeline === PAPER_PIPELINE ? " (the paper's method)" : ''}`);
     return 0;
   } catch (e) {
     logErr(`error: ${errorMessage(e)}`);

@@ -124,8 +124,10 @@ export interface ResultFile {
   algorithm?: 'fwp' | 'bwp';
   critique?: boolean;
   px_per_d?: number;
-  /** Which changes beyond the paper were on. */
+  /** Which changes beyond the paper were on, one switch per change (`--without` names). */
   refinements?: Record<string, boolean>;
+  /** The pipeline's options by stage (wasm-core/src/options.rs, `PipelineOptions`). */
+  pipeline?: Record<string, Record<string, boolean | string>>;
   frame?: WorkingFrameInfo;
   timings_ms?: Record<string, number>;
   notices?: string[];

@@ -4,6 +4,7 @@
 // which the core reads any dilation radius as a threshold (Algorithm 1, line 26).
 
 import type { FramePlan } from './preprocess.ts';
+import { DEFAULT_CANNY, type CannySettings } from './pipeline-options.generated.ts';
 
 /** The subset of opencv.js this project uses. */
 export interface Mat {
@@ -37,13 +38,6 @@ export interface OpenCv {
   MORPH_RECT: number;
 }
 
-export interface CannySettings {
-  low: number;
-  high: number;
-}
-
-/** Canny thresholds (the paper does not give them); L2 gradient, 3×3 Sobel. */
-export const DEFAULT_CANNY: CannySettings = { low: 20, high: 60 };
 
 export interface PreparedFrame {
   width: number;

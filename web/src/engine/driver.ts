@@ -5,16 +5,18 @@
 
 import type { CableResult, FittedModel, HarnessSpec, IterationSummary, ResultFile, SharedStretch, Vec2 } from '../contract/types.ts';
 import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
-import { DEFAULT_CANNY, prepareFrame, type CannySettings, type OpenCv } from './cvops.ts';
+import { prepareFrame, type OpenCv } from './cvops.ts';
+import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
+export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
 import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, startPoints, type FramePlan } from './preprocess.ts';
 
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
-  /** The core's refinement names, sorted, as JSON (`Refinements` in params.rs). */
-  refinement_names(): string;
-  /** The core's `params::REQUIRES`, as JSON pairs. */
-  refinement_requirements(): string;
+  /** Options (JSON) with the named changes (JSON list) switched off (`requests::pipeline_without`). */
+  pipeline_without(options: string, names: string): string;
+  /** Options (JSON) as one switch per change, JSON (`options::refinement_flags`). */
+  refinement_flags(options: string): string;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }
@@ -52,9 +54,11 @@ export interface EstimateOptions {
   canny?: CannySettings;
   /** Overrides of the initial parameters (thr1, thr2, thr3, …). */
   params?: Partial<IterationSummary['params']>;
-  /** Changes beyond the paper. Default: every one (the full pipeline, the best measured);
-   *  `NO_REFINEMENTS` is the paper's method. */
-  refinements?: Refinements;
+  /** The pipeline's options by stage (wasm-core/src/options.rs). Default `BEST_PIPELINE`;
+   *  `PAPER_PIPELINE` is the paper's method. */
+  pipeline?: PipelineOptions;
+  /** Changes switched off from `pipeline` (ablation; names in `REFINEMENTS`). */
+  without?: readonly string[];
   onProgress?: (p: { done: number; total: number; id: string; status: CableResult['status']; iterations: number }) => void;
   /** After every critique iteration of a cable (problem and action empty when none). */
   onIteration?: (p: { id: string; index: number; iteration: number; problem: string; action: string }) => void;
@@ -62,65 +66,14 @@ export interface EstimateOptions {
   shouldCancel?: () => boolean;
 }
 
-/** Switches for the changes beyond the paper (wasm-core/src/params.rs, `Refinements`). */
-export interface Refinements {
-  run_candidates: boolean;
-  connected_candidates: boolean;
-  local_fit: boolean;
-  anchor_start: boolean;
-  start_aware_choice: boolean;
-  background_colors: boolean;
-  bwp_reach: boolean;
-  extend_to_border: boolean;
-  shading_rays: boolean;
-  bridge_start: boolean;
-  mixed_pixels: boolean;
-  exclusive_lines: boolean;
-  distinct_lines: boolean;
-  local_fit_span: boolean;
-  forward_fallback: boolean;
-  deep_shadows: boolean;
-  support_check: boolean;
-  connected_turns: boolean;
-  wider_turns: boolean;
-  centre_snap: boolean;
-  real_heads: boolean;
-  forward_check: boolean;
-  /** Departure: the critique returns its best iteration and reverts a worse one (the paper: the last). */
-  best_iteration: boolean;
-  /** Departure: travel direction over three steps, clamped to ±75° (the paper: the two previous points). */
-  smoothed_direction: boolean;
-}
-
-export const ALL_REFINEMENTS: Refinements = { run_candidates: true, connected_candidates: true, local_fit: true, anchor_start: true, start_aware_choice: true, background_colors: true, bwp_reach: true, extend_to_border: true, shading_rays: true, bridge_start: true, mixed_pixels: true, exclusive_lines: true, real_heads: true, forward_check: true, distinct_lines: true, local_fit_span: true, forward_fallback: true, deep_shadows: true, support_check: true, connected_turns: true, wider_turns: true, centre_snap: true, best_iteration: true, smoothed_direction: true };
-
-/** The paper's method: every refinement off (the result records each switch). */
-export const NO_REFINEMENTS: Refinements = Object.fromEntries(Object.keys(ALL_REFINEMENTS).map((k) => [k, false])) as unknown as Refinements;
-
-/** Refinements that refine another and mean nothing without it: [the one, what it needs]
- *  (`params::REQUIRES` in the core; a test checks the two agree). */
-export const REFINEMENT_REQUIRES: [keyof Refinements, keyof Refinements][] = [
-  ['local_fit_span', 'local_fit'],
-  ['deep_shadows', 'shading_rays'],
-  ['connected_turns', 'connected_candidates'],
-];
-
-/** The full pipeline without the named refinements (ablation), and without those that
- *  refine one of them (`REFINEMENT_REQUIRES`); unknown names are refused. */
-export function withoutRefinements(names: string[]): Refinements {
-  const out = { ...ALL_REFINEMENTS };
-  for (const n of names) {
-    if (!(n in out)) throw new ContractError('without', `"${n}" is not a refinement (known: ${Object.keys(ALL_REFINEMENTS).join(', ')})`);
-    out[n as keyof Refinements] = false;
+/** The pipeline without the named changes (ablation, `--without a,b`): the core's
+ *  `options::Refinement::switch_off`, which takes the levels built on a change along. */
+export function pipelineWithout(core: CoreModule, names: readonly string[], from: PipelineOptions = BEST_PIPELINE): PipelineOptions {
+  try {
+    return JSON.parse(core.pipeline_without(JSON.stringify(from), JSON.stringify(names))) as PipelineOptions;
+  } catch (e) {
+    throw new ContractError('without', errorMessage(e).replace(/^without: /, ''));
   }
-  for (const [refinement, needs] of REFINEMENT_REQUIRES) if (!out[needs]) out[refinement] = false;
-  return out;
-}
-
-/** Refuses a set of refinements with one on and its prerequisite off. */
-function checkRefinements(r: Refinements): void {
-  for (const [refinement, needs] of REFINEMENT_REQUIRES)
-    if (r[refinement] && !r[needs]) throw new ContractError('refinements', `${refinement} refines ${needs}, which is off: switch both off or ${needs} on`);
 }
 
 export const DEFAULT_OPTIONS: EstimateOptions = { algorithm: 'bwp', critique: true, pxPerD: 4 };
@@ -285,7 +238,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     throw new ContractError('algorithm', `must be fwp or bwp, got ${String(options.algorithm)}`);
   checkSpecAgainstImage(spec, photo.width, photo.height);
   checkOptions(options);
-  checkRefinements(options.refinements ?? ALL_REFINEMENTS);
+  const pipeline = options.without?.length ? pipelineWithout(deps.core, options.without, options.pipeline) : (options.pipeline ?? BEST_PIPELINE);
   const mmpp = mmPerPx(spec);
   const plan = planFrame(spec, photo.width, photo.height, pxPerD);
   const excluded = new Set(spec.exclude ?? []);
@@ -313,8 +266,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     all_colors: spec.cables.map((c) => c.color_rgb),
     all_starts: spec.cables.map((c) => workingStarts.get(c.id)!),
     debug: options.debug === true,
-    initial: options.params ? { ...defaultParams(pxPerD), ...options.params } : null,
-    refinements: options.refinements ?? ALL_REFINEMENTS,
+    initial: options.params ? { ...initialParams(pxPerD), ...options.params } : null,
+    pipeline,
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
@@ -400,7 +353,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     algorithm: options.algorithm,
     critique: options.critique,
     px_per_d: pxPerD,
-    refinements: { ...settings.refinements },
+    refinements: JSON.parse(deps.core.refinement_flags(JSON.stringify(pipeline))) as Record<string, boolean>,
+    pipeline,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
     timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
     notices,
@@ -440,9 +394,5 @@ export function checkOptions(options: Pick<EstimateOptions, 'params' | 'canny'>)
 }
 
 /** The core's initial parameters (wasm-core/src/params.rs), for partial overrides. */
-export function defaultParams(pxPerD: number): IterationSummary['params'] {
-  return { thr1: 60, thr2: 1.5, thr3: 1, ws_depth: 2 * pxPerD, ws_half_height: 1.5 * pxPerD, mpc_max: 5, mp_max: 10 };
-}
-
 const round3v = (v: number) => Math.round(v * 1000) / 1000;
 const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];

@@ -3,8 +3,8 @@
 // worker's options with the same ranges as the command line's.
 
 import { ContractError } from '../../contract/validate.ts';
-import { checkOptions, defaultParams, NO_REFINEMENTS } from '../../engine/driver.ts';
-import { DEFAULT_CANNY } from '../../engine/cvops.ts';
+import { checkOptions } from '../../engine/driver.ts';
+import { DEFAULT_CANNY, initialParams, PAPER_PIPELINE } from '../../engine/pipeline-options.generated.ts';
 import { PX_PER_D_MAX, PX_PER_D_MIN } from '../../engine/preprocess.ts';
 import { $ } from '../dom.ts';
 import type { WorkerOptions } from '../protocol.ts';
@@ -23,7 +23,7 @@ export interface EstimateSettings {
 }
 
 /** The thresholds' initial values come from the engine's defaults, written once there. */
-const INITIAL = defaultParams(4);
+const INITIAL = initialParams(4);
 export const DEFAULT_ESTIMATE_SETTINGS: Partial<EstimateSettings> = {
   thr1: INITIAL.thr1,
   thr2: INITIAL.thr2,
@@ -65,7 +65,7 @@ export function writeEstimateSettings(s: Partial<EstimateSettings>): void {
 export function workerOptions(s: EstimateSettings): WorkerOptions {
   if (!(Number.isInteger(s.pxPerD) && s.pxPerD >= PX_PER_D_MIN && s.pxPerD <= PX_PER_D_MAX))
     throw new ContractError('px/D', `must be an integer from ${PX_PER_D_MIN} to ${PX_PER_D_MAX}, got ${s.pxPerD}`);
-  const initial = defaultParams(s.pxPerD);
+  const initial = initialParams(s.pxPerD);
   const params = s.thr1 !== initial.thr1 || s.thr2 !== initial.thr2 || s.thr3 !== initial.thr3 ? { params: { thr1: s.thr1, thr2: s.thr2, thr3: s.thr3 } } : {};
   const canny = s.cannyLow !== DEFAULT_CANNY.low || s.cannyHigh !== DEFAULT_CANNY.high ? { canny: { low: s.cannyLow, high: s.cannyHigh } } : {};
   checkOptions({ ...params, ...canny }); // the same ranges as the command line's
@@ -76,6 +76,6 @@ export function workerOptions(s: EstimateSettings): WorkerOptions {
     debug: true,
     ...params,
     ...canny,
-    ...(s.paper ? { refinements: NO_REFINEMENTS } : {}),
+    ...(s.paper ? { pipeline: PAPER_PIPELINE } : {}),
   };
 }

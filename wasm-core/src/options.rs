@@ -1,0 +1,618 @@
+//! The pipeline's options, grouped by the stage of the method they change, with the
+//! constants each one uses and where they come from.
+//!
+//! This file is the one source of truth: the TypeScript types and the two presets
+//! (`PipelineOptions::best`, `PipelineOptions::paper`) are generated from it into
+//! `web/src/engine/pipeline-options.generated.ts` (`npm run gen:options`; a test fails when
+//! that file is stale). Where one change only makes sense with another they are one enum,
+//! so an impossible combination cannot be written.
+//!
+//! Every option is a change beyond the paper (or one of our two named departures from it,
+//! `TravelDirection::Smoothed` and `CritiqueReturns::Best`); `paper()` switches every one
+//! off, `best()` (the default) every one on. `Refinement` names each single change for
+//! ablation (`--without a,b`).
+
+use crate::critique::Action;
+use serde::{Deserialize, Serialize};
+
+#[cfg(test)]
+use ts_rs::TS;
+
+/// Every option of the pipeline, by stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct PipelineOptions {
+    pub segmentation: SegmentationOptions,
+    pub propagation: PropagationOptions,
+    pub line_choice: LineChoiceOptions,
+    pub output_curve: OutputCurveOptions,
+    pub critique: CritiqueOptions,
+    pub second_opinions: SecondOpinionOptions,
+}
+
+impl Default for PipelineOptions {
+    /// The best measured pipeline.
+    fn default() -> Self {
+        Self::best()
+    }
+}
+
+impl PipelineOptions {
+    /// Every change on: the best measured pipeline, the default everywhere.
+    pub fn best() -> Self {
+        Self {
+            segmentation: SegmentationOptions {
+                background_colors: true,
+                shading: Shading::RaysDeeperRivals,
+                mixed_pixels: true,
+            },
+            propagation: PropagationOptions {
+                run_candidates: true,
+                connectivity: Connectivity::PreferAndFollowBends,
+                wider_turns: true,
+                direction: TravelDirection::Smoothed,
+            },
+            line_choice: LineChoiceOptions {
+                start_aware_choice: true,
+                bwp_reach: true,
+                exclusive_lines: true,
+                real_heads: true,
+            },
+            output_curve: OutputCurveOptions {
+                local_fit: LocalFit::SpanByCrossValidation,
+                anchor_start: true,
+                centre_snap: true,
+            },
+            critique: CritiqueOptions { returns: CritiqueReturns::Best },
+            second_opinions: SecondOpinionOptions {
+                forward_check: true,
+                forward_fallback: true,
+                support_check: true,
+                bridge_start: true,
+                extend_to_border: true,
+                distinct_lines: true,
+            },
+        }
+    }
+
+    /// The paper's method: every change off.
+    pub fn paper() -> Self {
+        Self {
+            segmentation: SegmentationOptions { background_colors: false, shading: Shading::Off, mixed_pixels: false },
+            propagation: PropagationOptions {
+                run_candidates: false,
+                connectivity: Connectivity::Off,
+                wider_turns: false,
+                direction: TravelDirection::TwoPoints,
+            },
+            line_choice: LineChoiceOptions {
+                start_aware_choice: false,
+                bwp_reach: false,
+                exclusive_lines: false,
+                real_heads: false,
+            },
+            output_curve: OutputCurveOptions { local_fit: LocalFit::Off, anchor_start: false, centre_snap: false },
+            critique: CritiqueOptions { returns: CritiqueReturns::Last },
+            second_opinions: SecondOpinionOptions {
+                forward_check: false,
+                forward_fallback: false,
+                support_check: false,
+                bridge_start: false,
+                extend_to_border: false,
+                distinct_lines: false,
+            },
+        }
+    }
+
+    /// These options with the named changes switched off (and with them the levels that
+    /// build on them: no shading rays means no deeper rivals either).
+    pub fn without(mut self, changes: &[Refinement]) -> Self {
+        for c in changes {
+            c.switch_off(&mut self);
+        }
+        self
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Segmentation (Algorithm 1)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct SegmentationOptions {
+    /// Algorithm 1's thr2 also rejects pixels closer to one of the background's own colours
+    /// (`segmentation::background_palette`) than to the cable's.
+    pub background_colors: bool,
+    /// How thr2 measures a pixel's distance to a colour.
+    pub shading: Shading,
+    /// Algorithm 1's thr2 also rejects pixels closer to a blend of two rival colours (the
+    /// blurred border of another cable over the background or over a third cable) than to
+    /// the cable's colour (`segmentation::Rivals::mixed_pixels`).
+    pub mixed_pixels: bool,
+}
+
+/// Distances for Algorithm 1's thr2 (the paper: to the colour itself).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum Shading {
+    /// To the colour (Algorithm 1, line 17).
+    #[default]
+    Off,
+    /// To each colour's shading ray t · c, t in `SHADING_RANGE`, so a shadowed pixel of one
+    /// cable, or a cable's shadow on the background, is not taken for a darker cable of
+    /// another hue.
+    Rays,
+    /// Rays, with the rival colours' reaching down to `DEEP_SHADOW_LOW`, so another cable's
+    /// dark rims and cast shadow are not taken for a darker cable.
+    RaysDeeperRivals,
+}
+
+/// `Shading::Rays`: a surface in shadow or highlight keeps its hue and scales its brightness,
+/// so each colour (cable or background) stands for the segment t · c, t in this range
+/// (our measurement on scenes 0–79 and the shared photos).
+pub const SHADING_RANGE: (f32, f32) = (0.6, 1.3);
+
+/// `Shading::RaysDeeperRivals`: how dark a rival colour's shading ray reaches. A cable's rims
+/// and the shadow it casts beside itself fall to about a third of its brightness and keep
+/// its hue; without this they are closer to a darker cable's ray (black's above all) than
+/// to their own. The cable's own ray keeps `SHADING_RANGE` (our measurement).
+pub const DEEP_SHADOW_LOW: f32 = 0.35;
+
+// ---------------------------------------------------------------------------------------
+// Propagation (Section 3.2, FWP; used by BWP too)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct PropagationOptions {
+    /// Window candidates are the midpoints of runs of segmented pixels (one per cable
+    /// crossing the border) instead of every border pixel.
+    pub run_candidates: bool,
+    /// Whether a candidate's connection to the current point inside the window counts.
+    pub connectivity: Connectivity,
+    /// Steps may turn up to `WIDER_TURN_DEG` before the direction point replaces them.
+    pub wider_turns: bool,
+    /// How the direction of travel is taken.
+    pub direction: TravelDirection,
+}
+
+/// Candidates connected to the current point through segmented pixels inside the window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum Connectivity {
+    /// Every candidate alike (the paper).
+    Off,
+    /// Connected candidates are preferred; unconnected ones only when none is (occlusions).
+    Prefer,
+    /// Preferred, and a step turning more than the turn limit is followed, up to
+    /// `MAX_BEND_DEG`, when its candidate is connected (a tight bend) instead of being
+    /// replaced by the direction point.
+    PreferAndFollowBends,
+}
+
+/// The direction of travel at each step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum TravelDirection {
+    /// The line through the two previous points (Section 3.2).
+    TwoPoints,
+    /// Our departure `smoothed_direction`: over the last three steps, clamped to ±75° of the
+    /// propagation axis (the model is y(x), so a cable cannot turn back).
+    Smoothed,
+}
+
+/// Turns sharper than this between two steps are replaced by the direction point (authors' code).
+pub const MAX_TURN_DEG: f64 = 40.0;
+
+/// `wider_turns`: the turn limit with it (our measurement on scenes 0–79).
+pub const WIDER_TURN_DEG: f64 = 50.0;
+
+/// `Connectivity::PreferAndFollowBends`: the sharpest bend followed in one step (our measurement).
+pub const MAX_BEND_DEG: f64 = 100.0;
+
+// ---------------------------------------------------------------------------------------
+// Line choice (Section 3.3, Algorithm 2: which BWP line is the cable)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct LineChoiceOptions {
+    /// When none of the n largest lines passes near the start, a smaller line that does is
+    /// taken (`backward::StartAwareChoice`).
+    pub start_aware_choice: bool,
+    /// A BWP line succeeds only when it also reaches `BWP_REACH_SHARE` of the analysed
+    /// length, so the critique retunes lines that stop early.
+    pub bwp_reach: bool,
+    /// A line whose fit passes closer to another same-coloured cable's start than to this
+    /// one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
+    pub exclusive_lines: bool,
+    /// The choice judges each line without the points before its first run of
+    /// `REAL_HEAD_RUN` segmented points (`backward::trim_invented_head`); the chosen line is
+    /// kept whole.
+    pub real_heads: bool,
+}
+
+/// `start_aware_choice`: a line this close to the start (diameters) is taken from beyond
+/// the n largest when none of those is (our measurement).
+pub const START_AWARE_TOLERANCE_D: f64 = 2.0;
+/// `start_aware_choice`: the line must reach this close to the start's x (mm; the authors'
+/// start tolerance).
+pub const START_AWARE_REACH_MM: f64 = 15.0;
+/// `start_aware_choice`: and hold this share of the pixels of the smallest of the n.
+pub const START_AWARE_MIN_SHARE: f64 = 0.4;
+
+/// `bwp_reach`: FWP's success (authors' code) asks 70 %; a BWP line that stops between 70
+/// and 75 % has usually lost the cable to a colour it was mistaken for (our measurement:
+/// dev 0–79 −1, `wh1_multicolor` c6 found).
+pub const BWP_REACH_SHARE: f64 = 0.75;
+
+/// `real_heads`: consecutive segmented points that mark where a line's head is real.
+pub const REAL_HEAD_RUN: usize = 3;
+
+// ---------------------------------------------------------------------------------------
+// Output curve (Section 3.1: the polynomial chosen by cross-validation, and after it)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct OutputCurveOptions {
+    /// Where the single polynomial misses the skeleton.
+    pub local_fit: LocalFit,
+    /// The curve is bent onto the known start point over the stretch before the first
+    /// skeleton point, where it would otherwise be extrapolated.
+    pub anchor_start: bool,
+    /// The curve is moved across itself onto the centre of its own mask where the mask shows
+    /// one cable within `SNAP_REACH_D` (`centring::snap_to_mask_centre`).
+    pub centre_snap: bool,
+}
+
+/// The output curve where the polynomial misses the skeleton by more than `LOCAL_FIT_TRIGGER`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum LocalFit {
+    /// The polynomial everywhere (Section 3.1).
+    Off,
+    /// A local regression of the skeleton, half-span `LOCAL_FIT_HALF_WIDTH_D`.
+    FixedSpan,
+    /// A local regression whose span the cross-validation chooses among `LOCAL_FIT_SPANS_D`,
+    /// so tight waves are not smoothed flat.
+    SpanByCrossValidation,
+}
+
+/// `local_fit`: the polynomial must stay within this many diameters of every skeleton point.
+pub const LOCAL_FIT_TRIGGER: f64 = 0.5;
+/// `LocalFit::FixedSpan`: half the span of the local regression, diameters.
+pub const LOCAL_FIT_HALF_WIDTH_D: f64 = 5.0;
+/// `LocalFit::SpanByCrossValidation`: the spans chosen among, diameters (0: the skeleton).
+pub const LOCAL_FIT_SPANS_D: [f64; 3] = [5.0, 3.0, 0.0];
+
+/// `centre_snap`: how far across the curve the mask is looked for, in diameters.
+pub const SNAP_REACH_D: f64 = 0.75;
+/// `centre_snap`: a run across the curve wider than this (diameters) is more than one cable.
+pub const SNAP_MAX_RUN_D: f64 = 1.5;
+/// `centre_snap`: offsets are averaged over this arc length on each side (diameters), so
+/// single noisy pixels do not bend the curve.
+pub const SNAP_SMOOTH_D: f64 = 2.0;
+
+// ---------------------------------------------------------------------------------------
+// Critique (Section 3.4, Fig. 2)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct CritiqueOptions {
+    /// Which iteration the critique loop returns.
+    pub returns: CritiqueReturns,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum CritiqueReturns {
+    /// The last estimation, each action applied to the current parameters (Section 3.4, Fig. 2).
+    Last,
+    /// Our departure `best_iteration`: the best iteration by `pipeline::quality`, and an
+    /// action that made things worse is applied to the parameters before it instead (shown
+    /// as `reverted`).
+    Best,
+}
+
+// ---------------------------------------------------------------------------------------
+// Second opinions (after the critique loop, `pipeline::second_opinions`)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct SecondOpinionOptions {
+    /// BWP: FWP is also run from the start on the returned iteration's mask, and taken when
+    /// it succeeds and captures `FORWARD_CHECK_MARGIN` more pixels.
+    pub forward_check: bool,
+    /// BWP: an accepted line that misses the start by more than `FALLBACK_START_ERROR_D`
+    /// gives way to FWP with its own critique from the known start, when that is accepted.
+    pub forward_fallback: bool,
+    /// An estimate whose curve runs over unsegmented pixels for more than
+    /// `SUPPORT_CHECK_SHARE` of its length is estimated again from the initial parameters
+    /// moved by `SUPPORT_CHECK_ACTIONS` (and, for BWP, by FWP from the start); the estimate
+    /// best supported by its own mask answers (`critique::unsupported_share`).
+    pub support_check: bool,
+    /// BWP: a line that begins well after the start is reached from the start by FWP and
+    /// spliced instead of extrapolated to the connector.
+    pub bridge_start: bool,
+    /// BWP: a line that ends short of the image border is continued forward through an
+    /// occlusion when that reaches the border.
+    pub extend_to_border: bool,
+    /// BWP with repeated colours: when two cables of one colour follow one curve, the one
+    /// whose line passes clearly farther from its start is estimated again with the other's
+    /// curve to avoid (`pipeline::harness`).
+    pub distinct_lines: bool,
+}
+
+/// `bridge_start`: how far past the line's first point the bridge may meet it (diameters).
+pub const BRIDGE_REACH_D: f64 = 25.0;
+/// `bridge_start`: the cable must be segmented this close to the start (diameters); FWP's
+/// wider search (`pipeline::START_SEARCH_DIAMETERS`) finds a neighbour when the start is hidden.
+pub const BRIDGE_START_D: f64 = 1.5;
+/// `bridge_start`: the bridge meets the line when it passes this close (diameters).
+pub const BRIDGE_MEET_D: f64 = 0.5;
+
+/// `forward_fallback`: BWP start error beyond which FWP is asked (diameters).
+pub const FALLBACK_START_ERROR_D: f64 = 3.0;
+
+/// `forward_check`: FWP must capture this share more pixels than BWP's line.
+pub const FORWARD_CHECK_MARGIN: f64 = 0.05;
+
+/// `support_check`: an estimate with a larger share of its curve unsupported by its mask is
+/// estimated again (our measurement on scenes 0–79: 0.1 to 0.25 gained alike, and the
+/// higher the share, the fewer cables pay for a second estimate).
+pub const SUPPORT_CHECK_SHARE: f64 = 0.25;
+/// `support_check`: Table 3's colour-filter actions the estimates again start from, thr1
+/// lowered (A1.2) and raised (A2.2): the two worth most alone on scenes 0–79; A1.1 and A2.1
+/// as well added little and cost time.
+pub const SUPPORT_CHECK_ACTIONS: [Action; 2] = [Action::A1_2, Action::A2_2];
+
+/// `distinct_lines`: a curve follows another when this share of its points lies within
+/// `SHARED_TOLERANCE_D` diameters of it (our measurement).
+pub const SHARED_SHARE: f64 = 0.5;
+
+// ---------------------------------------------------------------------------------------
+// Ablation
+
+/// One change beyond the paper, by the name `--without` takes. Switching one off takes the
+/// levels built on it along (`shading_rays` off: no deeper rivals either).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum Refinement {
+    BackgroundColors,
+    ShadingRays,
+    DeepShadows,
+    MixedPixels,
+    RunCandidates,
+    ConnectedCandidates,
+    ConnectedTurns,
+    WiderTurns,
+    SmoothedDirection,
+    StartAwareChoice,
+    BwpReach,
+    ExclusiveLines,
+    RealHeads,
+    LocalFit,
+    LocalFitSpan,
+    AnchorStart,
+    CentreSnap,
+    BestIteration,
+    ForwardCheck,
+    ForwardFallback,
+    SupportCheck,
+    BridgeStart,
+    ExtendToBorder,
+    DistinctLines,
+}
+
+impl Refinement {
+    pub const ALL: [Refinement; 24] = {
+        use Refinement::*;
+        [
+            BackgroundColors,
+            ShadingRays,
+            DeepShadows,
+            MixedPixels,
+            RunCandidates,
+            ConnectedCandidates,
+            ConnectedTurns,
+            WiderTurns,
+            SmoothedDirection,
+            StartAwareChoice,
+            BwpReach,
+            ExclusiveLines,
+            RealHeads,
+            LocalFit,
+            LocalFitSpan,
+            AnchorStart,
+            CentreSnap,
+            BestIteration,
+            ForwardCheck,
+            ForwardFallback,
+            SupportCheck,
+            BridgeStart,
+            ExtendToBorder,
+            DistinctLines,
+        ]
+    };
+
+    /// The name `--without` and the result's `refinements` use.
+    pub fn name(self) -> String {
+        serde_json::to_value(self).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+    }
+
+    /// The change by its name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        serde_json::from_value(serde_json::Value::String(name.to_owned())).ok()
+    }
+
+    /// The one table of what each change is: switching it off in `o`.
+    pub fn switch_off(self, o: &mut PipelineOptions) {
+        let (seg, prop, choice, out, opinions) =
+            (&mut o.segmentation, &mut o.propagation, &mut o.line_choice, &mut o.output_curve, &mut o.second_opinions);
+        match self {
+            Self::BackgroundColors => seg.background_colors = false,
+            Self::ShadingRays => seg.shading = Shading::Off,
+            Self::DeepShadows if seg.shading == Shading::RaysDeeperRivals => seg.shading = Shading::Rays,
+            Self::MixedPixels => seg.mixed_pixels = false,
+            Self::RunCandidates => prop.run_candidates = false,
+            Self::ConnectedCandidates => prop.connectivity = Connectivity::Off,
+            Self::ConnectedTurns if prop.connectivity == Connectivity::PreferAndFollowBends => {
+                prop.connectivity = Connectivity::Prefer
+            }
+            Self::WiderTurns => prop.wider_turns = false,
+            Self::SmoothedDirection => prop.direction = TravelDirection::TwoPoints,
+            Self::StartAwareChoice => choice.start_aware_choice = false,
+            Self::BwpReach => choice.bwp_reach = false,
+            Self::ExclusiveLines => choice.exclusive_lines = false,
+            Self::RealHeads => choice.real_heads = false,
+            Self::LocalFit => out.local_fit = LocalFit::Off,
+            Self::LocalFitSpan if out.local_fit == LocalFit::SpanByCrossValidation => {
+                out.local_fit = LocalFit::FixedSpan
+            }
+            Self::AnchorStart => out.anchor_start = false,
+            Self::CentreSnap => out.centre_snap = false,
+            Self::BestIteration => o.critique.returns = CritiqueReturns::Last,
+            Self::ForwardCheck => opinions.forward_check = false,
+            Self::ForwardFallback => opinions.forward_fallback = false,
+            Self::SupportCheck => opinions.support_check = false,
+            Self::BridgeStart => opinions.bridge_start = false,
+            Self::ExtendToBorder => opinions.extend_to_border = false,
+            Self::DistinctLines => opinions.distinct_lines = false,
+            Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan => {}
+        }
+    }
+
+    /// Whether this change is on in `o`.
+    pub fn is_on(self, o: &PipelineOptions) -> bool {
+        let mut off = *o;
+        self.switch_off(&mut off);
+        off != *o
+    }
+}
+
+/// The options as one switch per change: the result's `refinements` record.
+pub fn refinement_flags(o: &PipelineOptions) -> serde_json::Map<String, serde_json::Value> {
+    Refinement::ALL.iter().map(|r| (r.name(), serde_json::Value::Bool(r.is_on(o)))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_is_every_change_off_and_best_every_change_on() {
+        assert_eq!(PipelineOptions::best().without(&Refinement::ALL), PipelineOptions::paper());
+        for r in Refinement::ALL {
+            assert!(r.is_on(&PipelineOptions::best()), "{r:?} is off in best()");
+            assert!(!r.is_on(&PipelineOptions::paper()), "{r:?} is on in paper()");
+            assert_eq!(Refinement::from_name(&r.name()), Some(r));
+        }
+    }
+
+    #[test]
+    fn each_change_switches_off_alone_except_the_levels_built_on_it() {
+        let best = PipelineOptions::best();
+        for r in Refinement::ALL {
+            let o = best.without(&[r]);
+            let off: Vec<Refinement> = Refinement::ALL.into_iter().filter(|x| !x.is_on(&o)).collect();
+            let expected = match r {
+                Refinement::ShadingRays => vec![Refinement::ShadingRays, Refinement::DeepShadows],
+                Refinement::ConnectedCandidates => vec![Refinement::ConnectedCandidates, Refinement::ConnectedTurns],
+                Refinement::LocalFit => vec![Refinement::LocalFit, Refinement::LocalFitSpan],
+                _ => vec![r],
+            };
+            assert_eq!(off, expected, "without {r:?}");
+        }
+    }
+
+    #[test]
+    fn options_read_back_as_written_and_unknown_fields_are_refused() {
+        let json = serde_json::to_string(&PipelineOptions::best()).unwrap();
+        assert_eq!(serde_json::from_str::<PipelineOptions>(&json).unwrap(), PipelineOptions::best());
+        let typo = json.replace("\"mixed_pixels\"", "\"mixed_pixel\"");
+        let err = serde_json::from_str::<PipelineOptions>(&typo).unwrap_err().to_string();
+        assert!(err.contains("mixed_pixel"), "{err}");
+        let level = json.replace("rays_deeper_rivals", "deeper");
+        assert!(serde_json::from_str::<PipelineOptions>(&level).is_err());
+    }
+
+    /// The TypeScript the front end imports. `DLO_WRITE_TS=1` rewrites it (`npm run gen:options`).
+    fn typescript() -> String {
+        let decls = [
+            Shading::decl(),
+            SegmentationOptions::decl(),
+            Connectivity::decl(),
+            TravelDirection::decl(),
+            PropagationOptions::decl(),
+            LineChoiceOptions::decl(),
+            LocalFit::decl(),
+            OutputCurveOptions::decl(),
+            CritiqueReturns::decl(),
+            CritiqueOptions::decl(),
+            SecondOpinionOptions::decl(),
+            PipelineOptions::decl(),
+            Refinement::decl(),
+            crate::params::Params::decl(),
+            crate::params::CannySettings::decl(),
+        ];
+        let json = |o: &PipelineOptions| serde_json::to_string_pretty(o).unwrap();
+        let names: Vec<String> = Refinement::ALL.iter().map(|r| format!("'{}'", r.name())).collect();
+        let mut out = String::from(
+            "// Generated from wasm-core/src/options.rs by `npm run gen:options`; do not edit.\n\
+             // The core's tests fail when this file differs from what they generate.\n\n",
+        );
+        for d in decls {
+            out += &format!("export {d}\n\n");
+        }
+        out += &format!("/** Every change on: the best measured pipeline, the default. */\nexport const BEST_PIPELINE: PipelineOptions = {};\n\n", json(&PipelineOptions::best()));
+        out += &format!(
+            "/** The paper's method: every change off. */\nexport const PAPER_PIPELINE: PipelineOptions = {};\n\n",
+            json(&PipelineOptions::paper())
+        );
+        out += &format!(
+            "/** The changes by name, for `--without`. */\nexport const REFINEMENTS: readonly Refinement[] = [{}];\n\n",
+            names.join(", ")
+        );
+        use crate::params::*;
+        out += &format!(
+            "/** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */\n\
+             export function initialParams(pxPerD: number): Params {{\n  return {{ thr1: {INITIAL_THR1:?}, thr2: {INITIAL_THR2:?}, thr3: {INITIAL_THR3:?}, ws_depth: {WS_DEPTH_D:?} * pxPerD, ws_half_height: {WS_HALF_HEIGHT_D:?} * pxPerD, mpc_max: {INITIAL_MPC_MAX}, mp_max: {INITIAL_MP_MAX} }};\n}}\n\n"
+        );
+        out += &format!(
+            "/** Canny thresholds (`params::DEFAULT_CANNY`). */\nexport const DEFAULT_CANNY: CannySettings = {};\n",
+            serde_json::to_string(&DEFAULT_CANNY).unwrap()
+        );
+        out
+    }
+
+    #[test]
+    fn the_generated_initial_parameters_are_the_cores() {
+        // The TypeScript function is written from the constants; check it means the same.
+        let ts = typescript();
+        let p = crate::params::Params::initial(4.0);
+        assert!(ts.contains("thr1: 60.0,") && ts.contains("ws_depth: 2.0 * pxPerD"), "{ts}");
+        assert_eq!((p.ws_depth, p.ws_half_height), (8.0, 6.0));
+    }
+
+    #[test]
+    fn the_generated_typescript_is_current() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/src/engine/pipeline-options.generated.ts");
+        let fresh = typescript();
+        if std::env::var_os("DLO_WRITE_TS").is_some() {
+            std::fs::write(path, &fresh).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(on_disk == fresh, "{path} is stale: run `npm run gen:options`");
+    }
+}

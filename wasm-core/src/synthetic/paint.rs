@@ -1,0 +1,150 @@
+//! The synthetic generator's painting: the random numbers, the palette, cable paths'
+//! wander, cylinder shading, the backgrounds and the blur.
+
+use super::*;
+
+/// SplitMix64: small, fast, and the same on every platform.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed ^ 0x5DEE_CE66_D1CE_4E5B)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-12);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// Insulation colours and their names (what an operator would call them).
+pub(super) const PALETTE: [(&str, [f64; 3]); 11] = [
+    ("black", [48.0, 42.0, 44.0]),
+    ("red", [190.0, 40.0, 45.0]),
+    ("blue", [40.0, 90.0, 165.0]),
+    ("green", [45.0, 120.0, 50.0]),
+    ("yellow", [215.0, 180.0, 40.0]),
+    ("white", [225.0, 222.0, 215.0]),
+    ("orange", [225.0, 110.0, 30.0]),
+    ("brown", [110.0, 65.0, 40.0]),
+    ("violet", [120.0, 60.0, 150.0]),
+    ("grey", [130.0, 130.0, 135.0]),
+    ("pink", [230.0, 120.0, 160.0]),
+];
+
+pub(super) struct CablePath {
+    /// Canonical frame: u along the exit direction from the connector edge, v across.
+    pub(super) points: Vec<Point>,
+    pub(super) color: [f64; 3],
+    pub(super) label: &'static str,
+    pub(super) z_phase: f64,
+    pub(super) z_freq: f64,
+}
+
+/// Smooth noise: a few sinusoids in the distance from the connector, amplitude ~1.
+pub(super) fn wander_fn(rng: &mut Rng, bend: f64) -> impl Fn(f64) -> f64 {
+    let terms: Vec<(f64, f64, f64)> = (0..3)
+        .map(|k| {
+            let wavelength = rng.range(40.0, 160.0) / (k as f64 + 1.0);
+            (rng.range(-0.35, 0.35) * bend / (k as f64 + 1.0), std::f64::consts::TAU / wavelength, rng.range(0.0, 6.3))
+        })
+        .collect();
+    let base = rng.range(-0.12, 0.12) * bend;
+    move |s_mm: f64| base + terms.iter().map(|(a, w, p)| a * (w * s_mm + p).sin()).sum::<f64>()
+}
+
+pub(super) fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Colour of a cylinder at signed normalised distance `u` ∈ [−1, 1] from its axis.
+pub(super) fn cylinder_shade(base: [f64; 3], u: f64, drift: f64) -> [f64; 3] {
+    let nz = (1.0 - u * u).max(0.0).sqrt();
+    let (lx, lz) = (-0.45f64, 0.89f64); // light from one side and above
+    let diffuse = (u * lx + nz * lz).max(0.0);
+    let (hx, hz) = {
+        let (x, z) = (lx, lz + 1.0);
+        let n = (x * x + z * z).sqrt();
+        (x / n, z / n)
+    };
+    let spec = (u * hx + nz * hz).max(0.0).powi(40);
+    let shade = 0.3 + 0.8 * diffuse;
+    base.map(|c| (c * shade * drift + 110.0 * spec).clamp(0.0, 255.0))
+}
+
+pub(super) fn background_color(
+    cfg: &SceneConfig,
+    x: f64,
+    y: f64,
+    blocks: &[(f64, f64, f64, [f64; 3])],
+    marble: &[f64; 6],
+) -> [f64; 3] {
+    match cfg.background {
+        Background::Homogeneous => [206.0, 204.0, 198.0],
+        Background::Marbled => {
+            let [f1, f2, f3, p1, p2, p3] = *marble;
+            let t = 0.5 + 0.5 * (x * f1 + 2.5 * (y * f2 + p1).sin() + 1.5 * ((x + y) * f3 + p2).sin() + p3).sin();
+            let a = [120.0, 200.0, 215.0];
+            let b = [220.0, 160.0, 205.0];
+            let vein = smoothstep(0.04, 0.0, (t - 0.5).abs()) * 0.35;
+            let c: [f64; 3] = std::array::from_fn(|k| a[k] * t + b[k] * (1.0 - t));
+            c.map(|v| v * (1.0 - vein))
+        }
+        Background::Blocks => {
+            // Stripes of colour along two rotated directions, like the paper's mat.
+            let mut c = [60.0, 55.0, 55.0];
+            for &(ang, period, offset, col) in blocks {
+                let s = x * ang.cos() + y * ang.sin() + offset;
+                if (s / period).rem_euclid(1.0) < 0.45 {
+                    c = col;
+                }
+            }
+            let texture = 1.0 + 0.04 * ((x * 1.7).sin() * (y * 1.9).sin());
+            c.map(|v| v * texture)
+        }
+    }
+}
+
+pub(super) fn gaussian_blur(img: &[[f64; 3]], w: usize, h: usize, sigma: f64) -> Vec<[f64; 3]> {
+    let r = (sigma * 3.0).ceil() as i64;
+    let k: Vec<f64> = (-r..=r).map(|i| (-(i * i) as f64 / (2.0 * sigma * sigma)).exp()).collect();
+    let sum: f64 = k.iter().sum();
+    let k: Vec<f64> = k.iter().map(|v| v / sum).collect();
+    let pass = |src: &[[f64; 3]], horizontal: bool| -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let mut acc = [0.0; 3];
+                for (j, kv) in k.iter().enumerate() {
+                    let o = j as i64 - r;
+                    let (sx, sy) = if horizontal {
+                        ((x as i64 + o).clamp(0, w as i64 - 1) as usize, y)
+                    } else {
+                        (x, (y as i64 + o).clamp(0, h as i64 - 1) as usize)
+                    };
+                    let s = src[sy * w + sx];
+                    for c in 0..3 {
+                        acc[c] += kv * s[c];
+                    }
+                }
+                out[y * w + x] = acc;
+            }
+        }
+        out
+    };
+    pass(&pass(img, true), false)
+}

@@ -1,0 +1,52 @@
+//! Tests of `synthetic`.
+
+use super::*;
+
+#[test]
+fn deterministic_and_truth_starts_at_the_contract_start_points() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+    let a = render(&cfg).unwrap();
+    let b = render(&cfg).unwrap();
+    assert_eq!(a.rgb, b.rgb);
+    let h = &a.description["harness"];
+    let t = &a.description["truth"];
+    let f: Vec<f64> = serde_json::from_value(h["connector"]["first_corner"].clone()).unwrap();
+    let s: Vec<f64> = serde_json::from_value(h["connector"]["second_corner"].clone()).unwrap();
+    for i in 0..4 {
+        let frac = (i + 1) as f64 / 5.0;
+        let expect = [f[0] + frac * (s[0] - f[0]), f[1] + frac * (s[1] - f[1])];
+        let start: Vec<f64> = serde_json::from_value(t["cables"][i]["polyline"][0].clone()).unwrap();
+        assert!((start[0] - expect[0]).abs() < 0.5 && (start[1] - expect[1]).abs() < 0.5, "{start:?} vs {expect:?}");
+    }
+}
+
+#[test]
+fn a_cable_pixel_has_roughly_the_reference_colour() {
+    let cfg = SceneConfig {
+        width: 400,
+        height: 300,
+        px_per_mm: 5.0,
+        n_cables: 3,
+        repeated_colors: false,
+        ..Default::default()
+    };
+    let sc = render(&cfg).unwrap();
+    // Along the cable (crossings aside) the pixels are near the reference colour.
+    let c: Vec<f64> = serde_json::from_value(sc.description["harness"]["cables"][1]["color_rgb"].clone()).unwrap();
+    let poly: Vec<[f64; 2]> = serde_json::from_value(sc.description["truth"]["cables"][1]["polyline"].clone()).unwrap();
+    let mut diffs: Vec<f64> = poly
+        .iter()
+        .map(|p| {
+            let i = 3 * (p[1].round() as usize * 400 + p[0].round() as usize);
+            (0..3).map(|k| (sc.rgb[i + k] as f64 - c[k]).abs()).fold(0.0, f64::max)
+        })
+        .collect();
+    diffs.sort_by(f64::total_cmp);
+    assert!(diffs[diffs.len() / 2] < 40.0, "median channel difference {}", diffs[diffs.len() / 2]);
+}
+
+#[test]
+fn rejects_absurd_configs() {
+    assert!(render(&SceneConfig { n_cables: 1, ..Default::default() }).unwrap_err().contains("n_cables"));
+    assert!(render(&SceneConfig { width: 10, ..Default::default() }).is_err());
+}

@@ -1,0 +1,96 @@
+// The connector and cable annotation panel: connector width and cable diameter, the corner
+// readout, exit side, the cable table with the selected cable's details, undo and redo.
+
+import { addCable, flipExitSide, moveCable, removeCable, setDiameter, setWidth, updateCable, type Annotation } from '../annotation.ts';
+import type { App } from '../context.ts';
+import { $ } from '../dom.ts';
+import { cableDetails, cableRow } from './cable-table.ts';
+
+export function installAnnotationPanel(app: App): void {
+  const { history, state } = app;
+
+  const select = (id: string | null) => {
+    state.selected = id;
+    app.renderPanel();
+    app.redraw();
+  };
+
+  const renderDetails = () => {
+    const details = $('details');
+    const res = state.output?.result.cables.find((c) => c.id === state.selected);
+    if (!state.selected) details.textContent = 'Select a cable row to see its status, iterations and the critique\'s history.';
+    else if (!res) details.textContent = `${state.selected}: not estimated yet.`;
+    else details.replaceChildren(...cableDetails(res));
+  };
+
+  const render = (a: Annotation) => {
+    const width = $<HTMLInputElement>('width-mm');
+    const diameter = $<HTMLInputElement>('diameter-mm');
+    if (document.activeElement !== width) width.value = String(a.width_mm);
+    if (document.activeElement !== diameter) diameter.value = String(a.cable_diameter_mm);
+    const f = a.first_corner;
+    const s = a.second_corner;
+    $('corners-readout').textContent =
+      `first corner ${f ? `(${f[0].toFixed(0)}, ${f[1].toFixed(0)})` : '—'}, second ${s ? `(${s[0].toFixed(0)}, ${s[1].toFixed(0)})` : '—'}; exit side: ${a.exit_side}`;
+    $<HTMLButtonElement>('undo').disabled = !history.canUndo;
+    $<HTMLButtonElement>('redo').disabled = !history.canRedo;
+
+    const tbody = $('cable-rows');
+    const focusKey = (document.activeElement as HTMLElement | null)?.dataset.key;
+    tbody.replaceChildren(
+      ...a.cables.map((c, index) =>
+        cableRow(c, index, {
+          result: state.output?.result.cables.find((r) => r.id === c.id),
+          selected: c.id === state.selected,
+          picking: state.pickTarget === c.id,
+          select: () => select(state.selected === c.id ? null : c.id),
+          edit: (change) => history.apply(updateCable(c.id, change)),
+          remove: () => history.apply(removeCable(c.id)),
+          move: (from) => history.apply(moveCable(from, index)),
+          pick: () => {
+            if (!state.photo) return app.say('open a photo first to pick colours on it', 'error');
+            state.pickTarget = state.pickTarget === c.id ? null : c.id;
+            app.setMode(state.pickTarget ? 'pick' : 'idle');
+            app.renderPanel();
+          },
+          refuse: (message) => app.say(message, 'error'),
+        }),
+      ),
+    );
+    if (focusKey) [...tbody.querySelectorAll<HTMLElement>('[data-key]')].find((e) => e.dataset.key === focusKey)?.focus();
+    renderDetails();
+  };
+  app.renderPanel = () => render(history.state);
+
+  history.subscribe((a) => {
+    render(a);
+    app.persist();
+    app.redraw();
+  });
+
+  const numberField = (id: string, edit: (v: number) => ReturnType<typeof setWidth>, what: string) =>
+    $<HTMLInputElement>(id).addEventListener('change', (ev) => {
+      const input = ev.target as HTMLInputElement;
+      const v = Number(input.value);
+      if (!(v > 0)) return app.say(`${what} must be a positive number of mm, got "${input.value}"`, 'error');
+      history.apply(edit(v));
+    });
+  numberField('width-mm', setWidth, 'the connector width');
+  numberField('diameter-mm', setDiameter, 'the cable diameter');
+  $('flip-exit').addEventListener('click', () => history.apply(flipExitSide));
+  $('add-cable').addEventListener('click', () => history.apply(addCable()));
+  $('undo').addEventListener('click', () => history.undo());
+  $('redo').addEventListener('click', () => history.redo());
+  window.addEventListener('keydown', (ev) => {
+    if ((ev.target as HTMLElement).closest('input,textarea,select')) return;
+    const mod = ev.ctrlKey || ev.metaKey;
+    if (mod && ev.key.toLowerCase() === 'z') {
+      ev.preventDefault();
+      if (ev.shiftKey) history.redo();
+      else history.undo();
+    } else if (mod && ev.key.toLowerCase() === 'y') {
+      ev.preventDefault();
+      history.redo();
+    }
+  });
+}
