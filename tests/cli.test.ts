@@ -49,9 +49,11 @@ describe('estimate one photo', () => {
     expect(Object.values(refinements('p.json')).some(Boolean)).toBe(false);
     expect((await run([...args('w.json'), '--without', 'local_fit,centre_snap'])).code).toBe(0);
     expect(Object.entries(refinements('w.json')).filter(([, on]) => !on).map(([k]) => k).sort()).toEqual(['centre_snap', 'local_fit', 'local_fit_span']); // local_fit_span refines local_fit
+    const stages = JSON.parse(readFileSync(join(dir, 'w.json'), 'utf8')).pipeline;
+    expect(stages.output_curve).toEqual({ local_fit: 'off', anchor_start: true, centre_snap: false });
     const bad = await run([...args('x.json'), '--without', 'local_fit,nope']);
     expect(bad.code).toBe(2);
-    expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: run_candidates, /);
+    expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: background_colors, shading_rays, /);
     expect((await run([...args('x.json'), '--paper', '--without', 'local_fit'])).err[0]).toMatch(/--paper is the paper's method/);
   });
 

@@ -17,7 +17,7 @@ const easy = { background: 'homogeneous', n_cables: 5, bend: 0.6, repeated_color
 describe('the pipeline options', () => {
   const flags = (p: PipelineOptions) => JSON.parse(deps.core.refinement_flags(JSON.stringify(p))) as Record<string, boolean>;
   it('every change is on by default and off in the paper\'s method, by the core\'s names', () => {
-    expect(Object.keys(flags(BEST_PIPELINE))).toEqual([...REFINEMENTS]);
+    expect(Object.keys(flags(BEST_PIPELINE)).sort()).toEqual([...REFINEMENTS].sort());
     expect(Object.values(flags(BEST_PIPELINE)).every(Boolean)).toBe(true);
     expect(Object.values(flags(PAPER_PIPELINE)).some(Boolean)).toBe(false);
   });
