@@ -383,12 +383,25 @@ pub const SHARED_SHARE: f64 = 0.5;
 // ---------------------------------------------------------------------------------------
 // Ablation
 
-/// One change beyond the paper, by the name `--without` takes. Switching one off takes the
-/// levels built on it along (`shading_rays` off: no deeper rivals either).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(test, derive(TS))]
-#[serde(rename_all = "snake_case")]
-pub enum Refinement {
+/// Declares `Refinement` and `Refinement::ALL` from one list of names.
+macro_rules! refinements {
+    ($($change:ident),* $(,)?) => {
+        /// One change beyond the paper, by the name `--without` takes. Switching one off takes
+        /// the levels built on it along (`shading_rays` off: no deeper rivals either).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        #[cfg_attr(test, derive(TS))]
+        #[serde(rename_all = "snake_case")]
+        pub enum Refinement {
+            $($change),*
+        }
+
+        impl Refinement {
+            pub const ALL: [Refinement; [$(stringify!($change)),*].len()] = [$(Refinement::$change),*];
+        }
+    };
+}
+
+refinements!(
     BackgroundColors,
     ShadingRays,
     DeepShadows,
@@ -413,39 +426,9 @@ pub enum Refinement {
     BridgeStart,
     ExtendToBorder,
     DistinctLines,
-}
+);
 
 impl Refinement {
-    pub const ALL: [Refinement; 24] = {
-        use Refinement::*;
-        [
-            BackgroundColors,
-            ShadingRays,
-            DeepShadows,
-            MixedPixels,
-            RunCandidates,
-            ConnectedCandidates,
-            ConnectedTurns,
-            WiderTurns,
-            SmoothedDirection,
-            StartAwareChoice,
-            BwpReach,
-            ExclusiveLines,
-            RealHeads,
-            LocalFit,
-            LocalFitSpan,
-            AnchorStart,
-            CentreSnap,
-            BestIteration,
-            ForwardCheck,
-            ForwardFallback,
-            SupportCheck,
-            BridgeStart,
-            ExtendToBorder,
-            DistinctLines,
-        ]
-    };
-
     /// The name `--without` and the result's `refinements` use.
     pub fn name(self) -> String {
         serde_json::to_value(self).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
