@@ -1,4 +1,4 @@
-//! Beyond the paper (`Refinements::centre_snap`): the returned curve, a fit of the skeleton
+//! Beyond the paper (`centre_snap`): the returned curve, a fit of the skeleton
 //! points, is moved across itself onto the centre of its own mask where the mask shows one
 //! cable there, so a fit that cuts a bend or rides one rim of the cable follows its axis.
 

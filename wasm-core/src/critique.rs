@@ -158,7 +158,7 @@ pub fn line_likelihood(mask: &Mask, points: &[Point], px_per_d: f64) -> f64 {
     }
 }
 
-/// Beyond the paper (`Refinements::support_check`): the share of a curve, sampled every
+/// Beyond the paper (`support_check`): the share of a curve, sampled every
 /// pixel of arc length, with no segmented pixel on it or one pixel to either side across it.
 /// A curve that left its cable for a neighbour's path, or bridged a gap it should not have,
 /// runs over unsegmented pixels; one on its cable does not, but where the cable is hidden.

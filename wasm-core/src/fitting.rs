@@ -119,7 +119,7 @@ pub fn fit_cross_validated(points: &[Point], seed: u64) -> Option<Polynomial> {
     fit_with(points, order, x_center, x_scale, x_range)
 }
 
-/// Beyond the paper (`Refinements::local_fit`): locally weighted regression (tricube
+/// Beyond the paper (`local_fit`): locally weighted regression (tricube
 /// weights over `half_width` on each side, quadratic where points lie on both sides of x,
 /// linear at the ends) for cables whose bends one polynomial of order ≤ 8 cannot follow.
 /// A `half_width` of 0 interpolates linearly between the nearest points on each side of x

@@ -58,7 +58,7 @@ pub fn color_filter(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1:
     out
 }
 
-/// Beyond the paper (`Refinements::background_colors`): the main colours of the background,
+/// Beyond the paper (`background_colors`): the main colours of the background,
 /// to be rejected by thr2 like another harness colour (Algorithm 1, line 17). Pixels more
 /// than one diameter from any edge cannot be inside a cable (a cable is one diameter wide,
 /// between two edges), so they sample the background; a deterministic k-means (k ≤ 5,
@@ -149,14 +149,14 @@ pub struct ColorEvidence {
 }
 
 /// What thr2 compares a pixel with (Algorithm 1, lines 13–17): the other harness colours
-/// and, with `Refinements::background_colors`, the background's.
+/// and, with `background_colors`, the background's.
 #[derive(Debug, Clone, Default)]
 pub struct Rivals<'a> {
     pub harness: &'a [[u8; 3]],
     pub background: &'a [[u8; 3]],
     /// Distances to the colours themselves or to their shading rays (`Shading`).
     pub shading: Shading,
-    /// `Refinements::mixed_pixels`: blends of two rival colours (another cable's border over
+    /// `mixed_pixels`: blends of two rival colours (another cable's border over
     /// the background or over a third cable) are rivals too.
     pub mixed_pixels: bool,
     /// Blends are measured only where they can change the mask for some thr2 ≤ this

@@ -189,7 +189,7 @@ pub(super) fn run_bwp(
                 (points, fit)
             };
             Attempt {
-                // Beyond the paper (`Refinements::bwp_reach`): like FWP's success, the line must
+                // Beyond the paper (`bwp_reach`): like FWP's success, the line must
                 // also reach `BWP_REACH_SHARE` of the analysed length.
                 success: start_error <= tolerance
                     && (!s.pipeline.line_choice.bwp_reach || reach >= BWP_REACH_SHARE * (x_max - start.x)),
@@ -209,7 +209,7 @@ pub(super) fn run_bwp(
     }
 }
 
-/// `Refinements::exclusive_lines`: the theoretical starts of the other cables of `color`.
+/// `exclusive_lines`: the theoretical starts of the other cables of `color`.
 pub(super) fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
     s.all_colors
         .iter()

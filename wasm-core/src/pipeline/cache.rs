@@ -8,7 +8,7 @@ use super::*;
 /// the mask alone, reuse them; results are identical to recomputing.
 #[derive(Default)]
 pub struct Cache {
-    /// `Refinements::background_colors`: the background's colours, once per image.
+    /// `background_colors`: the background's colours, once per image.
     pub(super) background: Option<Vec<[u8; 3]>>,
     pub(super) evidence: HashMap<ColorKey, Rc<ColorEvidence>>,
     pub(super) masks: HashMap<(ColorKey, [u64; 3]), Rc<Mask>>,

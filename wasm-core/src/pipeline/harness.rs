@@ -1,5 +1,5 @@
 //! The harness-level pass, once per photo after every cable is estimated: cables of one
-//! colour whose curves run on one another. With `Refinements::distinct_lines` (BWP) the one
+//! colour whose curves run on one another. With `distinct_lines` (BWP) the one
 //! that took the other's line is estimated again with that curve to avoid; then every pair
 //! still sharing a stretch is flagged (`CableResult.shares_curve_with` in the contract).
 

@@ -43,7 +43,7 @@ pub struct EngineSettings {
     /// also gives n, the number of cables of each colour).
     pub all_colors: Vec<[u8; 3]>,
     /// The theoretical start of every cable, working frame, in the order of `all_colors`
-    /// (`Refinements::exclusive_lines`).
+    /// (`exclusive_lines`).
     #[serde(default)]
     pub all_starts: Vec<[f64; 2]>,
     /// Return masks, windows and skeletons per iteration.
@@ -69,7 +69,7 @@ pub struct CableRequest {
     /// Seed for the cross-validation split.
     #[serde(default)]
     pub seed: u64,
-    /// `Refinements::distinct_lines`: other cables' estimates (working frame) that this
+    /// `distinct_lines`: other cables' estimates (working frame) that this
     /// cable's estimate must not follow.
     #[serde(default)]
     pub avoid: Vec<Vec<[f64; 2]>>,
@@ -128,8 +128,8 @@ pub struct CableEstimate {
     /// Index into `iterations` of the estimate returned.
     pub chosen_iteration: Option<usize>,
     pub problems: Vec<Problem>,
-    /// The algorithm whose estimate this is (`Refinements::forward_fallback` and
-    /// `Refinements::support_check` may answer a BWP request with FWP).
+    /// The algorithm whose estimate this is (`forward_fallback` and
+    /// `support_check` may answer a BWP request with FWP).
     pub algorithm: Algorithm,
 }
 
@@ -178,7 +178,7 @@ pub fn estimate_cable_observed(
     if !s.pipeline.second_opinions.support_check {
         return first;
     }
-    // `Refinements::support_check`: a curve running over unsegmented pixels has likely left
+    // `support_check`: a curve running over unsegmented pixels has likely left
     // its cable; of the estimates from each alternative start, the best supported answers.
     let Some(mut best_share) = unsupported(&first, frame, cable, s, cache) else { return first };
     if best_share <= SUPPORT_CHECK_SHARE {
@@ -213,7 +213,7 @@ pub fn estimate_cable_observed(
     best
 }
 
-/// The critique loop, then `Refinements::forward_fallback`: an accepted BWP line that misses
+/// The critique loop, then `forward_fallback`: an accepted BWP line that misses
 /// the start by more than `FALLBACK_START_ERROR_D` diameters is likely a neighbour's; FWP
 /// with its own critique, which starts at the known start, answers instead when it is
 /// accepted. (The fallback runs the loop again for FWP, after it, never from inside it.)
@@ -290,7 +290,7 @@ fn estimate_critiqued(
         };
         let problem = critique::detect(&obs, &params);
         let q = quality(&attempt, line_lkh, frame, cable);
-        // `Refinements::best_iteration`: an iteration worse than the one before is reverted.
+        // `best_iteration`: an iteration worse than the one before is reverted.
         let best_iteration = s.pipeline.critique.returns == CritiqueReturns::Best;
         let reverted = best_iteration && previous.is_some_and(|(pq, _)| q < pq - 1e-9);
         let mut record = IterationRecord {
@@ -322,7 +322,7 @@ fn estimate_critiqued(
             iterations.push(record);
             break;
         }
-        // The paper returns the last estimation; `Refinements::best_iteration` the best.
+        // The paper returns the last estimation; `best_iteration` the best.
         if has_estimate && (!best_iteration || best.as_ref().is_none_or(|(bq, _, _)| q > *bq)) {
             best = Some((q, it, attempt));
         }

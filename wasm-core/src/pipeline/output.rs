@@ -1,6 +1,6 @@
 //! The returned curve: the fitted polynomial from the start to the skeleton's end, or the
-//! local regression where the polynomial misses the skeleton (`Refinements::local_fit`),
-//! bent onto the known start (`Refinements::anchor_start`).
+//! local regression where the polynomial misses the skeleton (`local_fit`),
+//! bent onto the known start (`anchor_start`).
 
 use super::*;
 
@@ -59,7 +59,7 @@ pub(super) fn output_polyline(
     pts
 }
 
-/// `Refinements::anchor_start`: the curve is only extrapolated between the start and the
+/// `anchor_start`: the curve is only extrapolated between the start and the
 /// first skeleton point (an occluded start, or BWP lines that end before the connector); the
 /// start point is known, so that stretch is bent smoothly onto it. Offsets beyond
 /// `ANCHOR_MAX_D` diameters are left alone: the line is then more likely another cable.

@@ -4,7 +4,7 @@
 
 use super::*;
 
-/// `Refinements::bridge_start`: a BWP line that begins well after the start leaves the
+/// `bridge_start`: a BWP line that begins well after the start leaves the
 /// stretch to the connector to the polynomial's extrapolation, which can land on another
 /// slot. The start is known, so FWP (Section 3.2) is run from it; when its skeleton meets
 /// the line within `BRIDGE_REACH_D` of the line's beginning, the two are spliced there and
@@ -44,7 +44,7 @@ pub(super) fn nearest_segment(pl: &[Point], p: Point) -> Option<(usize, f64)> {
     pl.windows(2).enumerate().map(|(i, w)| (i, segment_dist2(p, w[0], w[1]).sqrt())).min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// `Refinements::extend_to_border`: a BWP line starts at its farthest seed, so a cable hidden
+/// `extend_to_border`: a BWP line starts at its farthest seed, so a cable hidden
 /// over its last stretch before the image border ends early. From the line's far end the
 /// propagation continues forward (inventing through the occlusion, Section 3.2); only when
 /// it reaches the image border is the extension kept, and the curve refitted. Only for
@@ -76,7 +76,7 @@ pub(super) fn extend_to_border(
     }
 }
 
-/// `Refinements::forward_check`: BWP's chosen line against FWP (Section 3.2) run from the
+/// `forward_check`: BWP's chosen line against FWP (Section 3.2) run from the
 /// known start on the same mask. A line that captures fewer of the mask's pixels than the
 /// propagation from the start, which must succeed on its own terms, has left the cable
 /// somewhere (a neighbour's head, a swap at a crossing).
@@ -86,7 +86,7 @@ pub(super) fn forward_check_prefers(forward: &Attempt, backward: &Attempt) -> bo
         && forward.captured as f64 > (1.0 + FORWARD_CHECK_MARGIN) * backward.captured as f64
 }
 
-/// `Refinements::support_check`: the unsupported share of an estimate's curve on the mask of
+/// `support_check`: the unsupported share of an estimate's curve on the mask of
 /// its returned iteration (None when it has no curve).
 pub(super) fn unsupported(
     e: &CableEstimate,

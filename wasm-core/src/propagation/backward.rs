@@ -142,7 +142,7 @@ pub fn choose_line(merged: Vec<MergedLine>, start: Point, n_same_color: usize, s
     choose_line_with(merged, start, n_same_color, seed, &ChoiceRules::default())
 }
 
-/// Beyond the paper (`Refinements::start_aware_choice`): when none of the n largest lines
+/// Beyond the paper (`start_aware_choice`): when none of the n largest lines
 /// passes within `tolerance` px of the start, the largest line further down the list that
 /// does (and reaches to within `reach` px of the start's x) is taken instead. Repeated
 /// colours and same-coloured clutter otherwise hand the cable a neighbour's line.
@@ -157,16 +157,16 @@ pub struct StartAwareChoice {
 #[derive(Debug, Clone, Default)]
 pub struct ChoiceRules {
     pub start_aware: Option<StartAwareChoice>,
-    /// `Refinements::exclusive_lines`: the starts of the other cables of this colour. A line
+    /// `exclusive_lines`: the starts of the other cables of this colour. A line
     /// whose fit passes closer to one of them than to this start is theirs, and is taken
     /// only when every one of the n largest is.
     pub other_starts: Vec<Point>,
-    /// `Refinements::real_heads`: the choice judges lines without the points before their
+    /// `real_heads`: the choice judges lines without the points before their
     /// first run of this many consecutive segmented (not invented) points.
     pub real_head_run: Option<usize>,
 }
 
-/// `Refinements::real_heads`: a line's head toward the connector, where BWP invents through
+/// `real_heads`: a line's head toward the connector, where BWP invents through
 /// hidden stretches, may drift onto a neighbour's pixels; the points before the first run
 /// of `run` consecutive points that found segmented pixels are dropped, so the choice rests
 /// on the cable's own pixels (a line with no such run is left whole).

@@ -286,7 +286,7 @@ fn direction_point(p: Point, d: (f64, f64), depth: f64, hh: f64) -> Point {
 }
 
 /// Unit direction of travel from the last points. The paper (Section 3.2): the line
-/// through the two previous points. `Refinements::smoothed_direction`: over up to three
+/// through the two previous points. `smoothed_direction`: over up to three
 /// steps, clamped to ±75° of the propagation axis (the model is y(x), so a cable cannot
 /// turn back).
 fn travel_direction(points: &[Point], dir: f64, smoothed: bool) -> (f64, f64) {
@@ -416,7 +416,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
             }
         };
         if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, max_turn, cos_max_turn) {
-            // Beyond the paper (`Refinements::connected_turns`): a tight bend, where the cable
+            // Beyond the paper (`connected_turns`): a tight bend, where the cable
             // visibly turns (the candidate is connected to the current point), is followed.
             // At a crossing the candidate straight ahead is the closest to the direction point.
             let mut bend = cfg.options.connectivity == Connectivity::PreferAndFollowBends
