@@ -58,15 +58,13 @@ describe('driver on synthetic scenes', () => {
     mirrored.cables.reverse();
     mirrored.exit_side = mirrored.exit_side === 'left' ? 'right' : 'left';
     const d = sc.spec.cable_diameter_mm / mmPerPx(sc.spec);
-    // FWP only: BWP is not invariant yet (its seeds and each cable's cross-validation seed
-    // follow the list order and the pixel grid; issue 15): up to 0.35 D off on these scenes.
-    for (const algorithm of ['fwp'] as const) {
+    for (const algorithm of ['fwp', 'bwp'] as const) {
       const a = estimateHarness(deps, sc.photo, sc.spec, { algorithm, critique: true, pxPerD: 4 }).result;
       const b = estimateHarness(deps, sc.photo, mirrored, { algorithm, critique: true, pxPerD: 4 }).result;
       for (const c of a.cables) {
         const other = b.cables.find((k) => k.id === c.id)!;
         expect(other.status, `${algorithm} ${c.id}`).toBe(c.status);
-        // Every point of one curve within D/4 of the other (the frames differ by a reflection).
+        // Every point of one curve within D/4 of the other (`one_harness_one_result` makes them equal).
         const far = c.polyline.filter((p) => distanceToPolyline(p, other.polyline) > d / 4).length;
         expect(far, `${algorithm} ${c.id}: points farther than D/4`).toBe(0);
       }

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import type { HarnessSpec, Vec2 } from '../web/src/contract/types.ts';
-import { applyAffine, densify, exitDirection, invertAffine, mmPerPx, planFrame, startPoints } from '../web/src/engine/preprocess.ts';
+import { applyAffine, densify, exitDirection, invertAffine, mmPerPx, planFrame, quarterTurnAffine, quarterTurns, startPoints, turnPixels } from '../web/src/engine/preprocess.ts';
 
 function spec(first: Vec2, second: Vec2, extra: Partial<HarnessSpec> = {}): HarnessSpec {
   return {
@@ -82,5 +82,25 @@ describe('Section 3.1 preprocessing', () => {
     const d = densify([[0, 0], [10, 0], [10, 3]], 2);
     expect(d.length).toBe(8);
     for (let i = 1; i < d.length; i++) expect(Math.hypot(d[i]![0] - d[i - 1]![0], d[i]![1] - d[i - 1]![1])).toBeLessThanOrEqual(2 + 1e-9);
+  });
+});
+
+describe('quarter_turn_first', () => {
+  it('turns the photo so that the exit direction lies within ±45° of +x, and maps points like the pixels', () => {
+    const base: HarnessSpec = { version: 1, connector: { first_corner: [10, 10] as Vec2, second_corner: [10, 60] as Vec2, width_mm: 10 }, cable_diameter_mm: 1, exit_side: 'right' as const, cables: [{ id: 'a', color_rgb: [1, 2, 3] as [number, number, number] }] };
+    // first → second points down; exit side right of it is −x (left in the image): two turns.
+    expect(quarterTurns(base)).toBe(2);
+    expect(quarterTurns({ ...base, exit_side: 'left' })).toBe(0);
+    const [w, h] = [5, 3];
+    const rgb = new Uint8Array(w * h * 3).map((_, i) => i);
+    for (const turns of [1, 2, 3]) {
+      const t = turnPixels(rgb, w, h, turns);
+      const m = quarterTurnAffine(turns, w, h);
+      for (let y = 0; y < h; y++)
+        for (let x = 0; x < w; x++) {
+          const [x2, y2] = applyAffine(m, [x, y]);
+          expect([...t.rgb.subarray((y2 * t.width + x2) * 3, (y2 * t.width + x2) * 3 + 3)]).toEqual([...rgb.subarray((y * w + x) * 3, (y * w + x) * 3 + 3)]);
+        }
+    }
   });
 });

@@ -8,7 +8,7 @@ import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame, type OpenCv } from './cvops.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
-import { applyAffine, densify, invertAffine, mmPerPx, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, startPoints, type FramePlan } from './preprocess.ts';
+import { applyAffine, composeAffine, densify, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quarterTurnAffine, quarterTurns, startPoints, turnPixels, type FramePlan } from './preprocess.ts';
 
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
@@ -228,6 +228,10 @@ export function sharesCurveText(list: SharedStretch[]): string {
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
 }
 
+/** A cable's seed for the random splits of its cross-validations: from its colour, so it
+ *  does not depend on where the cable is listed. */
+const colourSeed = ([r, g, b]: readonly number[]) => 1 + ((r! << 16) | (g! << 8) | b!);
+
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
 export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpec, options: EstimateOptions): EstimateOutput {
   const t0 = performance.now();
@@ -240,7 +244,12 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   checkOptions(options);
   const pipeline = options.without?.length ? pipelineWithout(deps.core, options.without, options.pipeline) : (options.pipeline ?? BEST_PIPELINE);
   const mmpp = mmPerPx(spec);
-  const plan = planFrame(spec, photo.width, photo.height, pxPerD);
+  // `quarter_turn_first` (preprocess.ts): planned on the photo turned by whole quarter turns.
+  const turns = quarterTurns(spec);
+  const turn = quarterTurnAffine(turns, photo.width, photo.height);
+  const turnedSpec = turns ? moveSpecPoints(spec, turn) : spec;
+  const turnedPlan = planFrame(turnedSpec, turns % 2 ? photo.height : photo.width, turns % 2 ? photo.width : photo.height, pxPerD);
+  const plan: FramePlan = { ...turnedPlan, toWorking: composeAffine(turnedPlan.toWorking, turn) };
   const excluded = new Set(spec.exclude ?? []);
   const targets = spec.cables.filter((c) => !excluded.has(c.id));
   checkPlan(spec, plan, photo.width, targets.length);
@@ -254,17 +263,30 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
 
   const tPre = performance.now();
-  const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
+  const turned = turnPixels(photo.rgb, photo.width, photo.height, turns);
+  const frame = prepareFrame(deps.cv, turned.rgb, turned.width, turned.height, turnedPlan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 
-  const workingStarts = new Map([...startPoints(spec)].map(([id, p]) => [id, applyAffine(plan.toWorking, p)]));
+  // Invariance (our rule `one_harness_one_result`): the engine sees the harness in one
+  // order, by working-frame start, and each cable's random splits are seeded by its colour,
+  // so describing one harness two ways (corners swapped, cables reversed, exit side
+  // flipped) gives it the same input. Starts are quantised to 1/1024 px so that two ways of
+  // computing one point agree bit for bit.
+  const quantise = (v: number) => Math.round(v * 1024) / 1024;
+  const workingStarts = new Map([...startPoints(turnedSpec)].map(([id, p]) => [id, applyAffine(turnedPlan.toWorking, p).map(quantise) as Vec2]));
+  const byStart = (a: HarnessSpec['cables'][number], b: HarnessSpec['cables'][number]) => {
+    const [pa, pb] = [workingStarts.get(a.id)!, workingStarts.get(b.id)!];
+    return pa[1] - pb[1] || pa[0] - pb[0];
+  };
+  const harness = [...spec.cables].sort(byStart);
+  const ordered = [...targets].sort(byStart);
   const settings = {
     px_per_d: pxPerD,
     px_per_mm: plan.pxPerMm,
     algorithm: options.algorithm,
     critique: options.critique,
-    all_colors: spec.cables.map((c) => c.color_rgb),
-    all_starts: spec.cables.map((c) => workingStarts.get(c.id)!),
+    all_colors: harness.map((c) => c.color_rgb),
+    all_starts: harness.map((c) => workingStarts.get(c.id)!),
     debug: options.debug === true,
     initial: options.params ? { ...initialParams(pxPerD), ...options.params } : null,
     pipeline,
@@ -280,14 +302,14 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const failures = new Map<string, string>();
   const elapsed = new Map<string, number>();
   try {
-    targets.forEach((c, k) => {
+    ordered.forEach((c, k) => {
       if (options.shouldCancel?.()) throw new CancelledError();
       const request: CableRequest = {
         id: c.id,
         color: c.color_rgb,
         start: workingStarts.get(c.id)!,
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
-        seed: k + 1,
+        seed: colourSeed(c.color_rgb),
       };
       const tc = performance.now();
       try {

@@ -111,6 +111,65 @@ export function planFrame(spec: HarnessSpec, width: number, height: number, pxPe
   return { resized, rotation, toWorking, size, xConnector: xc - x0, axisAligned, pxPerD, pxPerMm: pxPerD / spec.cable_diameter_mm, dPx };
 }
 
+/** Our rule `quarter_turn_first`: the photo is turned by whole quarter turns (a lossless
+ *  permutation of its pixels) until the exit direction lies within ±45° of +x, and only the
+ *  rest of the rotation is resampled. A photo taken a quarter turn apart then gives the
+ *  same working frame bit for bit; resampling first would give one that differs by
+ *  interpolation, which the estimation's thresholds can amplify. Returns the clockwise turns. */
+export function quarterTurns(spec: HarnessSpec): 0 | 1 | 2 | 3 {
+  const [nx, ny] = exitDirection(spec);
+  // Image coordinates (y down): a clockwise quarter turn adds 90° to atan2(y, x).
+  const k = Math.round(-Math.atan2(ny, nx) / (Math.PI / 2));
+  return (((k % 4) + 4) % 4) as 0 | 1 | 2 | 3;
+}
+
+/** Original → turned coordinates after `turns` clockwise quarter turns of a width × height photo, as an affine. */
+export function quarterTurnAffine(turns: number, width: number, height: number): FramePlan['toWorking'] {
+  let m: FramePlan['toWorking'] = [1, 0, 0, 0, 1, 0];
+  let [w, h] = [width, height];
+  for (let k = 0; k < turns; k++) {
+    // (x, y) → (h − 1 − y, x)
+    m = [-m[3], -m[4], h - 1 - m[5], m[0], m[1], m[2]];
+    [w, h] = [h, w];
+  }
+  return m;
+}
+
+/** The photo turned clockwise by `turns` quarter turns (interleaved RGB). */
+export function turnPixels(rgb: Uint8Array, width: number, height: number, turns: number): { rgb: Uint8Array; width: number; height: number } {
+  if (turns === 0) return { rgb, width, height };
+  const [w2, h2] = turns % 2 ? [height, width] : [width, height];
+  const out = new Uint8Array(rgb.length);
+  for (let y = 0; y < height; y++)
+    for (let x = 0; x < width; x++) {
+      const [x2, y2] = turns === 1 ? [height - 1 - y, x] : turns === 2 ? [width - 1 - x, height - 1 - y] : [y, width - 1 - x];
+      const i = (y * width + x) * 3;
+      const j = (y2 * w2 + x2) * 3;
+      out[j] = rgb[i]!;
+      out[j + 1] = rgb[i + 1]!;
+      out[j + 2] = rgb[i + 2]!;
+    }
+  return { rgb: out, width: w2, height: h2 };
+}
+
+/** The spec's points moved by the affine `m` (a rotation: the exit side keeps its meaning). */
+export function moveSpecPoints(spec: HarnessSpec, m: FramePlan['toWorking']): HarnessSpec {
+  const to = (p: Vec2) => applyAffine(m, p);
+  return {
+    ...spec,
+    connector: { ...spec.connector, first_corner: to(spec.connector.first_corner), second_corner: to(spec.connector.second_corner) },
+    cables: spec.cables.map((c) => (c.start_px ? { ...c, start_px: to(c.start_px) } : c)),
+  };
+}
+
+/** a ∘ b: first b, then a. */
+export function composeAffine(a: FramePlan['toWorking'], b: FramePlan['toWorking']): FramePlan['toWorking'] {
+  return [
+    a[0] * b[0] + a[1] * b[3], a[0] * b[1] + a[1] * b[4], a[0] * b[2] + a[1] * b[5] + a[2],
+    a[3] * b[0] + a[4] * b[3], a[3] * b[1] + a[4] * b[4], a[3] * b[2] + a[4] * b[5] + a[5],
+  ];
+}
+
 export function applyAffine(m: FramePlan['toWorking'], p: Vec2): Vec2 {
   return [m[0] * p[0] + m[1] * p[1] + m[2], m[3] * p[0] + m[4] * p[1] + m[5]];
 }

@@ -1,0 +1,54 @@
+// Metamorphic tests: equivalent descriptions of one photo give the same curves (issue 15).
+// The transforms that are exact for the engine must give every cable the same status and a
+// curve within D/4 of the original's, mapped back: the same harness described from the
+// other corner, the photo turned by quarter turns with the spec turned alike (our rule
+// `quarter_turn_first`), the starts written three ways. Every configuration: default and
+// the paper's method, FWP-C and BWP-C; the shared photos when present and one synthetic
+// scene of each benchmark group. The mirror image and the resampling transforms do not
+// hold yet; `npm run bench:invariance` measures them (README, "Not yet").
+
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { beforeAll, describe, expect, it } from 'vitest';
+import type { ResultFile } from '../web/src/contract/types.ts';
+import { estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
+import { loadEngine } from '../web/src/engine/node.ts';
+import { loadRealPhotos, loadScene } from './bench/run-set.ts';
+import { GROUPS, scene } from './bench/set.ts';
+import { CONFIGS, diameterPx, differences, EXACT, type Case } from './helpers/transforms.ts';
+
+let deps: EngineDeps;
+const cases: Case[] = [];
+beforeAll(async () => {
+  deps = await loadEngine();
+  for (const r of loadRealPhotos(deps)) cases.push({ name: r.spec.name, photo: r.photo, spec: r.harness, truth: r.truth });
+  const dir = mkdtempSync(join(tmpdir(), 'dlo-invariance-'));
+  for (const g of GROUPS) {
+    const s = await loadScene(deps, dir, scene(g, 2));
+    cases.push({ name: s.spec.name, photo: s.photo, spec: s.harness, truth: s.truth });
+  }
+}, 120_000);
+
+/** Each case's own result per configuration, estimated once. */
+const originals = new Map<string, ResultFile>();
+function original(c: Case, cfg: (typeof CONFIGS)[number]): ResultFile {
+  const key = `${c.name} ${cfg.name}`;
+  if (!originals.has(key)) originals.set(key, estimateHarness(deps, c.photo, c.spec, { algorithm: cfg.algorithm, critique: true, pxPerD: 4, pipeline: cfg.pipeline }).result);
+  return originals.get(key)!;
+}
+
+describe('equivalent descriptions give the same curves', () => {
+  for (const [name, transform] of Object.entries(EXACT).filter(([n]) => n !== 'mirrored'))
+    it(`${name}: the same status and curves within D/4`, () => {
+      const failures: string[] = [];
+      for (const c of cases)
+        for (const cfg of CONFIGS) {
+          const t = transform(c);
+          const b = estimateHarness(deps, t.photo, t.spec, { algorithm: cfg.algorithm, critique: true, pxPerD: 4, pipeline: cfg.pipeline }).result;
+          const diff = differences(original(c, cfg), b, t.back, diameterPx(c.spec) / 4);
+          if (diff.length) failures.push(`${c.name} ${cfg.name}: ${diff.join('; ')}`);
+        }
+      expect(failures).toEqual([]);
+    }, 600_000);
+});
