@@ -67,34 +67,35 @@ const isCorrect = (r: Scored, id: string) => r.score.cables.find((c) => c.id ===
 
 describe('distinct_lines', () => {
   it('two cables of one colour that took one line get separate curves, the thief its own', async () => {
-    // Benchmark scene complex-03: without the rule, violet c6 takes c3's line (its start
-    // error is far larger than c3's) and both come out on one curve. `forward_fallback`, which
-    // also mends this pair (FWP answers for c6), is off to see this rule alone.
-    const sc = await mechanismScene('complex', 3);
+    // Benchmark scene occluded-14: without the rule, c2 takes c6's line (its start error is
+    // far larger than c6's) and both come out on one curve. `forward_fallback`, which also
+    // mends such pairs (FWP answers for the thief), is off to see this rule alone. (It was
+    // complex-03 until `quarter_turn_first`, with which c6 there no longer takes c3's line.)
+    const sc = await mechanismScene('occluded', 14);
     const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
     const run = (distinct_lines: boolean) => bwpC(sc, { distinct_lines, forward_fallback: false });
     const shared = (r: Scored) => {
-      const [a, b] = ['c3', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
+      const [a, b] = ['c2', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
       return scoreResult({ cables: [a!] } as ResultFile, { cables: [{ id: a!.id, polyline: b!.polyline }] } as TruthFile, D).cables[0]!.coverage;
     };
     const before = run(false);
     expect(shared(before)).toBeGreaterThan(0.9);
-    expect(isCorrect(before, 'c6')).toBe(false);
+    expect(isCorrect(before, 'c2')).toBe(false);
     const after = run(true);
     expect(shared(after)).toBeLessThan(0.5);
-    expect(isCorrect(after, 'c3')).toBe(true);
+    expect(isCorrect(after, 'c2')).toBe(true);
     expect(isCorrect(after, 'c6')).toBe(true);
   });
 });
 
 describe('shares_curve_with', () => {
   it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
-    // The scene of the test above: without `distinct_lines` c3 and c6 come out on one curve.
-    const sc = await mechanismScene('complex', 3);
+    // The scene of the test above: without `distinct_lines` c2 and c6 come out on one curve.
+    const sc = await mechanismScene('occluded', 14);
     const flags = (r: Scored, id: string) => r.result.cables.find((c) => c.id === id)!.shares_curve_with?.map((s) => s.id) ?? [];
     const before = bwpC(sc, { distinct_lines: false, forward_fallback: false });
-    expect(flags(before, 'c3')).toEqual(['c6']);
-    expect(flags(before, 'c6')).toEqual(['c3']);
+    expect(flags(before, 'c2')).toEqual(['c6']);
+    expect(flags(before, 'c6')).toEqual(['c2']);
     const after = bwpC(sc, { forward_fallback: false });
     expect(after.result.cables.filter((c) => c.shares_curve_with)).toEqual([]);
   });

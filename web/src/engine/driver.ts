@@ -228,10 +228,6 @@ export function sharesCurveText(list: SharedStretch[]): string {
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
 }
 
-/** A cable's seed for the random splits of its cross-validations: from its colour, so it
- *  does not depend on where the cable is listed. */
-const colourSeed = ([r, g, b]: readonly number[]) => 1 + ((r! << 16) | (g! << 8) | b!);
-
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */
 export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpec, options: EstimateOptions): EstimateOutput {
   const t0 = performance.now();
@@ -268,15 +264,16 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const preprocessMs = performance.now() - tPre;
 
   // Invariance (our rule `one_harness_one_result`): the engine sees the harness in one
-  // order, by working-frame start, and each cable's random splits are seeded by its colour,
-  // so describing one harness two ways (corners swapped, cables reversed, exit side
-  // flipped) gives it the same input. Starts are quantised to 1/1024 px so that two ways of
-  // computing one point agree bit for bit.
+  // order, by working-frame start from top (+x is the exit, so this is the spec's order
+  // when the exit side is right), and each cable's random splits are seeded by its place
+  // in that order, so describing one harness two ways (corners swapped, cables reversed,
+  // exit side flipped) gives it the same input. Starts are quantised to 1/1024 px so that
+  // two ways of computing one point agree bit for bit.
   const quantise = (v: number) => Math.round(v * 1024) / 1024;
   const workingStarts = new Map([...startPoints(turnedSpec)].map(([id, p]) => [id, applyAffine(turnedPlan.toWorking, p).map(quantise) as Vec2]));
   const byStart = (a: HarnessSpec['cables'][number], b: HarnessSpec['cables'][number]) => {
     const [pa, pb] = [workingStarts.get(a.id)!, workingStarts.get(b.id)!];
-    return pa[1] - pb[1] || pa[0] - pb[0];
+    return pb[1] - pa[1] || pa[0] - pb[0];
   };
   const harness = [...spec.cables].sort(byStart);
   const ordered = [...targets].sort(byStart);
@@ -309,7 +306,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         color: c.color_rgb,
         start: workingStarts.get(c.id)!,
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
-        seed: colourSeed(c.color_rgb),
+        seed: k + 1,
       };
       const tc = performance.now();
       try {
