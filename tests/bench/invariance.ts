@@ -29,8 +29,8 @@ const transforms: [string, (c: Case) => Transformed][] = [
   ...Object.entries(EXACT),
   ...Object.entries(RESAMPLING).map(([n, f]) => [n, (c: Case) => f(deps, c)] as [string, (c: Case) => Transformed]),
 ];
-console.log(`${'transform'.padEnd(52)}${CONFIGS.map((c) => c.name.padEnd(26)).join('')}`);
-console.log(`${''.padEnd(52)}${CONFIGS.map(() => 'changed  correct before→after'.padEnd(26)).join('')}`);
+console.log(`${'transform'.padEnd(52)}${CONFIGS.map((c) => c.name.padEnd(32)).join('')}`);
+console.log(`${''.padEnd(52)}${CONFIGS.map(() => 'changed  correct before→after'.padEnd(32)).join('')}`);
 for (const [name, transform] of transforms) {
   const cells: string[] = [];
   for (const cfg of CONFIGS) {
@@ -48,7 +48,7 @@ for (const [name, transform] of transforms) {
       before += scoreResult(a, c.truth, diameterPx(c.spec)).correct;
       after += scoreResult(b, t.truth, diameterPx(t.spec)).correct;
     }
-    cells.push(`${changed}/${cables}`.padEnd(9) + `${before}→${after}`.padEnd(17));
+    cells.push(`${changed}/${cables}`.padEnd(9) + `${before}→${after}`.padEnd(23));
   }
   console.log(`${name.padEnd(52)}${cells.join('')}`);
 }
