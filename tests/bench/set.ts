@@ -61,10 +61,70 @@ export function scene(group: Group, index: number): SceneSpec {
   return s;
 }
 
+/** The wide set (issue 15): the same four groups drawn from everything the generator can
+ * do since 2026-12-18 — any connector angle, the spec written from either corner, 6–12
+ * cables, backgrounds plain (sometimes as bright as a cable), blocks, marbled, stripes and
+ * wood with clutter, five kinds of occluder over the starts, defocus, motion blur, noise,
+ * cast shadows in any direction, JPEG 70–95. Scenes 0–39 of each group were rendered and
+ * scored once before anything was tuned on them: a held-out set to keep, never to tune on
+ * (tune on 100 and above). */
+export function wideScene(group: Group, index: number): SceneSpec {
+  const seed = 50_000 + 1000 * (GROUPS.indexOf(group) + 1) + index;
+  const r = mulberry32(seed);
+  const pick = <T>(xs: readonly T[]) => xs[Math.floor(r() * xs.length)]!;
+  const range = (lo: number, hi: number) => lo + r() * (hi - lo);
+  const shadowDir = range(0, 2 * Math.PI);
+  const shadowLen = range(0.3, 1.2);
+  const config: Record<string, unknown> = {
+    seed,
+    width: pick([1100, 1280, 1400]),
+    height: pick([800, 900, 1000]),
+    n_cables: 6 + Math.floor(r() * 7),
+    px_per_mm: range(6, 10),
+    cable_diameter_mm: range(1.3, 2.1),
+    gap_mm: range(0.6, 1.4),
+    repeated_colors: r() < 0.7,
+    bend: range(0.4, 1.6),
+    lighting_gradient: range(0, 0.4),
+    blur_sigma: range(0.3, 1.5),
+    noise_sigma: range(1, 6),
+    exit_angle_deg: Math.round(range(0, 360)),
+    from_second_corner: r() < 0.5,
+    shadow_offset_r: [shadowLen * Math.cos(shadowDir), shadowLen * Math.sin(shadowDir)],
+    shadow_strength: range(0.2, 0.5),
+    background: 'homogeneous',
+    clutter: 0,
+  };
+  if (r() < 0.3) {
+    config.motion_blur_px = range(2, 6);
+    config.motion_blur_deg = range(0, 180);
+  }
+  // Plain backgrounds: the usual light grey, one as bright as a dark, brown, grey or white
+  // cable, or any mid colour.
+  const plain = pick(['default', 'like-cable', 'any'] as const);
+  if (plain === 'like-cable') config.background_rgb = pick([[58, 54, 56], [120, 80, 55], [140, 140, 142], [214, 212, 205]]);
+  if (plain === 'any') config.background_rgb = [range(40, 230), range(40, 230), range(40, 230)];
+  if (group === 'complex') {
+    config.background = pick(['blocks', 'marbled', 'stripes', 'wood']);
+    config.clutter = 3 + Math.floor(r() * 8);
+  }
+  if (group === 'adjacent') config.adjacent = true;
+  if (group === 'occluded') {
+    config.occluded_starts = true;
+    config.occluder = pick(['clamp', 'black_tape', 'clear_tape', 'tie', 'pen']);
+    config.background = pick(['homogeneous', 'marbled', 'wood']);
+  }
+  const s: SceneSpec = { name: `wide-${group}-${String(index).padStart(2, '0')}`, group, config };
+  if (r() < 0.6) s.jpeg = 70 + Math.floor(r() * 26);
+  return s;
+}
+
 /** `perGroup` scenes per group, indices from `first`: scenes 0–4 of each group were looked at
- * while the refinements were developed, so `first` ≥ 5 gives a held-out set. */
-export function benchmarkSet(perGroup: number, first = 0): SceneSpec[] {
-  return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => scene(g, first + i)));
+ * while the refinements were developed, so `first` ≥ 5 gives a held-out set. `wide` takes
+ * them from `wideScene` instead. */
+export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' = 'classic'): SceneSpec[] {
+  const make = set === 'wide' ? wideScene : scene;
+  return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => make(g, first + i)));
 }
 
 /** The regression gate: two scenes per group. */

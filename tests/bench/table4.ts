@@ -1,7 +1,7 @@
 // Table 4 reproduced and measured: accuracy ± standard error and time for FWP, FWP-C,
 // BWP, BWP-C at 2, 3 and 4 px/D, per group of the synthetic set and on the shared real
 // photos (when present), in the paper's method and with our refinements.
-//   npm run bench [-- --per-group N --first K --modes paper,enhanced --out bench-out]
+//   npm run bench [-- --per-group N --first K --set classic|wide --modes paper,enhanced --out bench-out]
 // (--first 5 skips the scenes looked at while developing the refinements: a held-out set.)
 // Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
 // estimate for every cable that is not correct).
@@ -16,7 +16,7 @@ import { benchmarkSet, GROUPS } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 import { renderReport, type FailureCrop } from './report.ts';
 
-const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
+const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, set: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
 const perGroup = Number(values['per-group'] ?? 6);
 const first = Number(values.first ?? 0);
 const modes = (values.modes ?? 'paper,enhanced').split(',') as ('paper' | 'enhanced')[];
@@ -36,7 +36,9 @@ const deps = await loadEngine();
 const t0 = performance.now();
 const scenes: (LoadedScene & { group: string })[] = [];
 process.stdout.write(`rendering ${perGroup * GROUPS.length} synthetic scenes into ${sceneDir} `);
-for (const s of benchmarkSet(perGroup, first)) {
+const set = values.set === 'wide' ? 'wide' : 'classic';
+if (values.set !== undefined && values.set !== 'wide' && values.set !== 'classic') throw new Error(`--set must be classic or wide, got ${values.set}`);
+for (const s of benchmarkSet(perGroup, first, set)) {
   scenes.push({ ...(await loadScene(deps, sceneDir, s)), group: s.group });
   process.stdout.write('.');
 }

@@ -4,83 +4,15 @@
 //! crossings, soft shadows, and optional clutter, occluders, lighting, blur, noise.
 
 use crate::geometry::Point;
-use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+mod config;
+mod hazards;
 mod paint;
+pub use config::*;
+use hazards::*;
 pub use paint::Rng;
 use paint::*;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Background {
-    #[default]
-    Homogeneous,
-    /// Rotated colour blocks with a fabric texture (like a printed mat).
-    Blocks,
-    /// Marbled paint: two colours swirled together, with spots.
-    Marbled,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(default)]
-pub struct SceneConfig {
-    pub seed: u64,
-    pub width: u32,
-    pub height: u32,
-    pub n_cables: usize,
-    /// Native scale of the photo.
-    pub px_per_mm: f64,
-    pub cable_diameter_mm: f64,
-    /// Free space between neighbouring cables at the connector.
-    pub gap_mm: f64,
-    pub background: Background,
-    /// Draw colours from a small palette so several cables share one.
-    pub repeated_colors: bool,
-    /// Strokes of the harness colours scattered over the background.
-    pub clutter: usize,
-    /// Bundles of cables that run touching for long stretches.
-    pub adjacent: bool,
-    /// How much the cables bend and so cross (0 = straight).
-    pub bend: f64,
-    /// An object over the first millimetres of some cables.
-    pub occluded_starts: bool,
-    /// Brightness falls by this share across the photo.
-    pub lighting_gradient: f64,
-    pub blur_sigma: f64,
-    pub noise_sigma: f64,
-    /// Direction the cables leave in, degrees (0 = connector on the left, cables going right).
-    pub exit_angle_deg: f64,
-    pub length_mm: f64,
-    /// Colour names to draw from (see `PALETTE`); empty for all.
-    pub colors: Vec<String>,
-}
-
-impl Default for SceneConfig {
-    fn default() -> Self {
-        Self {
-            seed: 1,
-            width: 1280,
-            height: 900,
-            n_cables: 10,
-            px_per_mm: 8.4,
-            cable_diameter_mm: 1.32,
-            gap_mm: 1.0,
-            background: Background::Homogeneous,
-            repeated_colors: true,
-            clutter: 0,
-            adjacent: false,
-            bend: 1.0,
-            occluded_starts: false,
-            lighting_gradient: 0.15,
-            blur_sigma: 0.7,
-            noise_sigma: 3.0,
-            exit_angle_deg: 0.0,
-            length_mm: 550.0,
-            colors: Vec::new(),
-        }
-    }
-}
 
 #[derive(Debug)]
 pub struct Scene {
@@ -295,7 +227,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
                                 }
                             }
                             if shadows {
-                                let sd = ((dx - 0.35 * r_px).powi(2) + (dy - 0.5 * r_px).powi(2)).sqrt();
+                                let sd = ((dx - cfg.shadow_offset_r[0] * r_px).powi(2)
+                                    + (dy - cfg.shadow_offset_r[1] * r_px).powi(2))
+                                .sqrt();
                                 let st = smoothstep(r_px * 1.7, r_px * 0.5, sd);
                                 if st > shadow[i] {
                                     shadow[i] = st;
@@ -378,22 +312,16 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             }
         }
     }
-    // Occluders: a grey clamp over the first few millimetres of a run of cables.
-    let mut occluder = vec![false; w * h];
+    // Occluders over the first millimetres of a run of cables (`hazards::cover_starts`).
+    let mut occluder: Vec<Option<Cover>> = vec![None; w * h];
     if cfg.occluded_starts {
         let first = (rng.next_u64() % (cfg.n_cables as u64 / 2).max(1)) as usize;
         let count = (cfg.n_cables / 2).max(2);
         let v_hi = width_mm / 2.0 - (first as f64 + 0.5) * pitch_mm;
         let v_lo = v_hi - count as f64 * pitch_mm;
         let u_hi = rng.range(2.5, 4.0);
-        for y in 0..h {
-            for x in 0..w {
-                let (dx, dy) = (x as f64 - mid.x, y as f64 - mid.y);
-                let u = (dx * n_dir.0 + dy * n_dir.1) / ppm;
-                let v = (dx * v_dir.0 + dy * v_dir.1) / ppm;
-                occluder[y * w + x] = (0.0..u_hi).contains(&u) && (v_lo..v_hi).contains(&v);
-            }
-        }
+        let frame = ConnectorFrame { mid, n_dir, v_dir, ppm };
+        cover_starts(cfg, &frame, (v_lo, v_hi), u_hi, w, h, &mut occluder);
     }
 
     // Compose, light, blur, add noise.
@@ -402,13 +330,21 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         .map(|i| {
             let base = if let Some(c) = connector[i] {
                 c
-            } else if occluder[i] {
-                [95.0, 98.0, 104.0]
+            } else if let Some(Cover::Opaque(c)) = occluder[i] {
+                c
             } else {
-                let ub = if top[i].is_none() { bg[i].map(|v| v * (1.0 - 0.35 * shadow[i])) } else { under[i] };
-                match top[i] {
+                let ub = if top[i].is_none() {
+                    bg[i].map(|v| v * (1.0 - cfg.shadow_strength * shadow[i]))
+                } else {
+                    under[i]
+                };
+                let seen: [f64; 3] = match top[i] {
                     Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
                     None => ub,
+                };
+                match occluder[i] {
+                    Some(Cover::Tint(a, c)) => std::array::from_fn(|k| seen[k] * (1.0 - a) + c[k] * a),
+                    _ => seen,
                 }
             };
             let (x, y) = ((i % w) as f64 / w as f64 - 0.5, (i / w) as f64 / h as f64 - 0.5);
@@ -418,6 +354,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         .collect();
     if cfg.blur_sigma > 0.05 {
         img = gaussian_blur(&img, w, h, cfg.blur_sigma);
+    }
+    if cfg.motion_blur_px >= 1.0 {
+        img = motion_blur(&img, w, h, cfg.motion_blur_px, cfg.motion_blur_deg);
     }
     let mut rgb = Vec::with_capacity(w * h * 3);
     for c in &img {
@@ -434,7 +373,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             let (x, y) = (q.x.round() as i64, q.y.round() as i64);
             if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
                 let k = y as usize * w + x as usize;
-                if !occluder[k] && connector[k].is_none() {
+                if occluder[k].is_none() && connector[k].is_none() {
                     samples.entry(p.label).or_default().push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
                 }
             }
@@ -470,15 +409,21 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         }
         truth_cables.push(json!({ "id": id, "label": p.label, "polyline": poly, "length_px": len_px }));
     }
-    let first = to_image(0.0, width_mm / 2.0);
-    let second = to_image(0.0, -width_mm / 2.0);
-    let harness = json!({
+    let mut first = to_image(0.0, width_mm / 2.0);
+    let mut second = to_image(0.0, -width_mm / 2.0);
+    let mut harness = json!({
         "version": 1,
         "image": format!("synthetic-{}.png", cfg.seed),
-        "connector": { "first_corner": [first.x, first.y], "second_corner": [second.x, second.y], "width_mm": width_mm },
         "cable_diameter_mm": d_mm,
-        "cables": spec_cables,
     });
+    if cfg.from_second_corner {
+        std::mem::swap(&mut first, &mut second);
+        spec_cables.reverse();
+        harness["exit_side"] = json!("left");
+    }
+    harness["connector"] =
+        json!({ "first_corner": [first.x, first.y], "second_corner": [second.x, second.y], "width_mm": width_mm });
+    harness["cables"] = json!(spec_cables);
     let truth = json!({
         "version": 1,
         "image": format!("synthetic-{}.png", cfg.seed),

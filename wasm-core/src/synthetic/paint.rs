@@ -94,7 +94,7 @@ pub(super) fn background_color(
     marble: &[f64; 6],
 ) -> [f64; 3] {
     match cfg.background {
-        Background::Homogeneous => [206.0, 204.0, 198.0],
+        Background::Homogeneous => cfg.background_rgb.unwrap_or([206.0, 204.0, 198.0]),
         Background::Marbled => {
             let [f1, f2, f3, p1, p2, p3] = *marble;
             let t = 0.5 + 0.5 * (x * f1 + 2.5 * (y * f2 + p1).sin() + 1.5 * ((x + y) * f3 + p2).sin() + p3).sin();
@@ -115,6 +115,28 @@ pub(super) fn background_color(
             }
             let texture = 1.0 + 0.04 * ((x * 1.7).sin() * (y * 1.9).sin());
             c.map(|v| v * texture)
+        }
+        Background::Stripes => {
+            // Two of the blocks' colours in bands 1.5–8 mm wide along the first block's angle.
+            let (ang, period, offset, a) = blocks[0];
+            let b = blocks[1].3;
+            let width = (1.5 + 6.5 * (period - 180.0) / 240.0) * cfg.px_per_mm;
+            let s = x * ang.cos() + y * ang.sin() + offset;
+            if (s / width).rem_euclid(2.0) < 1.0 {
+                a
+            } else {
+                b
+            }
+        }
+        Background::Wood => {
+            // Rings across the grain, bent by a slow wave, with fine fibres along it.
+            let [f1, f2, _, p1, p2, _] = *marble;
+            let along = x * p1.cos() + y * p1.sin();
+            let across = -x * p1.sin() + y * p1.cos() + 30.0 * (along * f1 + p2).sin();
+            let ring = 0.5 + 0.5 * (across * f2 * 6.0).sin();
+            let fibre = 0.04 * (across * 1.3 + (along * 0.05).sin()).sin();
+            let base = [168.0, 118.0, 72.0];
+            base.map(|v| v * (0.78 + 0.22 * ring + fibre))
         }
     }
 }

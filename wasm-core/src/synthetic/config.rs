@@ -1,0 +1,117 @@
+//! What a synthetic scene is made of: every option of the generator, with its default.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Background {
+    #[default]
+    Homogeneous,
+    /// Rotated colour blocks with a fabric texture (like a printed mat).
+    Blocks,
+    /// Marbled paint: two colours swirled together, with spots.
+    Marbled,
+    /// Parallel stripes of two colours, about a cable's width to a few wide.
+    Stripes,
+    /// Wood grain: brown rings bent by a slow wave.
+    Wood,
+}
+
+/// What covers the first millimetres of some cables with `occluded_starts`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Occluder {
+    /// A grey clamp block.
+    #[default]
+    Clamp,
+    /// Black insulating tape.
+    BlackTape,
+    /// Clear tape: the cables show through, paler and glossy.
+    ClearTape,
+    /// A cable tie: a narrow band across the run.
+    Tie,
+    /// A pen lying across the cables near the connector.
+    Pen,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SceneConfig {
+    pub seed: u64,
+    pub width: u32,
+    pub height: u32,
+    pub n_cables: usize,
+    /// Native scale of the photo.
+    pub px_per_mm: f64,
+    pub cable_diameter_mm: f64,
+    /// Free space between neighbouring cables at the connector.
+    pub gap_mm: f64,
+    pub background: Background,
+    /// Draw colours from a small palette so several cables share one.
+    pub repeated_colors: bool,
+    /// Strokes of the harness colours scattered over the background.
+    pub clutter: usize,
+    /// Bundles of cables that run touching for long stretches.
+    pub adjacent: bool,
+    /// How much the cables bend and so cross (0 = straight).
+    pub bend: f64,
+    /// An object over the first millimetres of some cables.
+    pub occluded_starts: bool,
+    /// Brightness falls by this share across the photo.
+    pub lighting_gradient: f64,
+    pub blur_sigma: f64,
+    pub noise_sigma: f64,
+    /// Direction the cables leave in, degrees (0 = connector on the left, cables going right).
+    pub exit_angle_deg: f64,
+    pub length_mm: f64,
+    /// Colour names to draw from (see `PALETTE`); empty for all.
+    pub colors: Vec<String>,
+    /// What covers the starts with `occluded_starts`.
+    pub occluder: Occluder,
+    /// Motion blur: its length in px (0 = none) and direction in degrees.
+    pub motion_blur_px: f64,
+    pub motion_blur_deg: f64,
+    /// Cast shadows: their offset from the cable in cable radii (x, y; the default is the
+    /// shadow the generator always drew) and how much light they take.
+    pub shadow_offset_r: [f64; 2],
+    pub shadow_strength: f64,
+    /// A homogeneous background of this colour instead of the default light grey (e.g. one
+    /// as bright as a cable's colour).
+    pub background_rgb: Option<[f64; 3]>,
+    /// The spec names the connector from its other corner: corners swapped, cables listed
+    /// the other way, exit side left (the same harness).
+    pub from_second_corner: bool,
+}
+
+impl Default for SceneConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            width: 1280,
+            height: 900,
+            n_cables: 10,
+            px_per_mm: 8.4,
+            cable_diameter_mm: 1.32,
+            gap_mm: 1.0,
+            background: Background::Homogeneous,
+            repeated_colors: true,
+            clutter: 0,
+            adjacent: false,
+            bend: 1.0,
+            occluded_starts: false,
+            lighting_gradient: 0.15,
+            blur_sigma: 0.7,
+            noise_sigma: 3.0,
+            exit_angle_deg: 0.0,
+            length_mm: 550.0,
+            colors: Vec::new(),
+            occluder: Occluder::Clamp,
+            motion_blur_px: 0.0,
+            motion_blur_deg: 0.0,
+            shadow_offset_r: [0.35, 0.5],
+            shadow_strength: 0.35,
+            background_rgb: None,
+            from_second_corner: false,
+        }
+    }
+}
