@@ -64,6 +64,10 @@ export interface Cell {
   shared_pairs: number;
   shared_pairs_both_correct: number;
   wrong_flagged: number;
+  /** The verdict: cables reported `ok`, those of them correct, and correct cables not reported `ok`. */
+  ok: number;
+  ok_correct: number;
+  correct_not_ok: number;
 }
 
 const cells: Cell[] = [];
@@ -74,7 +78,7 @@ const tRun = performance.now();
 for (const mode of modes)
   for (const c of CONFIGS)
     for (const pxPerD of pxList) {
-      const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[]; pairs: number; pairsOk: number; wrongFlagged: number }>();
+      const byGroup = new Map<string, { acc: number[]; errs: number[]; ms: number[]; correct: number; cables: number; msPer10: number[]; pairs: number; pairsOk: number; wrongFlagged: number; ok: number; okCorrect: number; correctNotOk: number }>();
       for (const sc of scenes) {
         const r = estimateAndScore(deps, sc, { algorithm: c.algorithm, critique: c.critique, pxPerD, pipeline: mode === 'enhanced' ? BEST_PIPELINE : PAPER_PIPELINE });
         const correct = new Map(r.score.cables.map((k) => [k.id, k.correct]));
@@ -82,7 +86,13 @@ for (const mode of modes)
         const pairs = flagged.flatMap((k) => k.shares_curve_with!.filter((s) => k.id < s.id).map((s) => [k.id, s.id] as const));
         // A synthetic scene counts in its group and in the whole set; a real photo once.
         for (const g of sc.group === 'real' ? ['real'] : [sc.group, 'synthetic']) {
-          const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [], pairs: 0, pairsOk: 0, wrongFlagged: 0 };
+          const e = byGroup.get(g) ?? { acc: [], errs: [], ms: [], correct: 0, cables: 0, msPer10: [], pairs: 0, pairsOk: 0, wrongFlagged: 0, ok: 0, okCorrect: 0, correctNotOk: 0 };
+          for (const k of r.score.cables) {
+            const ok = r.result.cables.find((q) => q.id === k.id)?.status === 'ok';
+            e.ok += ok ? 1 : 0;
+            e.okCorrect += ok && k.correct ? 1 : 0;
+            e.correctNotOk += !ok && k.correct ? 1 : 0;
+          }
           e.pairs += pairs.length;
           e.pairsOk += pairs.filter(([a, b]) => correct.get(a) && correct.get(b)).length;
           e.wrongFlagged += flagged.filter((k) => correct.get(k.id) === false).length;
@@ -124,6 +134,9 @@ for (const mode of modes)
           shared_pairs: e.pairs,
           shared_pairs_both_correct: e.pairsOk,
           wrong_flagged: e.wrongFlagged,
+          ok: e.ok,
+          ok_correct: e.okCorrect,
+          correct_not_ok: e.correctNotOk,
         });
       }
     }
@@ -147,6 +160,7 @@ for (const mode of modes) {
   const at4 = cells.filter((c) => c.mode === mode && c.px_per_d === 4 && c.group === 'synthetic');
   console.log(`centreline error at 4 px/D (synthetic), mean / p95 in D: ${at4.map((c) => `${c.config} ${c.mean_error_d.toFixed(2)} / ${c.p95_error_d.toFixed(2)}`).join(', ')}`);
   console.log(`shared curves at 4 px/D (synthetic), pairs flagged (both correct) / wrong cables flagged of all wrong: ${at4.map((c) => `${c.config} ${c.shared_pairs} (${c.shared_pairs_both_correct}) / ${c.wrong_flagged} of ${c.cables - c.cables_correct}`).join(', ')}`);
+  console.log(`the verdict at 4 px/D (synthetic), ok cables correct / right cables not ok: ${at4.map((c) => `${c.config} ${c.ok_correct} of ${c.ok} (${((100 * c.ok_correct) / Math.max(1, c.ok)).toFixed(1)} %) / ${c.correct_not_ok}`).join(', ')}`);
 }
 
 const json = { generated: new Date().toISOString(), per_group: perGroup, first_scene: first, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };
