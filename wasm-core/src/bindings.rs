@@ -156,14 +156,15 @@ impl Engine {
 
     /// The harness-level pass over every cable estimated (`pipeline::harness`), once per
     /// photo: `{ "estimated_again": [id], "estimates": { id: estimate }, "shared": [[id, [{ id, length_d }]]] }`,
-    /// `estimates` holding the current estimate of each cable estimated again.
+    /// `estimates` holding the current estimate of each cable estimated again or whose
+    /// status the verdict changed.
     pub fn finish_harness(&mut self) -> Result<String, JsError> {
         let margin = self.settings.px_per_d; // one diameter
         let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness, margin);
         let estimates: serde_json::Map<String, serde_json::Value> = self
             .harness
             .iter()
-            .filter(|c| pass.estimated_again.contains(&c.request.id))
+            .filter(|c| pass.estimated_again.contains(&c.request.id) || pass.demoted.contains(&c.request.id))
             .filter_map(|c| Some((c.request.id.clone(), serde_json::to_value(c.estimate.as_ref()?).ok()?)))
             .collect();
         let out = serde_json::json!({ "estimated_again": pass.estimated_again, "estimates": estimates, "shared": pass.shared });

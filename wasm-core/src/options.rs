@@ -29,6 +29,7 @@ pub struct PipelineOptions {
     pub output_curve: OutputCurveOptions,
     pub critique: CritiqueOptions,
     pub second_opinions: SecondOpinionOptions,
+    pub verdict: VerdictOptions,
 }
 
 impl Default for PipelineOptions {
@@ -73,6 +74,7 @@ impl PipelineOptions {
                 extend_to_border: true,
                 distinct_lines: true,
             },
+            verdict: VerdictOptions { supported_ok: true },
         }
     }
 
@@ -102,6 +104,7 @@ impl PipelineOptions {
                 extend_to_border: false,
                 distinct_lines: false,
             },
+            verdict: VerdictOptions { supported_ok: false },
         }
     }
 
@@ -381,6 +384,19 @@ pub const SUPPORT_CHECK_ACTIONS: [Action; 2] = [Action::A1_2, Action::A2_2];
 pub const SHARED_SHARE: f64 = 0.5;
 
 // ---------------------------------------------------------------------------------------
+// The verdict (each cable's `status`; the paper: ok when the critique accepts)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct VerdictOptions {
+    /// A cable the critique accepts is `ok` only when its curve also runs on its own mask
+    /// (at most `SUPPORT_CHECK_SHARE` of it off, the support check's limit, not tuned) and
+    /// does not share a stretch with another cable of its colour; else `uncertain`.
+    pub supported_ok: bool,
+}
+
+// ---------------------------------------------------------------------------------------
 // Ablation
 
 /// Declares `Refinement` and `Refinement::ALL` from one list of names.
@@ -426,6 +442,7 @@ refinements!(
     BridgeStart,
     ExtendToBorder,
     DistinctLines,
+    SupportedVerdict,
 );
 
 impl Refinement {
@@ -472,6 +489,7 @@ impl Refinement {
             Self::BridgeStart => opinions.bridge_start = false,
             Self::ExtendToBorder => opinions.extend_to_border = false,
             Self::DistinctLines => opinions.distinct_lines = false,
+            Self::SupportedVerdict => o.verdict.supported_ok = false,
             Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan => {}
         }
     }

@@ -53,6 +53,7 @@ fn typescript() -> String {
         CritiqueReturns::decl(),
         CritiqueOptions::decl(),
         SecondOpinionOptions::decl(),
+        VerdictOptions::decl(),
         PipelineOptions::decl(),
         Refinement::decl(),
         crate::params::Params::decl(),

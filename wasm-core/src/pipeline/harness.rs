@@ -31,6 +31,8 @@ pub struct SharedStretch {
 #[derive(Debug, Default, Serialize)]
 pub struct HarnessPass {
     pub estimated_again: Vec<String>,
+    /// Cables the critique accepted that the verdict (`supported_ok`) reports uncertain.
+    pub demoted: Vec<String>,
     pub shared: Vec<(String, Vec<SharedStretch>)>,
 }
 
@@ -111,6 +113,16 @@ pub fn harness_pass(
             let length_d = (length * 10.0).round() / 10.0;
             shared[i].push(SharedStretch { id: cables[j].request.id.clone(), length_d });
             shared[j].push(SharedStretch { id: cables[i].request.id.clone(), length_d });
+        }
+    }
+    if s.pipeline.verdict.supported_ok {
+        for (c, stretches) in cables.iter_mut().zip(&shared) {
+            let Some(e) = c.estimate.as_mut() else { continue };
+            let off_mask = e.unsupported_share.is_some_and(|u| u > SUPPORT_CHECK_SHARE);
+            if e.status == Status::Ok && (off_mask || !stretches.is_empty()) {
+                e.status = Status::Uncertain;
+                pass.demoted.push(c.request.id.clone());
+            }
         }
     }
     pass.shared =

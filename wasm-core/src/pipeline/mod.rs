@@ -131,6 +131,9 @@ pub struct CableEstimate {
     /// The algorithm whose estimate this is (`forward_fallback` and
     /// `support_check` may answer a BWP request with FWP).
     pub algorithm: Algorithm,
+    /// The share of the curve that does not run on its own mask (`critique::unsupported_share`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unsupported_share: Option<f64>,
 }
 
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
@@ -168,6 +171,18 @@ fn cables_of_color(color: [u8; 3], all: &[[u8; 3]]) -> usize {
 /// Estimates one cable (Fig. 2), with or without the self-critique, telling `on_iteration` about every critique iteration as it ends
 /// (the app shows progress per iteration).
 pub fn estimate_cable_observed(
+    frame: &Frame,
+    cable: &CableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> CableEstimate {
+    let mut e = estimate_with_support_check(frame, cable, s, cache, on_iteration);
+    e.unsupported_share = unsupported(&e, frame, cable, s, cache).map(|v| (v * 1000.0).round() / 1000.0);
+    e
+}
+
+fn estimate_with_support_check(
     frame: &Frame,
     cable: &CableRequest,
     s: &EngineSettings,
@@ -386,6 +401,7 @@ fn estimate_critiqued(
                 chosen_iteration: Some(it),
                 problems,
                 algorithm: s.algorithm,
+                unsupported_share: None,
             }
         }
         None => CableEstimate {
@@ -398,6 +414,7 @@ fn estimate_critiqued(
             chosen_iteration: None,
             problems,
             algorithm: s.algorithm,
+            unsupported_share: None,
         },
     };
     Critiqued { estimate, accepted, forward_taken }

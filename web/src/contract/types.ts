@@ -64,6 +64,8 @@ export interface CableResult {
    * colour for at least `SHARED_STRETCH_D` diameters on end: two cables cannot lie on one
    * path, so one of the two is wrong there (the driver's `sharedStretches`). */
   shares_curve_with?: SharedStretch[];
+  /** The share of the curve (0–1) that does not run on the cable's own segmented pixels. */
+  unsupported_share?: number;
 }
 
 /** Another cable of the same colour whose curve this one's runs along, and for how long. */

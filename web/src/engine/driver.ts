@@ -200,6 +200,8 @@ interface CoreEstimate {
   problems: string[];
   /** The algorithm whose estimate this is (`forward_fallback` and `support_check` may answer BWP with FWP). */
   algorithm: Algorithm;
+  /** The share of the curve not on its own mask. */
+  unsupported_share?: number;
 }
 
 interface CableRequest {
@@ -351,6 +353,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       model: est.model,
       ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
       ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
+      ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
       elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
     });

@@ -127,9 +127,17 @@ extend_to_border: boolean,
  */
 distinct_lines: boolean, };
 
-export type PipelineOptions = { segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, };
+export type VerdictOptions = { 
+/**
+ * A cable the critique accepts is `ok` only when its curve also runs on its own mask
+ * (at most `SUPPORT_CHECK_SHARE` of it off, the support check's limit, not tuned) and
+ * does not share a stretch with another cable of its colour; else `uncertain`.
+ */
+supported_ok: boolean, };
 
-export type Refinement = "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "exclusive_lines" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "distinct_lines";
+export type PipelineOptions = { segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
+
+export type Refinement = "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "exclusive_lines" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "distinct_lines" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -197,6 +205,9 @@ export const BEST_PIPELINE: PipelineOptions = {
     "bridge_start": true,
     "extend_to_border": true,
     "distinct_lines": true
+  },
+  "verdict": {
+    "supported_ok": true
   }
 };
 
@@ -234,11 +245,14 @@ export const PAPER_PIPELINE: PipelineOptions = {
     "bridge_start": false,
     "extend_to_border": false,
     "distinct_lines": false
+  },
+  "verdict": {
+    "supported_ok": false
   }
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'exclusive_lines', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'distinct_lines'];
+export const REFINEMENTS: readonly Refinement[] = ['background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'exclusive_lines', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'distinct_lines', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {
