@@ -109,6 +109,7 @@ export function cableDetails(res: CableResult): Node[] {
     el('div', {}, el('b', {}, res.label ?? res.id), ` (${res.id}): `, el('span', { class: `status-${res.status}` }, res.status), `, ${res.iterations} iteration(s), ${res.polyline.length} points${by}${time}`),
     ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
     ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
+    ...(res.unsupported_share !== undefined ? [el('div', {}, `curve off its own mask: ${(100 * res.unsupported_share).toFixed(0)} %${res.unsupported_share > 0.25 ? ' (more than 25 %: not reported ok)' : ''}`)] : []),
     el('div', {}, `problems: ${res.problems.length ? res.problems.join(', ') : 'none'}`),
     table,
   ];
