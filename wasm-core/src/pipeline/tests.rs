@@ -149,3 +149,51 @@ fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
     assert!(!reaching.success, "73 % is short of the required reach");
     assert!(run(false).success, "without bwp_reach the start alone decides");
 }
+
+#[test]
+fn the_verdict_keeps_ok_for_supported_curves_of_their_own() {
+    // Four accepted cables: two red ones on one line, a blue one whose curve is 40 % off its
+    // mask, and a blue one on its own, well supported.
+    let (w, h) = (60, 30);
+    let frame =
+        Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
+    let cable = |id: &str, color: [u8; 3], y: f64, share: f64| HarnessCable {
+        request: CableRequest { id: id.into(), color, start: [0.0, y], length_px: None, seed: 1, avoid: vec![] },
+        estimate: Some(CableEstimate {
+            id: id.into(),
+            status: Status::Ok,
+            polyline: (0..50).map(|x| [x as f64, y]).collect(),
+            skeleton: vec![],
+            model: None,
+            iterations: vec![],
+            chosen_iteration: None,
+            problems: vec![],
+            algorithm: Algorithm::Fwp,
+            unsupported_share: Some(share),
+        }),
+    };
+    let status = |supported_ok: bool| {
+        let settings = EngineSettings {
+            px_per_d: 4.0,
+            px_per_mm: 4.0,
+            algorithm: Algorithm::Fwp,
+            critique: true,
+            all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200]],
+            all_starts: vec![],
+            debug: false,
+            initial: None,
+            pipeline: PipelineOptions { verdict: VerdictOptions { supported_ok }, ..PipelineOptions::best() },
+        };
+        let mut cables = vec![
+            cable("r1", [200, 0, 0], 5.0, 0.0),
+            cable("r2", [200, 0, 0], 5.5, 0.0),
+            cable("b1", [0, 0, 200], 15.0, 0.4),
+            cable("b2", [0, 0, 200], 25.0, 0.1),
+        ];
+        harness_pass(&frame, &settings, &mut Cache::default(), &mut cables, 4.0);
+        cables.iter().map(|c| c.estimate.as_ref().unwrap().status).collect::<Vec<_>>()
+    };
+    use Status::*;
+    assert_eq!(status(true), vec![Uncertain, Uncertain, Uncertain, Ok]);
+    assert_eq!(status(false), vec![Ok, Ok, Ok, Ok], "the paper's verdict: ok when the critique accepts");
+}
