@@ -1,0 +1,50 @@
+// Accuracy by condition (issue 15): cables strictly correct, split by what the scene or the
+// cable was made of (background, occluder, motion blur, JPEG, the corner the spec starts
+// from, the cable's colour, whether its colour repeats in the harness).
+//   npm run bench:conditions [-- --set wide --first 0 --per-group 40 --algorithm bwp --paper]
+
+import { join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { BEST_PIPELINE, PAPER_PIPELINE, type Algorithm } from '../../web/src/engine/driver.ts';
+import { loadEngine } from '../../web/src/engine/node.ts';
+import { estimateAndScore, loadScene } from './run-set.ts';
+import { benchmarkSet } from './set.ts';
+
+const { values } = parseArgs({
+  options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' } },
+});
+const set = values.set === 'classic' ? 'classic' : 'wide';
+const first = Number(values.first ?? (set === 'wide' ? 0 : 240));
+const perGroup = Number(values['per-group'] ?? 40);
+const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
+const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
+const deps = await loadEngine();
+
+const tally = new Map<string, [number, number]>();
+const count = (key: string, correct: boolean) => {
+  const t = tally.get(key) ?? [0, 0];
+  tally.set(key, [t[0] + (correct ? 1 : 0), t[1] + 1]);
+};
+for (const s of benchmarkSet(perGroup, first, set)) {
+  const sc = await loadScene(deps, join(outDir, 'scenes'), s);
+  const { result, score } = estimateAndScore(deps, sc, { algorithm, critique: true, pxPerD: 4, pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE });
+  const cfg = s.config as Record<string, unknown>;
+  const labels = sc.harness.cables.map((c) => c.label ?? '');
+  for (const k of score.cables) {
+    const label = sc.harness.cables.find((c) => c.id === k.id)?.label ?? '?';
+    const keys = [
+      `group: ${s.group}`,
+      `background: ${String(cfg.background ?? 'homogeneous')}${(cfg.background ?? 'homogeneous') === 'homogeneous' && cfg.background_rgb ? ' (coloured)' : ''}`,
+      ...(cfg.occluded_starts ? [`occluder: ${String(cfg.occluder ?? 'clamp')}`] : []),
+      `motion blur: ${cfg.motion_blur_px ? 'yes' : 'no'}`,
+      `photo: ${s.jpeg ? `JPEG ${s.jpeg < 80 ? '70–79' : '80–95'}` : 'PNG'}`,
+      `spec from the ${cfg.from_second_corner ? 'second' : 'first'} corner`,
+      `colour: ${label}`,
+      `its colour ${labels.filter((l) => l === label).length > 1 ? 'repeats' : 'is unique'}`,
+      `ends ${result.cables.find((c) => c.id === k.id)?.status ?? 'failed'}`,
+    ];
+    for (const key of keys) count(key, k.correct);
+  }
+}
+console.log(`${set} scenes ${first}–${first + perGroup - 1} of each group, ${values.paper ? 'paper' : 'default'} ${algorithm.toUpperCase()}-C, 4 px/D: cables strictly correct`);
+for (const [key, [ok, all]] of [...tally].sort(([a], [b]) => a.localeCompare(b))) console.log(`${key.padEnd(40)}${`${ok}/${all}`.padStart(11)}  ${((100 * ok) / all).toFixed(1).padStart(5)} %`);
