@@ -32,6 +32,8 @@ pub enum Occluder {
     Tie,
     /// A pen lying across the cables near the connector.
     Pen,
+    /// A second row of loose cables lying across the first millimetres of the run.
+    SecondRow,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -1,5 +1,6 @@
 //! What the generator adds over the cables to make a photo hard: the objects that hide the
-//! starts (a clamp, black or clear tape, a cable tie, a pen) and motion blur.
+//! starts (a clamp, black or clear tape, a cable tie, a pen, a second row of cables) and
+//! motion blur.
 
 use super::*;
 
@@ -76,24 +77,49 @@ pub(super) fn cover_starts(
         }
         Occluder::Pen => {
             // A cylinder 8 mm thick lying across the run at 20–70° to the connector edge.
-            let centre_u = rng.range(3.0, 10.0);
+            let centre = (rng.range(3.0, 10.0), (v_lo + v_hi) / 2.0);
             let tilt = rng.range(0.35, 1.2) * if rng.range(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
-            let (radius, half_len) = (4.0, (v_hi - v_lo) / 2.0 + 8.0);
-            let centre_v = (v_lo + v_hi) / 2.0;
             let body = [[30.0, 60.0, 160.0], [35.0, 35.0, 38.0], [180.0, 40.0, 40.0]][(rng.next_u64() % 3) as usize];
-            let (ax, ay) = (tilt.sin(), tilt.cos()); // the pen's axis in (u, v)
-            for y in 0..h {
-                for x in 0..w {
-                    let (u, v) = f.uv(x, y);
-                    let (du, dv) = (u - centre_u, v - centre_v);
-                    let along = du * ax + dv * ay;
-                    let across = -du * ay + dv * ax;
-                    if along.abs() <= half_len && across.abs() <= radius {
-                        let t = across / radius;
-                        let shade = 0.55 + 0.45 * (1.0 - t * t).sqrt() + 0.25 * (-(t + 0.4).powi(2) * 20.0).exp();
-                        out[y * w + x] = Some(Cover::Opaque(body.map(|c| (c * shade).min(255.0))));
-                    }
-                }
+            lay_cylinder(f, centre, tilt, 4.0, (v_hi - v_lo) / 2.0 + 8.0, body, w, h, out);
+        }
+        Occluder::SecondRow => {
+            // 3–5 loose cables of any palette colour (the harness's own too) across the run.
+            for _ in 0..3 + rng.next_u64() % 3 {
+                let centre = (rng.range(1.0, 8.0), rng.range(v_lo, v_hi));
+                let tilt = rng.range(-0.7, 0.7);
+                let colour = PALETTE[(rng.next_u64() % PALETTE.len() as u64) as usize].1;
+                let radius = cfg.cable_diameter_mm / 2.0 * rng.range(1.0, 1.3);
+                lay_cylinder(f, centre, tilt, radius, (v_hi - v_lo) / 2.0 + 6.0, colour, w, h, out);
+            }
+        }
+    }
+}
+
+/// A shaded cylinder of `radius` mm centred at `centre` (u, v) whose axis is tilted by `tilt`
+/// radians from the connector edge, `half_len` mm either side of its centre.
+#[allow(clippy::too_many_arguments)]
+fn lay_cylinder(
+    f: &ConnectorFrame,
+    centre: (f64, f64),
+    tilt: f64,
+    radius: f64,
+    half_len: f64,
+    colour: [f64; 3],
+    w: usize,
+    h: usize,
+    out: &mut [Option<Cover>],
+) {
+    let (ax, ay) = (tilt.sin(), tilt.cos()); // the axis in (u, v)
+    for y in 0..h {
+        for x in 0..w {
+            let (u, v) = f.uv(x, y);
+            let (du, dv) = (u - centre.0, v - centre.1);
+            let along = du * ax + dv * ay;
+            let across = -du * ay + dv * ax;
+            if along.abs() <= half_len && across.abs() <= radius {
+                let t = across / radius;
+                let shade = 0.55 + 0.45 * (1.0 - t * t).sqrt() + 0.25 * (-(t + 0.4).powi(2) * 20.0).exp();
+                out[y * w + x] = Some(Cover::Opaque(colour.map(|c| (c * shade).min(255.0))));
             }
         }
     }

@@ -50,3 +50,46 @@ fn rejects_absurd_configs() {
     assert!(render(&SceneConfig { n_cables: 1, ..Default::default() }).unwrap_err().contains("n_cables"));
     assert!(render(&SceneConfig { width: 10, ..Default::default() }).is_err());
 }
+
+#[test]
+fn every_occluder_covers_the_starts_and_nothing_far_from_them() {
+    // The kinds draw from their own random stream, so against the clamp only the covers differ.
+    let base = SceneConfig {
+        width: 500,
+        height: 360,
+        px_per_mm: 5.0,
+        n_cables: 6,
+        occluded_starts: true,
+        ..Default::default()
+    };
+    let clamp = render(&base).unwrap();
+    let first: Vec<f64> =
+        serde_json::from_value(clamp.description["harness"]["connector"]["first_corner"].clone()).unwrap();
+    for kind in [Occluder::BlackTape, Occluder::ClearTape, Occluder::Tie, Occluder::Pen, Occluder::SecondRow] {
+        let other = render(&SceneConfig { occluder: kind, ..base.clone() }).unwrap();
+        let changed: Vec<(usize, usize)> = (0..500 * 360)
+            .filter(|&i| (0..3).any(|k| clamp.rgb[3 * i + k].abs_diff(other.rgb[3 * i + k]) > 30))
+            .map(|i| (i % 500, i / 500))
+            .collect();
+        assert!(changed.len() > 200, "{kind:?} covers {} pixels", changed.len());
+        let far =
+            changed.iter().filter(|&&(x, y)| (x as f64 - first[0]).hypot(y as f64 - first[1]) > 40.0 * 5.0).count();
+        assert_eq!(far, 0, "{kind:?} reaches {far} pixels more than 40 mm from the connector");
+    }
+}
+
+#[test]
+fn a_spec_from_the_second_corner_describes_the_same_photo() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+    let a = render(&cfg).unwrap();
+    let b = render(&SceneConfig { from_second_corner: true, ..cfg }).unwrap();
+    assert_eq!(a.rgb, b.rgb);
+    let (ha, hb) = (&a.description["harness"], &b.description["harness"]);
+    assert_eq!(ha["connector"]["first_corner"], hb["connector"]["second_corner"]);
+    assert_eq!(hb["exit_side"], "left");
+    let ids =
+        |h: &serde_json::Value| h["cables"].as_array().unwrap().iter().map(|c| c["id"].clone()).collect::<Vec<_>>();
+    let mut reversed = ids(ha);
+    reversed.reverse();
+    assert_eq!(ids(hb), reversed);
+}
