@@ -34,6 +34,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     if !(cfg.px_per_mm > 0.5 && cfg.cable_diameter_mm > 0.1) {
         return Err("px_per_mm and cable_diameter_mm must be positive".into());
     }
+    if !(0.0..=0.5).contains(&cfg.diameter_spread) {
+        return Err(format!("diameter_spread must be 0–0.5, got {}", cfg.diameter_spread));
+    }
     let mut rng = Rng::new(cfg.seed);
     let (w, h) = (cfg.width as usize, cfg.height as usize);
     let ppm = cfg.px_per_mm;
@@ -185,12 +188,11 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     let mut under = bg.clone();
     let mut shadow = vec![0.0f64; w * h];
     let mut stamp =
-        |pts: &[Point], color: [f64; 3], z_of: &dyn Fn(f64) -> f64, drift_phase: f64, rgen: &mut Rng, shadows: bool| {
+        |pts: &[Point], color: [f64; 3], z_of: &dyn Fn(f64) -> f64, drift_phase: f64, r_px: f64, shadows: bool| {
             let mut best: std::collections::HashMap<usize, (f64, f64)> = std::collections::HashMap::new();
             let step_px = 0.3;
             let mut s_px = 0.0;
             let mut last: Option<Point> = None;
-            let _ = rgen;
             for seg in pts.windows(2) {
                 let (a, b) = (seg[0], seg[1]);
                 let len = a.dist(b);
@@ -273,7 +275,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
                 p
             })
             .collect();
-        stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, &mut Rng::new(0), true);
+        stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, r_px, true);
     }
     let mut truth_cables = Vec::new();
     let mut spec_cables = Vec::new();
@@ -285,16 +287,15 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         rank.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }
     let rank = &rank;
+    // Mixed diameters: each cable up to `diameter_spread` thicker than D (the spec's, the
+    // smallest), from a stream of its own so that scenes without it stay as they were.
+    let mut spread = Rng::new(cfg.seed ^ 0x0D1A_3E7E);
+    let radius: Vec<f64> = (0..paths.len())
+        .map(|_| if cfg.diameter_spread > 0.0 { r_px * (1.0 + spread.range(0.0, cfg.diameter_spread)) } else { r_px })
+        .collect();
     for (i, p) in paths.iter().enumerate() {
         let (ph, fr) = (p.z_phase, p.z_freq);
-        stamp(
-            &img_paths[i],
-            p.color,
-            &move |s: f64| rank[i] + 1.5 * (s * fr / ppm + ph).sin(),
-            ph,
-            &mut Rng::new(i as u64),
-            true,
-        );
+        stamp(&img_paths[i], p.color, &move |s: f64| rank[i] + 1.5 * (s * fr / ppm + ph).sin(), ph, radius[i], true);
     }
     // Connector: a light plastic block behind the edge, with a dark slot per cable.
     let mut connector = vec![None; w * h];

@@ -70,6 +70,9 @@ pub struct SceneConfig {
     pub colors: Vec<String>,
     /// What covers the starts with `occluded_starts`.
     pub occluder: Occluder,
+    /// Mixed diameters: each cable up to this share thicker than `cable_diameter_mm`, which
+    /// stays the smallest (0 = all alike; at most 0.5).
+    pub diameter_spread: f64,
     /// Motion blur: its length in px (0 = none) and direction in degrees.
     pub motion_blur_px: f64,
     pub motion_blur_deg: f64,
@@ -108,6 +111,7 @@ impl Default for SceneConfig {
             length_mm: 550.0,
             colors: Vec::new(),
             occluder: Occluder::Clamp,
+            diameter_spread: 0.0,
             motion_blur_px: 0.0,
             motion_blur_deg: 0.0,
             shadow_offset_r: [0.35, 0.5],

@@ -93,3 +93,29 @@ fn a_spec_from_the_second_corner_describes_the_same_photo() {
     reversed.reverse();
     assert_eq!(ids(hb), reversed);
 }
+
+#[test]
+fn mixed_diameters_thicken_cables_and_keep_d_the_smallest() {
+    // Cables drawn thicker cover more pixels; the spec's diameter and the truth stay.
+    let cfg = SceneConfig {
+        width: 400,
+        height: 300,
+        px_per_mm: 5.0,
+        n_cables: 5,
+        blur_sigma: 0.0,
+        noise_sigma: 0.0,
+        ..Default::default()
+    };
+    let thin = render(&cfg).unwrap();
+    let thick = render(&SceneConfig { diameter_spread: 0.5, ..cfg.clone() }).unwrap();
+    let background = |s: &Scene| {
+        s.rgb
+            .chunks(3)
+            .filter(|p| p[0].abs_diff(206) < 12 && p[1].abs_diff(204) < 12 && p[2].abs_diff(198) < 12)
+            .count()
+    };
+    assert!(background(&thick) < background(&thin), "thicker cables cover more of the background");
+    assert_eq!(thin.description["harness"]["cable_diameter_mm"], thick.description["harness"]["cable_diameter_mm"]);
+    assert_eq!(thin.description["truth"]["cables"], thick.description["truth"]["cables"]);
+    assert!(render(&SceneConfig { diameter_spread: 0.8, ..cfg }).unwrap_err().contains("diameter_spread"));
+}
