@@ -13,7 +13,7 @@ import { benchmarkSet } from './set.ts';
 const { values } = parseArgs({
   options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' } },
 });
-const set = values.set === 'classic' ? 'classic' : 'wide';
+const set = values.set === 'classic' || values.set === 'wide2' ? values.set : 'wide';
 const first = Number(values.first ?? (set === 'wide' ? 0 : 240));
 const perGroup = Number(values['per-group'] ?? 40);
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
@@ -37,6 +37,7 @@ for (const s of benchmarkSet(perGroup, first, set)) {
       `background: ${String(cfg.background ?? 'homogeneous')}${(cfg.background ?? 'homogeneous') === 'homogeneous' && cfg.background_rgb ? ' (coloured)' : ''}`,
       ...(cfg.occluded_starts ? [`occluder: ${String(cfg.occluder ?? 'clamp')}`] : []),
       `motion blur: ${cfg.motion_blur_px ? 'yes' : 'no'}`,
+      `diameters: ${cfg.diameter_spread ? 'mixed' : 'alike'}`,
       `photo: ${s.jpeg ? `JPEG ${s.jpeg < 80 ? '70–79' : '80–95'}` : 'PNG'}`,
       `spec from the ${cfg.from_second_corner ? 'second' : 'first'} corner`,
       `colour: ${label}`,

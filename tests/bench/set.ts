@@ -67,9 +67,10 @@ export function scene(group: Group, index: number): SceneSpec {
  * wood with clutter, five kinds of occluder over the starts, defocus, motion blur, noise,
  * cast shadows in any direction, JPEG 70–95. Scenes 0–39 of each group were rendered and
  * scored once before anything was tuned on them: a held-out set to keep, never to tune on
- * (tune on 100 and above). */
-export function wideScene(group: Group, index: number): SceneSpec {
-  const seed = 50_000 + 1000 * (GROUPS.indexOf(group) + 1) + index;
+ * (tune on 100 and above). Version 2 (`wide2`, other seeds) adds mixed diameters and a
+ * second row of loose cables over the starts; its scenes 0–39 are a second held-out set. */
+export function wideScene(group: Group, index: number, version: 1 | 2 = 1): SceneSpec {
+  const seed = (version === 1 ? 50_000 : 60_000) + 1000 * (GROUPS.indexOf(group) + 1) + index;
   const r = mulberry32(seed);
   const pick = <T>(xs: readonly T[]) => xs[Math.floor(r() * xs.length)]!;
   const range = (lo: number, hi: number) => lo + r() * (hi - lo);
@@ -111,10 +112,12 @@ export function wideScene(group: Group, index: number): SceneSpec {
   if (group === 'adjacent') config.adjacent = true;
   if (group === 'occluded') {
     config.occluded_starts = true;
-    config.occluder = pick(['clamp', 'black_tape', 'clear_tape', 'tie', 'pen']);
+    config.occluder = pick(version === 1 ? ['clamp', 'black_tape', 'clear_tape', 'tie', 'pen'] : ['clamp', 'black_tape', 'clear_tape', 'tie', 'pen', 'second_row', 'second_row']);
     config.background = pick(['homogeneous', 'marbled', 'wood']);
   }
-  const s: SceneSpec = { name: `wide-${group}-${String(index).padStart(2, '0')}`, group, config };
+  // Version 2 adds mixed diameters to half the scenes.
+  if (version === 2 && r() < 0.5) config.diameter_spread = range(0.1, 0.5);
+  const s: SceneSpec = { name: `wide${version === 1 ? '' : version}-${group}-${String(index).padStart(2, '0')}`, group, config };
   if (r() < 0.6) s.jpeg = 70 + Math.floor(r() * 26);
   return s;
 }
@@ -122,8 +125,8 @@ export function wideScene(group: Group, index: number): SceneSpec {
 /** `perGroup` scenes per group, indices from `first`: scenes 0–4 of each group were looked at
  * while the refinements were developed, so `first` ≥ 5 gives a held-out set. `wide` takes
  * them from `wideScene` instead. */
-export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' = 'classic'): SceneSpec[] {
-  const make = set === 'wide' ? wideScene : scene;
+export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' | 'wide2' = 'classic'): SceneSpec[] {
+  const make = set === 'wide' ? (g: Group, i: number) => wideScene(g, i) : set === 'wide2' ? (g: Group, i: number) => wideScene(g, i, 2) : scene;
   return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => make(g, first + i)));
 }
 

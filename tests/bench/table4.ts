@@ -1,7 +1,7 @@
 // Table 4 reproduced and measured: accuracy ± standard error and time for FWP, FWP-C,
 // BWP, BWP-C at 2, 3 and 4 px/D, per group of the synthetic set and on the shared real
 // photos (when present), in the paper's method and with our refinements.
-//   npm run bench [-- --per-group N --first K --set classic|wide --modes paper,enhanced --out bench-out]
+//   npm run bench [-- --per-group N --first K --set classic|wide|wide2 --modes paper,enhanced --out bench-out]
 // (--first 5 skips the scenes looked at while developing the refinements: a held-out set.)
 // Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
 // estimate for every cable that is not correct).
@@ -36,8 +36,8 @@ const deps = await loadEngine();
 const t0 = performance.now();
 const scenes: (LoadedScene & { group: string })[] = [];
 process.stdout.write(`rendering ${perGroup * GROUPS.length} synthetic scenes into ${sceneDir} `);
-const set = values.set === 'wide' ? 'wide' : 'classic';
-if (values.set !== undefined && values.set !== 'wide' && values.set !== 'classic') throw new Error(`--set must be classic or wide, got ${values.set}`);
+const set = values.set === 'wide' || values.set === 'wide2' ? values.set : 'classic';
+if (values.set !== undefined && values.set !== set) throw new Error(`--set must be classic, wide or wide2, got ${values.set}`);
 for (const s of benchmarkSet(perGroup, first, set)) {
   scenes.push({ ...(await loadScene(deps, sceneDir, s)), group: s.group });
   process.stdout.write('.');
