@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { HarnessSpec, Vec2 } from '../web/src/contract/types.ts';
-import { applyAffine, densify, exitDirection, invertAffine, mmPerPx, planFrame, quarterTurnAffine, quarterTurns, startPoints, turnPixels } from '../web/src/engine/preprocess.ts';
+import { applyAffine, densify, exitDirection, invertAffine, mmPerPx, planFrame, quarterTurnAffine, quarterTurns, startPoints } from '../web/src/engine/preprocess.ts';
+import { loadCore } from '../web/src/engine/node.ts';
 
 function spec(first: Vec2, second: Vec2, extra: Partial<HarnessSpec> = {}): HarnessSpec {
   return {
@@ -86,7 +87,8 @@ describe('Section 3.1 preprocessing', () => {
 });
 
 describe('quarter_turn_first', () => {
-  it('turns the photo so that the exit direction lies within ±45° of +x, and maps points like the pixels', () => {
+  it('turns the photo so that the exit direction lies within ±45° of +x, and maps points like the pixels', async () => {
+    const core = await loadCore();
     const base: HarnessSpec = { version: 1, connector: { first_corner: [10, 10] as Vec2, second_corner: [10, 60] as Vec2, width_mm: 10 }, cable_diameter_mm: 1, exit_side: 'right' as const, cables: [{ id: 'a', color_rgb: [1, 2, 3] as [number, number, number] }] };
     // first → second points down; exit side right of it is −x (left in the image): two turns.
     expect(quarterTurns(base)).toBe(2);
@@ -94,7 +96,7 @@ describe('quarter_turn_first', () => {
     const [w, h] = [5, 3];
     const rgb = new Uint8Array(w * h * 3).map((_, i) => i);
     for (const turns of [1, 2, 3]) {
-      const t = turnPixels(rgb, w, h, turns);
+      const t = { rgb: core.turn_quarters(rgb, w, h, turns), width: turns % 2 ? h : w };
       const m = quarterTurnAffine(turns, w, h);
       for (let y = 0; y < h; y++)
         for (let x = 0; x < w; x++) {

@@ -85,6 +85,12 @@ pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     crate::decode::rgb_to_rgba(rgb)
 }
 
+/// RGB turned clockwise by whole quarter turns (`decode::turn_quarters`).
+#[wasm_bindgen]
+pub fn turn_quarters(rgb: &[u8], width: u32, height: u32, turns: u8) -> Vec<u8> {
+    crate::decode::turn_quarters(rgb, width as usize, height as usize, turns)
+}
+
 /// RGBA back to RGB (a worker adopting a photo another one decoded).
 #[wasm_bindgen]
 pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {

@@ -160,6 +160,29 @@ fn decode_jpeg_checked(bytes: &[u8]) -> Result<(DynamicImage, Option<String>), S
     }
 }
 
+/// Interleaved RGB of a `width` × `height` photo turned clockwise by `turns` quarter turns: a
+/// pixel at (x, y) goes to (height − 1 − y, x) per turn (the driver's `quarter_turn_first`).
+pub fn turn_quarters(rgb: &[u8], width: usize, height: usize, turns: u8) -> Vec<u8> {
+    let turns = turns % 4;
+    if turns == 0 || rgb.len() != width * height * 3 {
+        return rgb.to_vec();
+    }
+    let w2 = if turns % 2 == 1 { height } else { width };
+    let mut out = vec![0u8; rgb.len()];
+    for y in 0..height {
+        for x in 0..width {
+            let (x2, y2) = match turns {
+                1 => (height - 1 - y, x),
+                2 => (width - 1 - x, height - 1 - y),
+                _ => (y, width - 1 - x),
+            };
+            let (i, j) = ((y * width + x) * 3, (y2 * w2 + x2) * 3);
+            out[j..j + 3].copy_from_slice(&rgb[i..i + 3]);
+        }
+    }
+    out
+}
+
 /// RGBA (a canvas `ImageData`) back to interleaved RGB, alpha dropped.
 pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
     rgba.chunks_exact(4).flat_map(|px| [px[0], px[1], px[2]]).collect()

@@ -8,11 +8,13 @@ import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame, type OpenCv } from './cvops.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
-import { applyAffine, composeAffine, densify, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quarterTurnAffine, quarterTurns, startPoints, turnPixels, type FramePlan } from './preprocess.ts';
+import { applyAffine, composeAffine, densify, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quarterTurnAffine, quarterTurns, startPoints, type FramePlan } from './preprocess.ts';
 
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
+  /** RGB turned clockwise by whole quarter turns (`decode::turn_quarters`). */
+  turn_quarters(rgb: Uint8Array, width: number, height: number, turns: number): Uint8Array;
   /** Options (JSON) with the named changes (JSON list) switched off (`requests::pipeline_without`). */
   pipeline_without(options: string, names: string): string;
   /** Options (JSON) as one switch per change, JSON (`options::refinement_flags`). */
@@ -261,8 +263,9 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
 
   const tPre = performance.now();
-  const turned = turnPixels(photo.rgb, photo.width, photo.height, turns);
-  const frame = prepareFrame(deps.cv, turned.rgb, turned.width, turned.height, turnedPlan, options.canny ?? DEFAULT_CANNY);
+  const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
+  const turnedRgb = turns ? deps.core.turn_quarters(photo.rgb, photo.width, photo.height, turns) : photo.rgb;
+  const frame = prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 
   // Invariance (our rule `one_harness_one_result`): the engine sees the harness in one

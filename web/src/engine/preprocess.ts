@@ -135,23 +135,6 @@ export function quarterTurnAffine(turns: number, width: number, height: number):
   return m;
 }
 
-/** The photo turned clockwise by `turns` quarter turns (interleaved RGB). */
-export function turnPixels(rgb: Uint8Array, width: number, height: number, turns: number): { rgb: Uint8Array; width: number; height: number } {
-  if (turns === 0) return { rgb, width, height };
-  const [w2, h2] = turns % 2 ? [height, width] : [width, height];
-  const out = new Uint8Array(rgb.length);
-  for (let y = 0; y < height; y++)
-    for (let x = 0; x < width; x++) {
-      const [x2, y2] = turns === 1 ? [height - 1 - y, x] : turns === 2 ? [width - 1 - x, height - 1 - y] : [y, width - 1 - x];
-      const i = (y * width + x) * 3;
-      const j = (y2 * w2 + x2) * 3;
-      out[j] = rgb[i]!;
-      out[j + 1] = rgb[i + 1]!;
-      out[j + 2] = rgb[i + 2]!;
-    }
-  return { rgb: out, width: w2, height: h2 };
-}
-
 /** The spec's points moved by the affine `m` (a rotation: the exit side keeps its meaning). */
 export function moveSpecPoints(spec: HarnessSpec, m: FramePlan['toWorking']): HarnessSpec {
   const to = (p: Vec2) => applyAffine(m, p);
