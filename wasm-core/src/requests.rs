@@ -58,6 +58,18 @@ pub fn parse_cable_request(json: &str) -> Result<CableRequest, String> {
     if c.avoid.iter().flatten().flatten().any(|v| !v.is_finite()) {
         return Err(format!("cable {}: curves to avoid must be finite", c.id));
     }
+    if c.via.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(format!("cable {}: via points must be finite", c.id));
+    }
+    // The harness model follows a cable away from the connector (+x): each via point must lie
+    // beyond the one before it.
+    let mut x = c.start[0];
+    for (k, v) in c.via.iter().enumerate() {
+        if v[0] <= x {
+            return Err(format!("cable {}: via point {k} is not farther from the connector than the point before it", c.id));
+        }
+        x = v[0];
+    }
     Ok(c)
 }
 
@@ -70,6 +82,9 @@ pub fn check_request_on_frame(c: &CableRequest, frame: &Frame) -> Result<(), Str
     let (w, h) = (frame.width as f64, frame.height as f64);
     if !(x >= -1.0 && y >= -1.0 && x <= w && y <= h) {
         return Err(format!("cable {}: start ({x}, {y}) is off the {w}×{h} working frame", c.id));
+    }
+    if let Some(v) = c.via.iter().find(|v| !(v[0] >= -1.0 && v[1] >= -1.0 && v[0] <= w && v[1] <= h)) {
+        return Err(format!("cable {}: via point ({}, {}) is off the {w}×{h} working frame", c.id, v[0], v[1]));
     }
     Ok(())
 }

@@ -4,13 +4,13 @@
 use crate::centring;
 use crate::critique::{self, Algorithm, Critic, Observation, Problem};
 use crate::fitting::{self, fit_cross_validated, Polynomial};
-use crate::geometry::{segment_dist2, Point, SegmentIndex};
+use crate::geometry::{polyline_length, segment_dist2, Point, SegmentIndex};
 use crate::joining::MergedLine;
 use crate::mask::Mask;
 use crate::options::*;
 use crate::params::Params;
 use crate::propagation::backward::{choose_line_with, merged_lines, BwpConfig, ChoiceRules, StartAwareChoice};
-use crate::propagation::forward::{locate_start, propagate, PropagationConfig, Window};
+use crate::propagation::forward::{locate_start, propagate, propagate_after, PropagationConfig, Window};
 use crate::segmentation::{
     background_palette, color_evidence, dilation_radius, same_color, segment_with, ColorEvidence, Frame, Rivals,
 };
@@ -24,12 +24,14 @@ mod harness;
 mod output;
 mod second_opinions;
 mod shared;
+mod via;
 pub use attempt::*;
 pub use cache::*;
 pub use harness::*;
 use output::*;
 use second_opinions::*;
 pub use shared::*;
+pub use via::*;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -73,6 +75,9 @@ pub struct CableRequest {
     /// cable's estimate must not follow.
     #[serde(default)]
     pub avoid: Vec<Vec<[f64; 2]>>,
+    /// `via_px` (contract), working frame: points the curve must pass through, in increasing x.
+    #[serde(default)]
+    pub via: Vec<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -177,7 +182,8 @@ pub fn estimate_cable_observed(
     cache: &mut Cache,
     on_iteration: &mut dyn FnMut(&IterationRecord),
 ) -> CableEstimate {
-    let mut e = estimate_with_support_check(frame, cable, s, cache, on_iteration);
+    let e = estimate_with_support_check(frame, cable, s, cache, on_iteration);
+    let mut e = through_via_points(e, frame, cable, s, cache);
     e.unsupported_share = unsupported(&e, frame, cable, s, cache).map(|v| (v * 1000.0).round() / 1000.0);
     e
 }

@@ -7,7 +7,7 @@ fn attempt(skeleton: Vec<Point>, fit: Polynomial, x_from: f64) -> Attempt {
 }
 
 fn request(start: [f64; 2]) -> CableRequest {
-    CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1, avoid: vec![] }
+    CableRequest { id: "c1".into(), color: [0, 0, 0], start, length_px: None, seed: 1, avoid: vec![], via: vec![] }
 }
 
 #[test]
@@ -158,7 +158,7 @@ fn the_verdict_keeps_ok_for_supported_curves_of_their_own() {
     let frame =
         Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
     let cable = |id: &str, color: [u8; 3], y: f64, share: f64| HarnessCable {
-        request: CableRequest { id: id.into(), color, start: [0.0, y], length_px: None, seed: 1, avoid: vec![] },
+        request: CableRequest { id: id.into(), color, start: [0.0, y], length_px: None, seed: 1, avoid: vec![], via: vec![] },
         estimate: Some(CableEstimate {
             id: id.into(),
             status: Status::Ok,

@@ -316,10 +316,20 @@ fn travel_direction(points: &[Point], dir: f64, smoothed: bool) -> (f64, f64) {
 
 /// Runs FWP from `start` (already a segmented pixel) on `mask`.
 pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagation {
+    propagate_after(mask, &[start], cfg)
+}
+
+/// The propagation continuing a curve whose last points are `prior` (in the direction of
+/// travel; the last is where it goes on from). With two or more, the first step follows their
+/// direction instead of searching a double window (ours, for `via_px`: a clicked point has
+/// the curve before it). The result starts at the last prior point.
+pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) -> Propagation {
+    let start = *prior.last().expect("a point to start from");
+    let kept = prior.len();
     let dir = cfg.direction.signum() as i64;
     let depth = cfg.depth.round().max(2.0) as i64;
     let hh = cfg.half_height.round().max(1.0) as i64;
-    let mut out = Propagation { points: vec![start], invented: vec![false], ..Default::default() };
+    let mut out = Propagation { points: prior.to_vec(), invented: vec![false; kept], ..Default::default() };
     let mut captured: Vec<u32> = Vec::new();
     let mut run = 0u32;
     let mut arc = 0.0;
@@ -470,11 +480,13 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
     let last = *out.points.last().expect("start point");
     let reached_end =
         cfg.x_stop_is_border && out.stop == Some(StopReason::ImageEnd) && cfg.direction * (cfg.x_stop - last.x) < 1.0;
-    while !reached_end && out.points.len() > 1 && *out.invented.last().expect("non-empty") {
+    while !reached_end && out.points.len() > kept && *out.invented.last().expect("non-empty") {
         out.points.pop();
         out.invented.pop();
         out.windows.pop();
     }
+    out.points.drain(..kept - 1);
+    out.invented.drain(..kept - 1);
     out.captured = captured;
     let reached = cfg.direction * (out.points.last().expect("start").x - start.x);
     let analysed = cfg.direction * (cfg.x_stop - start.x);

@@ -22,6 +22,9 @@ export interface CableSpec {
   start_px?: Vec2;
   /** Distance of the start from first_corner along the connector edge, mm. */
   offset_mm?: number;
+  /** Points the cable passes through, in the order it passes them from its start (an
+   *  operator's correction); the estimate goes through each within D/2. */
+  via_px?: Vec2[];
 }
 
 export interface HarnessSpec {
@@ -46,6 +49,8 @@ export interface CableResult {
   polyline: Vec2[];
   iterations: number;
   problems: string[];
+  /** The engine's probability, 0–1, that the cable is correct by the contract's scoring. */
+  confidence?: number;
   // Additions (allowed by the contract):
   label?: string;
   /** Why the cable failed, when it did. */

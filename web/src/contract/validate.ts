@@ -15,6 +15,10 @@ export class ContractError extends Error {
 
 type Obj = Record<string, unknown>;
 
+/** More via points than this is not a correction but a tracing (and a way to make one request
+ *  arbitrarily slow): each point costs two propagations. */
+export const MAX_VIA_POINTS = 64;
+
 function isObj(x: unknown): x is Obj {
   return typeof x === 'object' && x !== null && !Array.isArray(x);
 }
@@ -65,6 +69,11 @@ function cable(x: unknown, i: number): CableSpec {
   if (x.length_mm !== undefined) out.length_mm = num(x.length_mm, `${f}.length_mm`, { positive: true });
   if (x.start_px !== undefined) out.start_px = vec2(x.start_px, `${f}.start_px`);
   if (x.offset_mm !== undefined) out.offset_mm = num(x.offset_mm, `${f}.offset_mm`, { min: 0 });
+  if (x.via_px !== undefined) {
+    if (!Array.isArray(x.via_px)) throw new ContractError(`${f}.via_px`, `must be a list of [x, y], got ${describe(x.via_px)}`);
+    if (x.via_px.length > MAX_VIA_POINTS) throw new ContractError(`${f}.via_px`, `lists ${x.via_px.length} points, more than the ${MAX_VIA_POINTS} a cable may have`);
+    out.via_px = x.via_px.map((p, k) => vec2(p, `${f}.via_px[${k}]`));
+  }
   return out;
 }
 
@@ -118,6 +127,9 @@ export function checkSpecAgainstImage(spec: HarnessSpec, width: number, height: 
   if (!inside(spec.connector.second_corner)) throw new ContractError('connector.second_corner', where(spec.connector.second_corner));
   spec.cables.forEach((c, i) => {
     if (c.start_px && !inside(c.start_px)) throw new ContractError(`cables[${i}].start_px`, where(c.start_px));
+    c.via_px?.forEach((p, k) => {
+      if (!inside(p)) throw new ContractError(`cables[${i}].via_px[${k}]`, where(p));
+    });
   });
 }
 
@@ -147,6 +159,7 @@ export function validateResult(x: unknown): ResultFile {
   x.cables.forEach((c, i) => {
     if (!isObj(c)) throw new ContractError(`cables[${i}]`, 'must be an object');
     str(c.id, `cables[${i}].id`);
+    if (c.confidence !== undefined) num(c.confidence, `cables[${i}].confidence`, { min: 0, max: 1 });
     if (c.status !== 'ok' && c.status !== 'uncertain' && c.status !== 'failed')
       throw new ContractError(`cables[${i}].status`, `must be ok, uncertain or failed, got ${describe(c.status)}`);
     const pl = polyline(c.polyline, `cables[${i}].polyline`);

@@ -172,6 +172,24 @@ export function checkPlan(spec: HarnessSpec, plan: FramePlan, width: number, tar
     throw new ContractError('exit_side', `the cables would leave the connector towards the ${plan.size[0] - plan.xConnector < 1 ? 'outside' : 'edge'} of the ${width}-px-wide photo, with no room to follow them; flip exit_side (or swap the corners)`);
 }
 
+/** A harness cable is followed away from the connector, so each of its `via_px` points must lie
+ *  farther from the connector edge than the one before (and than the start). */
+function checkViaOrder(spec: HarnessSpec, starts: Map<string, Vec2>, via: Map<string, Vec2[]>): void {
+  spec.cables.forEach((c, i) => {
+    let before = starts.get(c.id)![0];
+    via.get(c.id)?.forEach((p, k) => {
+      if (!(p[0] > before))
+        throw new ContractError(
+          `cables[${i}].via_px[${k}]`,
+          k === 0
+            ? 'is no farther from the connector than the cable\'s start: a via point lies on the cable beyond its start'
+            : `is no farther from the connector than via_px[${k - 1}]: list the points in the order the cable passes them from its start`,
+        );
+      before = p[0];
+    });
+  });
+}
+
 export interface IterationDebug {
   mask_runs: [number, number][];
   windows: [number, number, number, number][];
@@ -212,6 +230,8 @@ interface CableRequest {
   start: Vec2;
   length_px: number | null;
   seed: number;
+  /** `via_px` in the working frame, quantised like the starts. */
+  via: Vec2[];
 }
 
 /** What `CoreEngine.finish_harness` returns. */
@@ -280,6 +300,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     const [pa, pb] = [workingStarts.get(a.id)!, workingStarts.get(b.id)!];
     return pb[1] - pa[1] || pa[0] - pb[0];
   };
+  const workingVia = new Map(targets.map((c) => [c.id, (c.via_px ?? []).map((p) => applyAffine(plan.toWorking, p).map(quantise) as Vec2)]));
+  checkViaOrder(spec, workingStarts, workingVia);
   const harness = [...spec.cables].sort(byStart);
   const ordered = [...targets].sort(byStart);
   const settings = {
@@ -312,6 +334,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
         start: workingStarts.get(c.id)!,
         length_px: c.length_mm !== undefined ? c.length_mm * plan.pxPerMm : null,
         seed: k + 1,
+        via: workingVia.get(c.id)!,
       };
       const tc = performance.now();
       try {

@@ -178,3 +178,20 @@ export function densify(points: Vec2[], maxStep: number): Vec2[] {
   }
   return out;
 }
+
+/** Distance of `p` from the connector edge towards the exit side, original pixels: how far
+ *  along a harness cable's travel the point lies. */
+export function distanceFromConnector(spec: HarnessSpec, p: Vec2): number {
+  const [nx, ny] = exitDirection(spec);
+  const a = spec.connector.first_corner;
+  return (p[0] - a[0]) * nx + (p[1] - a[1]) * ny;
+}
+
+/** `via` with `p` inserted where the cable passes it (by distance from the connector, the
+ *  order `via_px` lists them in); a point within `minGap` px of one already there replaces it. */
+export function insertViaPoint(spec: HarnessSpec, via: Vec2[], p: Vec2, minGap = 0): Vec2[] {
+  const at = distanceFromConnector(spec, p);
+  const kept = via.filter((q) => Math.abs(distanceFromConnector(spec, q) - at) > minGap);
+  const i = kept.findIndex((q) => distanceFromConnector(spec, q) > at);
+  return i < 0 ? [...kept, p] : [...kept.slice(0, i), p, ...kept.slice(i)];
+}
