@@ -8,6 +8,7 @@ import { parseArgs } from 'node:util';
 import { BEST_PIPELINE, PAPER_PIPELINE, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { estimateAndScore, loadScene } from './run-set.ts';
+import { reliabilityLines, type Judged } from './reliability.ts';
 import { benchmarkSet } from './set.ts';
 
 const { values } = parseArgs({
@@ -25,6 +26,9 @@ const count = (key: string, correct: boolean) => {
   const t = tally.get(key) ?? [0, 0];
   tally.set(key, [t[0] + (correct ? 1 : 0), t[1] + 1]);
 };
+const judged: Judged[] = [];
+let okCables = 0;
+let okRight = 0;
 for (const s of benchmarkSet(perGroup, first, set)) {
   const sc = await loadScene(deps, join(outDir, 'scenes'), s);
   const { result, score } = estimateAndScore(deps, sc, { algorithm, critique: true, pxPerD: 4, pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE });
@@ -45,7 +49,16 @@ for (const s of benchmarkSet(perGroup, first, set)) {
       `ends ${result.cables.find((c) => c.id === k.id)?.status ?? 'failed'}`,
     ];
     for (const key of keys) count(key, k.correct);
+    const r = result.cables.find((c) => c.id === k.id);
+    judged.push({ confidence: r?.confidence ?? 0, correct: k.correct });
+    if (r?.status === 'ok') {
+      okCables++;
+      okRight += k.correct ? 1 : 0;
+    }
   }
 }
 console.log(`${set} scenes ${first}–${first + perGroup - 1} of each group, ${values.paper ? 'paper' : 'default'} ${algorithm.toUpperCase()}-C, 4 px/D: cables strictly correct`);
 for (const [key, [ok, all]] of [...tally].sort(([a], [b]) => a.localeCompare(b))) console.log(`${key.padEnd(40)}${`${ok}/${all}`.padStart(11)}  ${((100 * ok) / all).toFixed(1).padStart(5)} %`);
+console.log(`\nthe verdict: ${okCables} of ${judged.length} cables ok (${((100 * okCables) / judged.length).toFixed(1)} %), right ${((100 * okRight) / Math.max(1, okCables)).toFixed(1)} % of the time`);
+console.log('confidence calibration:');
+for (const l of reliabilityLines(judged)) console.log(l);

@@ -14,6 +14,7 @@ import { loadCore } from '../../web/src/engine/node.ts';
 import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
 import { writeScene } from '../../web/src/cli/synth.ts';
+import { distanceTo, operatorClick } from '../helpers/operator.ts';
 
 /** Polls for UI states: generous, since the other suites load both cores while these run. */
 const WAIT = { timeout: 30_000, interval: 100 };
@@ -138,6 +139,45 @@ describe('browser app', () => {
     expect(await page.getByTestId('cable-shared').count()).toBe(paper.cables.filter((c) => c.shares_curve_with).length);
     await page.getByTestId('cable-row').nth(flagged).click({ position: { x: 5, y: 5 } });
     await expect.poll(() => page.getByTestId('details').textContent(), WAIT).toContain(`runs on the curve of ${paper.cables[flagged]!.shares_curve_with![0]!.id}`);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('fix a cable with a click: the wrong cable goes through the point, the point is in the saved spec, the others stay', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    // The paper's method gets one of the demo's two black cables wrong (they share a curve).
+    await page.locator('summary', { hasText: 'Advanced' }).click();
+    await page.getByTestId('paper').check();
+    await page.getByTestId('run').click();
+    await expect.poll(() => page.getByTestId('progress-text').textContent(), { timeout: 90_000, interval: 200 }).toMatch(/the paper's method\)$/);
+    const before = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    const truth = JSON.parse(readFileSync('public/samples/demo.truth.json', 'utf8')) as TruthFile;
+    const dPx = before.frame!.px_per_d / Math.hypot(before.frame!.matrix[0], before.frame!.matrix[1]);
+    const wrong = before.cables.find((c) => operatorClick(truth.cables.find((t) => t.id === c.id)!.polyline, c.polyline, dPx) !== null)!;
+    expect(wrong, 'a cable the paper gets wrong').toBeDefined();
+    const at = operatorClick(truth.cables.find((t) => t.id === wrong.id)!.polyline, wrong.polyline, dPx)!;
+    await page.getByTestId('cable-row').nth(before.cables.indexOf(wrong)).click({ position: { x: 5, y: 5 } });
+    await page.getByTestId('via-mode').click();
+    const [x, y] = await screenOf(page, [Math.floor(at[0]), Math.floor(at[1])]);
+    await page.mouse.click(x, y);
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain(`${wrong.id}: estimated again through`);
+    await expect.poll(async () => JSON.stringify((JSON.parse(await downloadText(page, 'export-json')) as ResultFile).cables.find((c) => c.id === wrong.id)!.polyline) !== JSON.stringify(wrong.polyline), WAIT).toBe(true);
+    const after = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    const spec = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    const via = spec.cables.find((c) => c.id === wrong.id)!.via_px!;
+    expect(via).toHaveLength(1);
+    expect(Math.hypot(via[0]![0] - at[0], via[0]![1] - at[1])).toBeLessThan(1.5);
+    expect(distanceTo(after.cables.find((c) => c.id === wrong.id)!.polyline, via[0]!)).toBeLessThanOrEqual(dPx / 2);
+    for (const c of after.cables.filter((c) => c.id !== wrong.id)) expect(c.polyline, `${c.id} unchanged`).toEqual(before.cables.find((b) => b.id === c.id)!.polyline);
+    await page.screenshot({ path: `${SHOTS}/via-fixed.png` });
+    // Undo takes the point back out of the spec.
+    await page.keyboard.press('Escape');
+    await page.getByTestId('undo').click();
+    const undone = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    expect(undone.cables.find((c) => c.id === wrong.id)!.via_px).toBeUndefined();
     expect(errors).toEqual([]);
     await context.close();
   });

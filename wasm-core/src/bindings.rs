@@ -1,7 +1,7 @@
 //! The wasm-bindgen surface: plain arrays and JSON strings in, JSON strings out.
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
-use crate::pipeline::{estimate_cable_observed, harness_pass, Cache, EngineSettings, HarnessCable};
+use crate::pipeline::{estimate_cable_observed, harness_pass, Cache, EngineSettings, HarnessCable, EVIDENCE_NAMES};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -173,7 +173,18 @@ impl Engine {
             .filter(|c| pass.estimated_again.contains(&c.request.id) || pass.demoted.contains(&c.request.id))
             .filter_map(|c| Some((c.request.id.clone(), serde_json::to_value(c.estimate.as_ref()?).ok()?)))
             .collect();
-        let out = serde_json::json!({ "estimated_again": pass.estimated_again, "estimates": estimates, "shared": pass.shared });
+        let confidence: serde_json::Map<String, serde_json::Value> = pass
+            .confidence
+            .iter()
+            .map(|(id, p, ev)| (id.clone(), serde_json::json!({ "value": p, "evidence": ev.as_array() })))
+            .collect();
+        let out = serde_json::json!({
+            "estimated_again": pass.estimated_again,
+            "estimates": estimates,
+            "shared": pass.shared,
+            "confidence": confidence,
+            "evidence_names": EVIDENCE_NAMES,
+        });
         serde_json::to_string(&out).map_err(err)
     }
 }

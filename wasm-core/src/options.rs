@@ -392,7 +392,8 @@ pub const SHARED_SHARE: f64 = 0.5;
 pub struct VerdictOptions {
     /// A cable the critique accepts is `ok` only when its curve also runs on its own mask
     /// (at most `SUPPORT_CHECK_SHARE` of it off, the support check's limit, not tuned) and
-    /// does not share a stretch with another cable of its colour; else `uncertain`.
+    /// does not share a stretch with another cable of its colour, and its `confidence` is at
+    /// least `pipeline::OK_CONFIDENCE`; else `uncertain`.
     pub supported_ok: bool,
 }
 

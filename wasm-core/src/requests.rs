@@ -66,7 +66,10 @@ pub fn parse_cable_request(json: &str) -> Result<CableRequest, String> {
     let mut x = c.start[0];
     for (k, v) in c.via.iter().enumerate() {
         if v[0] <= x {
-            return Err(format!("cable {}: via point {k} is not farther from the connector than the point before it", c.id));
+            return Err(format!(
+                "cable {}: via point {k} is not farther from the connector than the point before it",
+                c.id
+            ));
         }
         x = v[0];
     }

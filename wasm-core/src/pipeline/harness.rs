@@ -34,6 +34,8 @@ pub struct HarnessPass {
     /// Cables the critique accepted that the verdict (`supported_ok`) reports uncertain.
     pub demoted: Vec<String>,
     pub shared: Vec<(String, Vec<SharedStretch>)>,
+    /// Each estimated cable's `confidence` and the evidence it was computed from.
+    pub confidence: Vec<(String, f64, Evidence)>,
 }
 
 fn points(e: &CableEstimate) -> Vec<Point> {
@@ -115,11 +117,17 @@ pub fn harness_pass(
             shared[j].push(SharedStretch { id: cables[i].request.id.clone(), length_d });
         }
     }
+    for (c, stretches) in cables.iter().zip(&shared) {
+        let Some(e) = c.estimate.as_ref() else { continue };
+        let evidence = Evidence::of(e, &c.request, frame, s, !stretches.is_empty());
+        pass.confidence.push((c.request.id.clone(), confidence(e, &evidence), evidence));
+    }
     if s.pipeline.verdict.supported_ok {
         for (c, stretches) in cables.iter_mut().zip(&shared) {
             let Some(e) = c.estimate.as_mut() else { continue };
             let off_mask = e.unsupported_share.is_some_and(|u| u > SUPPORT_CHECK_SHARE);
-            if e.status == Status::Ok && (off_mask || !stretches.is_empty()) {
+            let unsure = pass.confidence.iter().any(|(id, p, _)| *id == c.request.id && *p < OK_CONFIDENCE);
+            if e.status == Status::Ok && (off_mask || !stretches.is_empty() || unsure) {
                 e.status = Status::Uncertain;
                 pass.demoted.push(c.request.id.clone());
             }

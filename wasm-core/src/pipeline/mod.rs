@@ -20,6 +20,7 @@ use std::rc::Rc;
 
 mod attempt;
 mod cache;
+mod confidence;
 mod harness;
 mod output;
 mod second_opinions;
@@ -27,6 +28,7 @@ mod shared;
 mod via;
 pub use attempt::*;
 pub use cache::*;
+pub use confidence::*;
 pub use harness::*;
 use output::*;
 use second_opinions::*;

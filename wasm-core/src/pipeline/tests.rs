@@ -150,50 +150,86 @@ fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
     assert!(run(false).success, "without bwp_reach the start alone decides");
 }
 
+/// An accepted estimate along y over x in [0, 50) with the given line likelihood.
+fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> CableEstimate {
+    CableEstimate {
+        id: id.into(),
+        status: Status::Ok,
+        polyline: (0..50).map(|x| [x as f64, y]).collect(),
+        skeleton: (0..13).map(|i| [i as f64 * 4.0, y]).collect(),
+        model: None,
+        iterations: vec![IterationRecord {
+            params: Params::initial(4.0),
+            success: true,
+            init_ok: true,
+            mp: 0,
+            mpc: 0,
+            captured: 100,
+            segmented: 100,
+            line_likelihood,
+            start_error: Some(0.5),
+            problem: None,
+            action: None,
+            reverted: false,
+            debug: None,
+        }],
+        chosen_iteration: Some(0),
+        problems: vec![],
+        algorithm: Algorithm::Bwp,
+        unsupported_share: Some(share),
+    }
+}
+
 #[test]
-fn the_verdict_keeps_ok_for_supported_curves_of_their_own() {
-    // Four accepted cables: two red ones on one line, a blue one whose curve is 40 % off its
-    // mask, and a blue one on its own, well supported.
-    let (w, h) = (60, 30);
+fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
+    // Five accepted cables: two red ones on one line, a blue one whose curve is 40 % off its
+    // mask, a blue one on its own, well supported, and a green one with a poor line likelihood.
+    let (w, h) = (60, 40);
     let frame =
         Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
-    let cable = |id: &str, color: [u8; 3], y: f64, share: f64| HarnessCable {
-        request: CableRequest { id: id.into(), color, start: [0.0, y], length_px: None, seed: 1, avoid: vec![], via: vec![] },
-        estimate: Some(CableEstimate {
+    let cable = |id: &str, color: [u8; 3], y: f64, share: f64, lkh: f64| HarnessCable {
+        request: CableRequest {
             id: id.into(),
-            status: Status::Ok,
-            polyline: (0..50).map(|x| [x as f64, y]).collect(),
-            skeleton: vec![],
-            model: None,
-            iterations: vec![],
-            chosen_iteration: None,
-            problems: vec![],
-            algorithm: Algorithm::Fwp,
-            unsupported_share: Some(share),
-        }),
+            color,
+            start: [0.0, y],
+            length_px: None,
+            seed: 1,
+            avoid: vec![],
+            via: vec![],
+        },
+        estimate: Some(accepted_estimate(id, y, share, lkh)),
     };
-    let status = |supported_ok: bool| {
+    let run = |supported_ok: bool| {
         let settings = EngineSettings {
             px_per_d: 4.0,
             px_per_mm: 4.0,
-            algorithm: Algorithm::Fwp,
+            algorithm: Algorithm::Bwp,
             critique: true,
-            all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200]],
+            all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200], [0, 200, 0]],
             all_starts: vec![],
             debug: false,
             initial: None,
             pipeline: PipelineOptions { verdict: VerdictOptions { supported_ok }, ..PipelineOptions::best() },
         };
         let mut cables = vec![
-            cable("r1", [200, 0, 0], 5.0, 0.0),
-            cable("r2", [200, 0, 0], 5.5, 0.0),
-            cable("b1", [0, 0, 200], 15.0, 0.4),
-            cable("b2", [0, 0, 200], 25.0, 0.1),
+            cable("r1", [200, 0, 0], 5.0, 0.0, 0.95),
+            cable("r2", [200, 0, 0], 5.5, 0.0, 0.95),
+            cable("b1", [0, 0, 200], 15.0, 0.4, 0.95),
+            cable("b2", [0, 0, 200], 25.0, 0.1, 0.95),
+            cable("g1", [0, 200, 0], 35.0, 0.0, 0.3),
         ];
-        harness_pass(&frame, &settings, &mut Cache::default(), &mut cables, 4.0);
-        cables.iter().map(|c| c.estimate.as_ref().unwrap().status).collect::<Vec<_>>()
+        let pass = harness_pass(&frame, &settings, &mut Cache::default(), &mut cables, 4.0);
+        let statuses = cables.iter().map(|c| c.estimate.as_ref().unwrap().status).collect::<Vec<_>>();
+        let confidence = pass.confidence.iter().map(|(_, p, _)| *p).collect::<Vec<_>>();
+        (statuses, confidence)
     };
     use Status::*;
-    assert_eq!(status(true), vec![Uncertain, Uncertain, Uncertain, Ok]);
-    assert_eq!(status(false), vec![Ok, Ok, Ok, Ok], "the paper's verdict: ok when the critique accepts");
+    let (statuses, p) = run(true);
+    assert_eq!(statuses, vec![Uncertain, Uncertain, Uncertain, Ok, Uncertain]);
+    assert!(p[3] >= OK_CONFIDENCE, "the supported cable of its own is confident: {p:?}");
+    assert!(p[0] < p[3] && p[2] < p[3] && p[4] < p[3], "sharing, off the mask and a poor line cost confidence: {p:?}");
+    assert!(p.iter().all(|v| (0.0..=1.0).contains(v)));
+    let (paper, same) = run(false);
+    assert_eq!(paper, vec![Ok; 5], "the paper's verdict: ok when the critique accepts");
+    assert_eq!(same, p, "the confidence does not depend on the verdict");
 }

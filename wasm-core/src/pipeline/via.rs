@@ -100,7 +100,13 @@ fn interpolate(pts: &[Point], x: f64) -> Option<f64> {
 /// points themselves when they are too few to fit), then shifted so that it starts at `y0` and
 /// ends at `y1` (None leaves that end where the curve puts it); with no points at all, the
 /// straight segment between the two ends.
-fn bent_piece(points: &[Point], (x0, y0): (f64, Option<f64>), (x1, y1): (f64, Option<f64>), step: f64, seed: u64) -> Vec<Point> {
+fn bent_piece(
+    points: &[Point],
+    (x0, y0): (f64, Option<f64>),
+    (x1, y1): (f64, Option<f64>),
+    step: f64,
+    seed: u64,
+) -> Vec<Point> {
     let mut inside: Vec<Point> = points.iter().copied().filter(|q| q.x >= x0 - 1e-9 && q.x <= x1 + 1e-9).collect();
     inside.sort_by(|a, b| a.x.total_cmp(&b.x));
     let fit = fit_cross_validated(&inside, seed);

@@ -4,7 +4,7 @@
 
 import type { CableSpec, HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
 import { ContractError, validateHarnessSpec } from '../contract/validate.ts';
-import { startPoints } from '../engine/preprocess.ts';
+import { insertViaPoint, mmPerPx, startPoints } from '../engine/preprocess.ts';
 
 export interface CableDraft {
   id: string;
@@ -16,6 +16,8 @@ export interface CableDraft {
   /** Kept from a loaded spec and written back unchanged. */
   offset_mm: number | null;
   excluded: boolean;
+  /** Points the operator says the cable passes through (contract: via_px), in its order. */
+  via_px: Vec2[];
 }
 
 export interface Annotation {
@@ -72,7 +74,7 @@ export const addCable =
     const ids = new Set(a.cables.map((c) => c.id));
     let n = a.cables.length + 1;
     while (ids.has(`c${n}`)) n++;
-    const cable: CableDraft = { id: `c${n}`, label: label ?? `cable ${n}`, color_rgb: color, length_mm: null, start_px: null, offset_mm: null, excluded: false };
+    const cable: CableDraft = { id: `c${n}`, label: label ?? `cable ${n}`, color_rgb: color, length_mm: null, start_px: null, offset_mm: null, excluded: false, via_px: [] };
     return { ...a, cables: [...a.cables, cable] };
   };
 
@@ -100,6 +102,19 @@ export const overrideStart = (id: string, p: Vec2): Edit => updateCable(id, { st
 
 export const resetStart = (id: string): Edit => updateCable(id, { start_px: null, offset_mm: null });
 
+/** A click on a wrong cable's path: the point joins its `via_px` where the cable passes it (by
+ *  distance from the connector); a click within one diameter of one already there replaces it. */
+export const addViaPoint =
+  (id: string, p: Vec2): Edit =>
+  (a) => {
+    if (!a.first_corner || !a.second_corner) return a;
+    const spec = toSpecLoose(a);
+    const dPx = a.cable_diameter_mm / mmPerPx(spec);
+    return updateCable(id, { via_px: insertViaPoint(spec, a.cables.find((c) => c.id === id)?.via_px ?? [], p, dPx) })(a);
+  };
+
+export const clearViaPoints = (id: string): Edit => updateCable(id, { via_px: [] });
+
 // ---- spec conversion ---------------------------------------------------------------
 
 /** What is still missing before the annotation is a spec the engine accepts, in the UI's words. */
@@ -122,6 +137,7 @@ export function toSpec(a: Annotation): HarnessSpec {
     color_rgb: c.color_rgb,
     ...(c.length_mm !== null ? { length_mm: c.length_mm } : {}),
     ...(c.start_px ? { start_px: c.start_px } : c.offset_mm !== null ? { offset_mm: c.offset_mm } : {}),
+    ...(c.via_px.length ? { via_px: c.via_px } : {}),
   }));
   const excluded = a.cables.filter((c) => c.excluded).map((c) => c.id);
   const spec: HarnessSpec = {
@@ -134,6 +150,11 @@ export function toSpec(a: Annotation): HarnessSpec {
     ...(a.exit_side === 'left' ? { exit_side: 'left' as const } : {}),
   };
   return validateHarnessSpec(spec);
+}
+
+/** An annotation kept by an earlier version of the app, with the fields added since filled in. */
+export function restoredAnnotation(a: Annotation): Annotation {
+  return { ...a, cables: a.cables.map((c) => ({ ...c, via_px: Array.isArray(c.via_px) ? c.via_px : [] })) };
 }
 
 /** The annotation for a loaded spec (already validated). */
@@ -154,6 +175,7 @@ export function fromSpec(spec: HarnessSpec): Annotation {
       start_px: c.start_px ?? null,
       offset_mm: c.offset_mm ?? null,
       excluded: excluded.has(c.id),
+      via_px: c.via_px ?? [],
     })),
   };
 }

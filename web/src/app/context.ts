@@ -18,7 +18,8 @@ export interface PhotoState extends DecodedPhoto {
   bitmap: ImageBitmap;
 }
 
-export type Mode = 'idle' | 'corners' | 'pick';
+/** `via`: a click adds a point the selected cable passes through (`via_px`). */
+export type Mode = 'idle' | 'corners' | 'pick' | 'via';
 
 export interface AppState {
   photo: PhotoState | null;

@@ -178,6 +178,21 @@ function drawAnnotation(ctx: CanvasRenderingContext2D, view: Viewport, scene: Sc
     ctx.stroke();
   });
   for (const c of a.cables) {
+    // The operator's via points: small diamonds in the cable's colour.
+    for (const v of c.via_px ?? []) {
+      const [x, y] = imageToScreen(view, v);
+      ctx.beginPath();
+      ctx.moveTo(x, y - HANDLE);
+      ctx.lineTo(x + HANDLE, y);
+      ctx.lineTo(x, y + HANDLE);
+      ctx.lineTo(x - HANDLE, y);
+      ctx.closePath();
+      ctx.fillStyle = css(c.color_rgb);
+      ctx.fill();
+      ctx.strokeStyle = '#ff0';
+      ctx.lineWidth = scene.selected === c.id ? 2.5 : 1.5;
+      ctx.stroke();
+    }
     const p = scene.starts.get(c.id);
     if (!p) continue;
     const [x, y] = imageToScreen(view, p);

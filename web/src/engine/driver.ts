@@ -207,6 +207,8 @@ export interface EstimateOutput {
   result: ResultFile;
   /** Only with `debug`: everything in working-frame pixels; `plan.toWorking` maps original → working. */
   debug?: { plan: FramePlan; cables: CableDebug[]; edges: Uint8Array };
+  /** What each cable's `confidence` was computed from (`pipeline::confidence`), for calibration. */
+  evidence: { names: string[]; cables: Record<string, number[]> };
 }
 
 interface CoreEstimate {
@@ -240,6 +242,9 @@ interface HarnessPass {
   estimated_again: string[];
   estimates: Record<string, CoreEstimate>;
   shared: [string, SharedStretch[]][];
+  /** Per estimated cable: its confidence and the evidence (`evidence_names`) it came from. */
+  confidence: Record<string, { value: number; evidence: number[] }>;
+  evidence_names: string[];
 }
 
 /** Two curves of one colour running together this long (diameters, within D/2) flag each
@@ -323,6 +328,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const tCables = performance.now();
   const estimates = new Map<string, CoreEstimate>();
   let shared = new Map<string, SharedStretch[]>();
+  let confidence: HarnessPass['confidence'] = {};
+  let evidenceNames: string[] = [];
   const failures = new Map<string, string>();
   const elapsed = new Map<string, number>();
   try {
@@ -358,6 +365,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     // The second estimates' time is shared out among the cables estimated again.
     for (const id of pass.estimated_again) elapsed.set(id, elapsed.get(id)! + (performance.now() - tr) / pass.estimated_again.length);
     shared = new Map(pass.shared);
+    confidence = pass.confidence;
+    evidenceNames = pass.evidence_names;
   } finally {
     engine.free();
   }
@@ -376,6 +385,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       polyline: est.status === 'failed' ? [] : polyline.map(round3),
       iterations: est.iterations.length,
       problems: est.problems,
+      // An irregular photo's curves cannot be vouched for, nor a failed cable's.
+      confidence: est.status === 'failed' ? 0 : photo.irregularity ? Math.min(0.5, confidence[c.id]?.value ?? 0) : (confidence[c.id]?.value ?? 0),
       model: est.model,
       ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
       ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
@@ -407,7 +418,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
     notices,
   };
-  const out: EstimateOutput = { result };
+  const evidence = { names: evidenceNames, cables: Object.fromEntries(Object.entries(confidence).map(([id, v]) => [id, v.evidence])) };
+  const out: EstimateOutput = { result, evidence };
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
   return out;
 }

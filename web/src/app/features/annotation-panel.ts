@@ -1,9 +1,9 @@
 // The connector and cable annotation panel: connector width and cable diameter, the corner
 // readout, exit side, the cable table with the selected cable's details, undo and redo.
 
-import { addCable, flipExitSide, moveCable, removeCable, setDiameter, setWidth, updateCable, type Annotation } from '../annotation.ts';
+import { addCable, clearViaPoints, flipExitSide, moveCable, removeCable, setDiameter, setWidth, updateCable, type Annotation } from '../annotation.ts';
 import type { App } from '../context.ts';
-import { $ } from '../dom.ts';
+import { $, el } from '../dom.ts';
 import { cableDetails, cableRow } from './cable-table.ts';
 
 export function installAnnotationPanel(app: App): void {
@@ -20,7 +20,24 @@ export function installAnnotationPanel(app: App): void {
     const res = state.output?.result.cables.find((c) => c.id === state.selected);
     if (!state.selected) details.textContent = 'Select a cable row to see its status, iterations and the critique\'s history.';
     else if (!res) details.textContent = `${state.selected}: not estimated yet.`;
-    else details.replaceChildren(...cableDetails(res));
+    else {
+      const draft = history.state.cables.find((c) => c.id === state.selected);
+      const id = state.selected;
+      const fixing = state.mode === 'via';
+      const fix = el('button', { type: 'button', 'data-testid': 'via-mode', title: 'click on the photo where this cable really runs; it is estimated again through each point' }, fixing ? 'Done fixing' : 'Fix through a point…');
+      fix.addEventListener('click', () => app.setMode(fixing ? 'idle' : 'via'));
+      const row = el('div', { class: 'via' }, fix);
+      const n = draft?.via_px.length ?? 0;
+      if (n) {
+        const clear = el('button', { type: 'button', 'data-testid': 'via-clear' }, `Clear ${n} point${n > 1 ? 's' : ''}`);
+        clear.addEventListener('click', () => {
+          history.apply(clearViaPoints(id));
+          void app.runEstimate();
+        });
+        row.append(' ', clear);
+      }
+      details.replaceChildren(...cableDetails(res), row);
+    }
   };
 
   const render = (a: Annotation) => {

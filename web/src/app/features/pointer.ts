@@ -2,7 +2,7 @@
 // and start handles, and clicks that place a corner or pick a cable's colour by mode.
 
 import type { Vec2 } from '../../contract/types.ts';
-import { displayedStarts, moveCorner, overrideStart, placeCorner, resetStart, updateCable } from '../annotation.ts';
+import { addViaPoint, displayedStarts, moveCorner, overrideStart, placeCorner, resetStart, updateCable } from '../annotation.ts';
 import type { App, Mode } from '../context.ts';
 import { $ } from '../dom.ts';
 import { HANDLE } from '../overlay.ts';
@@ -23,13 +23,23 @@ export function installPointer(app: App): void {
   let pinchDistance = 0;
 
   app.setMode = (m: Mode) => {
+    const was = state.mode;
     state.mode = m;
     if (m !== 'pick') state.pickTarget = null;
     stage.classList.toggle('picking', m === 'pick');
     stage.classList.toggle('cornering', m === 'corners');
+    stage.classList.toggle('fixing', m === 'via');
     $('mode-corners').classList.toggle('active', m === 'corners');
     $('mode-hint').textContent =
-      m === 'corners' ? 'click the first, then the second connector corner' : m === 'pick' ? `click on cable ${state.pickTarget} to take its colour` : 'drag to pan, wheel to zoom';
+      m === 'corners'
+        ? 'click the first, then the second connector corner'
+        : m === 'pick'
+          ? `click on cable ${state.pickTarget} to take its colour`
+          : m === 'via'
+            ? `click where cable ${state.selected} really runs: it is estimated again through the point (Esc when done)`
+            : 'drag to pan, wheel to zoom';
+    // The selected cable's details show whether a click fixes it.
+    if ((was === 'via') !== (m === 'via')) app.renderPanel();
   };
 
   const localPoint = (ev: { clientX: number; clientY: number }): Vec2 => {
@@ -69,6 +79,16 @@ export function installPointer(app: App): void {
       // Pixel centres: the click lands on the pixel's centre.
       history.apply(placeCorner([px[0] + 0.5, px[1] + 0.5]));
       if (before.first_corner && !before.second_corner) app.setMode('idle');
+      return;
+    }
+    if (state.mode === 'via') {
+      const id = state.selected;
+      if (!id || !history.state.cables.some((c) => c.id === id)) return app.setMode('idle');
+      history.apply(addViaPoint(id, [px[0] + 0.5, px[1] + 0.5]));
+      // The estimate clears the message line when it starts; what the click did is said after.
+      void app.runEstimate().then(() => {
+        if (!$('message').textContent) app.say(`${id}: estimated again through (${px[0]}, ${px[1]}); the point is kept in the spec (via_px)`);
+      });
       return;
     }
     if (state.mode === 'pick' && state.pickTarget) {

@@ -1,6 +1,7 @@
 // The session kept in this browser (IndexedDB): the photo, the annotation, the estimation
 // settings and the layers, saved a moment after each change and restored on the next visit.
 
+import { restoredAnnotation } from '../annotation.ts';
 import type { App } from '../context.ts';
 import { DEFAULT_LAYERS, type Layers } from '../overlay.ts';
 import { loadSession, saveSession } from '../storage.ts';
@@ -33,7 +34,7 @@ export function installSession(app: App): { restore(): Promise<void> } {
       if (settings.layers) state.layers = { ...DEFAULT_LAYERS, ...settings.layers };
       renderLayers(app);
     }
-    history.reset(session.annotation);
+    history.reset(restoredAnnotation(session.annotation));
     if (session.photo) await app.openPhoto(session.photo.bytes, session.photo.name, { keepAnnotation: true });
     app.say(session.photo ? `restored ${session.photo.name} and its annotation` : 'restored the annotation');
   };
