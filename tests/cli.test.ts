@@ -25,6 +25,26 @@ beforeAll(async () => {
 });
 
 describe('estimate one photo', () => {
+  it('--via puts a cable through a pixel and names what it cannot read', async () => {
+    const out = join(dir, 'via.result.json');
+    const truth = JSON.parse(readFileSync(join(dir, 'scene.truth.json'), 'utf8')) as { cables: { id: string; polyline: [number, number][] }[] };
+    const t = truth.cables[1]!;
+    const p = t.polyline[Math.floor(t.polyline.length / 2)]!;
+    const args = ['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', out];
+    const r = await run([...args, '--via', `${t.id}:${p[0]},${p[1]}`]);
+    expect(r.code).toBe(0);
+    const res = validateResult(JSON.parse(readFileSync(out, 'utf8')));
+    const curve = res.cables.find((c) => c.id === t.id)!.polyline;
+    const dPx = res.frame!.px_per_d / Math.hypot(res.frame!.matrix[0], res.frame!.matrix[1]);
+    expect(Math.min(...curve.map((q) => Math.hypot(q[0] - p[0], q[1] - p[1])))).toBeLessThanOrEqual(dPx / 2 + dPx * 0.9);
+    expect(res.cables.every((c) => c.confidence !== undefined && c.confidence >= 0 && c.confidence <= 1)).toBe(true);
+    const bad = await run([...args, '--via', 'c1:12x']);
+    expect([bad.code, bad.err[0]]).toEqual([2, 'error: --via must be ID:X,Y (a cable id and a pixel), got "c1:12x"']);
+    const unknown = await run([...args, '--via', 'c99:10,10']);
+    expect(unknown.code).toBe(2);
+    expect(unknown.err[0]).toMatch(/^error: --via: "c99" is not a cable of the spec/);
+  });
+
   it('writes a contract result and prints one line per cable and a summary', async () => {
     const out = join(dir, 'one.result.json');
     const r = await run(['--spec', join(dir, 'scene.harness.json'), '--image', join(dir, 'scene.png'), '--out', out, '--algorithm', 'fwp', '--score', join(dir, 'scene.truth.json')]);

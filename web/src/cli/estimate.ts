@@ -8,13 +8,13 @@
 import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { basename, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
-import type { HarnessSpec, ResultFile } from '../contract/types.ts';
+import type { HarnessSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
 import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
 import { checkOptions, PAPER_PIPELINE, REFINEMENTS, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
-import { mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
+import { insertViaPoint, mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
 import { fsMessage, insideFolder, refuseOverwritingInputs, terminalLine, writeFileAtomic } from './files.ts';
 
 export class UsageError extends Error {
@@ -32,6 +32,7 @@ const USAGE = `usage: npm run estimate -- --spec X.harness.json --image photo.jp
          [--canny LOW,HIGH] [--params '{"thr1": 60, "thr2": 1.5, "thr3": 1}']
          [--paper]                      the paper's method (default: the full pipeline, every refinement)
          [--without a,b]                the full pipeline without some refinements and those refining them (ablation; docs/refinements.md)
+         [--via ID:X,Y ...]             cable ID passes through pixel (X, Y) (the spec's via_px, added in memory; repeatable)
        npm run estimate -- --batch DIR [--out-dir DIR] [same options]`;
 
 function readBytes(path: string, what: string): Buffer {
@@ -108,8 +109,29 @@ export interface RunOne {
   score?: ImageScore;
 }
 
-export function runOne(deps: EngineDeps, specPath: string, imagePath: string, opts: EstimateOptions, truthPath?: string, overlayPath?: string): RunOne {
-  const spec = readSpec(specPath);
+/** `--via ID:X,Y` values as (cable id, point) pairs. */
+export function parseVia(values: string[]): [string, Vec2][] {
+  return values.map((v) => {
+    const m = /^(.+):\s*(-?[\d.]+(?:e-?\d+)?)\s*,\s*(-?[\d.]+(?:e-?\d+)?)$/.exec(v);
+    const p: Vec2 | null = m ? [Number(m[2]), Number(m[3])] : null;
+    if (!m || !p || !p.every(Number.isFinite)) throw new UsageError(`--via must be ID:X,Y (a cable id and a pixel), got "${v}"`);
+    return [m[1]!, p];
+  });
+}
+
+/** `spec` with each `via` point inserted into its cable's `via_px` where the cable passes it. */
+export function withVia(spec: HarnessSpec, via: [string, Vec2][]): HarnessSpec {
+  const out: HarnessSpec = structuredClone(spec);
+  for (const [id, p] of via) {
+    const c = out.cables.find((k) => k.id === id);
+    if (!c) throw new UsageError(`--via: "${id}" is not a cable of the spec (its ids: ${out.cables.map((k) => k.id).join(', ')})`);
+    c.via_px = insertViaPoint(out, c.via_px ?? [], p);
+  }
+  return out;
+}
+
+export function runOne(deps: EngineDeps, specPath: string, imagePath: string, opts: EstimateOptions, truthPath?: string, overlayPath?: string, via: [string, Vec2][] = []): RunOne {
+  const spec = withVia(readSpec(specPath), via);
   const photo = decodePhoto(deps.core, new Uint8Array(readBytes(imagePath, 'image')));
   const { result } = estimateHarness(deps, photo, spec, opts);
   if (spec.image === undefined) result.image = basename(imagePath);
@@ -216,6 +238,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
         params: { type: 'string' },
         score: { type: 'string' },
         overlay: { type: 'string' },
+        via: { type: 'string', multiple: true },
         help: { type: 'boolean', short: 'h' },
       },
       strict: true,
@@ -231,7 +254,9 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
   }
   try {
     const opts = options(values);
+    const via = parseVia((values.via as string[] | undefined) ?? []);
     if (values.batch) {
+      if (via.length) throw new UsageError('--via names cables of one spec: give it with --spec, not --batch');
       const dir = values.batch as string;
       const jobs = findJobs(dir);
       if (jobs.length === 0) throw new UsageError(`no *.harness.json in ${dir}`);
@@ -270,12 +295,13 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
     if (values.overlay) outputs.push(['--overlay', values.overlay as string]);
     refuseOverwritingInputs(outputs, inputs);
     const deps = await loadEngine();
-    const r = runOne(deps, values.spec as string, values.image as string, opts, values.score as string | undefined, values.overlay as string | undefined);
+    const r = runOne(deps, values.spec as string, values.image as string, opts, values.score as string | undefined, values.overlay as string | undefined, via);
     writeResult(values.out as string, r.result);
     for (const c of r.result.cables) {
       const s = r.score?.cables.find((k) => k.id === c.id);
       const sc = s ? `  coverage ${(100 * s.coverage).toFixed(0)} %, precision ${(100 * s.precision).toFixed(0)} %${s.correct ? ', correct' : ''}` : '';
-      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}${(c.unsupported_share ?? 0) > 0.25 ? `  (curve ${(100 * c.unsupported_share!).toFixed(0)} % off its mask)` : ''}`);
+      const conf = c.confidence !== undefined ? ` ${c.confidence.toFixed(2)}` : '';
+      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)}${conf} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}${(c.unsupported_share ?? 0) > 0.25 ? `  (curve ${(100 * c.unsupported_share!).toFixed(0)} % off its mask)` : ''}`);
     }
     for (const n of r.result.notices ?? []) log(`notice: ${n}`);
     log(`${values.out}: ${summaryLine(r.result, r.score)}${opts.pipeline === PAPER_PIPELINE ? " (the paper's method)" : ''}`);
