@@ -47,6 +47,13 @@ describe('harness spec validation', () => {
     ['bad exit side', (s: any) => (s.exit_side = 'up'), /exit_side: must be "left" or "right"/],
     ['diameter', (s: any) => (s.cable_diameter_mm = 'thin'), /cable_diameter_mm: must be a finite number/],
     ['start point', (s: any) => (s.cables[1].start_px = [1]), /cables\[1\]\.start_px: must be \[x, y\]/],
+    ['via points not a list', (s: any) => (s.cables[1].via_px = [3, 4]), /cables\[1\]\.via_px\[0\]: must be \[x, y\], got 3/],
+    ['a via point not finite', (s: any) => (s.cables[0].via_px = [[1, 2], [3, 'x']]), /cables\[0\]\.via_px\[1\]\[1\]: must be a finite number/],
+    ['too many via points', (s: any) => (s.cables[0].via_px = Array.from({ length: 65 }, (_, i) => [i, i])), /cables\[0\]\.via_px: lists 65 points, more than the 64/],
+    ['a free-cable spec', (s: any) => {
+      delete s.connector;
+      s.cable_diameter_px = 9;
+    }, /connector: missing: this is a free-cable spec \(no connector\), which this version cannot estimate yet/],
   ])('names the field: %s', (_name, mutate, message) => {
     expect(failure(mutate as never).message).toMatch(message);
   });

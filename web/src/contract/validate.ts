@@ -82,6 +82,8 @@ export function validateHarnessSpec(x: unknown): HarnessSpec {
   if (!isObj(x)) throw new ContractError('spec', `must be a JSON object, got ${describe(x)}`);
   version(x.version);
   const con = x.connector;
+  if (con === undefined && (x.cable_diameter_px !== undefined || (Array.isArray(x.cables) && x.cables.some((c) => isObj(c) && c.start_dir !== undefined))))
+    throw new ContractError('connector', 'missing: this is a free-cable spec (no connector), which this version cannot estimate yet; describe the harness by its connector corners');
   if (!isObj(con)) throw new ContractError('connector', `must be an object, got ${describe(con)}`);
   const first = vec2(con.first_corner, 'connector.first_corner');
   const second = vec2(con.second_corner, 'connector.second_corner');
