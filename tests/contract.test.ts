@@ -94,6 +94,13 @@ describe('result and truth validation', () => {
     noLength.cables[0]!.shares_curve_with = 'c2' as unknown as unknown[];
     expect(() => validateResult(noLength)).toThrow(/shares_curve_with: must be a list/);
   });
+  it('takes a confidence in [0, 1] and names one outside it', () => {
+    const sure = structuredClone(result);
+    sure.cables[0]!.confidence = 0.97;
+    expect(validateResult(sure)).toBeTruthy();
+    sure.cables[0]!.confidence = 1.2;
+    expect(() => validateResult(sure)).toThrow(/cables\[0\]\.confidence: must be at most 1, got 1.2/);
+  });
   it('reads skip flags from truth', () => {
     const t = validateTruth({ version: 1, cables: [{ id: 'a', polyline: [[0, 0]], skip: true }] });
     expect(t.cables[0]!.skip).toBe(true);
