@@ -45,18 +45,20 @@ pub(super) fn output_polyline(
         anchor_at_start(&mut pts, a, cable, px_per_d);
     }
     if let Some(limit) = cable.length_px {
-        let mut acc = 0.0;
-        let mut cut = pts.len();
-        for i in 1..pts.len() {
-            acc += pts[i].dist(pts[i - 1]);
-            if acc > limit {
-                cut = i;
-                break;
-            }
-        }
-        pts.truncate(cut);
+        cut_at_length(&mut pts, limit);
     }
     pts
+}
+
+/// Drops the points of `pts` beyond arc length `limit` (`length_mm`).
+pub(super) fn cut_at_length(pts: &mut Vec<Point>, limit: f64) {
+    let mut acc = 0.0;
+    if let Some(cut) = (1..pts.len()).find(|&i| {
+        acc += pts[i].dist(pts[i - 1]);
+        acc > limit
+    }) {
+        pts.truncate(cut);
+    }
 }
 
 /// `anchor_start`: the curve is only extrapolated between the start and the

@@ -29,11 +29,7 @@ fn pt(p: [f64; 2]) -> Point {
 
 /// Distance from `p` to the polyline `pl` (infinite for an empty one).
 fn distance_to(pl: &[Point], p: Point) -> f64 {
-    match pl {
-        [] => f64::INFINITY,
-        [q] => q.dist(p),
-        _ => pl.windows(2).map(|w| segment_dist2(p, w[0], w[1])).fold(f64::INFINITY, f64::min).sqrt(),
-    }
+    nearest_segment(pl, p).map_or(f64::INFINITY, |(_, d)| d)
 }
 
 /// Whether `polyline` passes within `VIA_TOLERANCE_D` of every point of `via`.
@@ -278,13 +274,7 @@ pub(super) fn through_via_points(
         landed &= t.landed;
     }
     if let Some(limit) = cable.length_px {
-        let mut acc = 0.0;
-        if let Some(cut) = (1..curve.len()).find(|&i| {
-            acc += curve[i].dist(curve[i - 1]);
-            acc > limit
-        }) {
-            curve.truncate(cut);
-        }
+        cut_at_length(&mut curve, limit);
     }
     CableEstimate {
         status: if curve.len() < 2 {
