@@ -2,10 +2,11 @@
 // The transforms that are exact for the engine must give every cable the same status and a
 // curve within D/4 of the original's, mapped back: the same harness described from the
 // other corner, the photo turned by quarter turns with the spec turned alike (our rule
-// `quarter_turn_first`), the starts written three ways. Every configuration: default and
-// the paper's method, FWP-C and BWP-C; the shared photos when present and one synthetic
-// scene of each benchmark group. The mirror image and the resampling transforms do not
-// hold yet; `npm run bench:invariance` measures them (README, "Not yet").
+// `quarter_turn_first`), the photo mirrored with its spec (`mirror_canonical`), the starts
+// written three ways. Every configuration: default and the paper's method, FWP-C and
+// BWP-C; the shared photos when present and one synthetic scene of each benchmark group.
+// The resampling transforms do not hold yet; `npm run bench:invariance` measures them
+// (README, "Not yet").
 
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -39,7 +40,7 @@ function original(c: Case, cfg: (typeof CONFIGS)[number]): ResultFile {
 }
 
 describe('equivalent descriptions give the same curves', () => {
-  for (const [name, transform] of Object.entries(EXACT).filter(([n]) => n !== 'mirrored'))
+  for (const [name, transform] of Object.entries(EXACT))
     it(`${name}: the same status and curves within D/4`, () => {
       const failures: string[] = [];
       for (const c of cases)

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import type { HarnessSpec, Vec2 } from '../web/src/contract/types.ts';
-import { applyAffine, densify, exitDirection, invertAffine, mmPerPx, planFrame, quarterTurnAffine, quarterTurns, startPoints } from '../web/src/engine/preprocess.ts';
+import { applyAffine, densify, exitDirection, flipRows, flipsRows, invertAffine, mmPerPx, moveSpecPoints, planFrame, quarterTurnAffine, quarterTurns, rowFlipAffine, startPoints } from '../web/src/engine/preprocess.ts';
 import { loadCore } from '../web/src/engine/node.ts';
 
 function spec(first: Vec2, second: Vec2, extra: Partial<HarnessSpec> = {}): HarnessSpec {
@@ -104,5 +104,49 @@ describe('quarter_turn_first', () => {
           expect([...t.rgb.subarray((y2 * t.width + x2) * 3, (y2 * t.width + x2) * 3 + 3)]).toEqual([...rgb.subarray((y * w + x) * 3, (y * w + x) * 3 + 3)]);
         }
     }
+  });
+});
+
+describe('mirror_canonical', () => {
+  const [w, h] = [40, 30];
+  const spec = (colours: [number, number, number][]): HarnessSpec => ({
+    version: 1,
+    connector: { first_corner: [5, 4] as Vec2, second_corner: [7, 25] as Vec2, width_mm: 10 },
+    cable_diameter_mm: 1,
+    exit_side: 'left' as const,
+    cables: colours.map((c, i) => ({ id: `c${i}`, color_rgb: c })),
+  });
+  const photo = (seed: number) => new Uint8Array(w * h * 3).map((_, i) => (i * 7919 + seed * 104729) % 251);
+  const flip = rowFlipAffine(h);
+
+  it('flips exactly one of a photo and its mirror image, by the colours across the connector', () => {
+    const s = spec([[200, 0, 0], [0, 200, 0], [0, 0, 200]]);
+    const rgb = photo(1);
+    const decision = flipsRows(s, rgb, w, h);
+    expect(flipsRows(moveSpecPoints(s, flip), flipRows(rgb, w, h), w, h)).toBe(!decision);
+    // The colours read backwards give the other answer whatever the photo.
+    expect(flipsRows(spec([[0, 0, 200], [0, 200, 0], [200, 0, 0]]), rgb, w, h)).toBe(!decision);
+  });
+
+  it('decides a palindrome of colours by the photo, again opposite for the mirror image', () => {
+    const s = spec([[200, 0, 0], [0, 200, 0], [200, 0, 0]]);
+    for (const seed of [1, 2, 3, 4]) {
+      const rgb = photo(seed);
+      expect(flipsRows(moveSpecPoints(s, flip), flipRows(rgb, w, h), w, h)).toBe(!flipsRows(s, rgb, w, h));
+    }
+  });
+
+  it('maps points like the pixels, and the mirrored spec keeps its cables on the same side', () => {
+    const rgb = photo(5);
+    const f = flipRows(rgb, w, h);
+    const [x, y] = [11, 7];
+    const [x2, y2] = applyAffine(flip, [x, y]);
+    expect([...f.subarray((y2 * w + x2) * 3, (y2 * w + x2) * 3 + 3)]).toEqual([...rgb.subarray((y * w + x) * 3, (y * w + x) * 3 + 3)]);
+    const s = spec([[1, 2, 3]]);
+    const m = moveSpecPoints(s, flip);
+    expect(m.exit_side).toBe('right');
+    const [ex, ey] = exitDirection(s);
+    const [mx, my] = exitDirection(m);
+    expect([mx, my]).toEqual([ex, -ey]);
   });
 });

@@ -8,7 +8,7 @@ import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame, type OpenCv } from './cvops.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
-import { applyAffine, composeAffine, densify, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quarterTurnAffine, quarterTurns, startPoints, type FramePlan } from './preprocess.ts';
+import { applyAffine, composeAffine, densify, flipRows, flipsRows, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quantiseSpecPoints, quarterTurnAffine, quarterTurns, rowFlipAffine, startPoints, type FramePlan } from './preprocess.ts';
 
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
@@ -269,11 +269,19 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   checkOptions(options);
   const pipeline = options.without?.length ? pipelineWithout(deps.core, options.without, options.pipeline) : (options.pipeline ?? BEST_PIPELINE);
   const mmpp = mmPerPx(spec);
-  // `quarter_turn_first` (preprocess.ts): planned on the photo turned by whole quarter turns.
+  // `quarter_turn_first`, then `mirror_canonical` (preprocess.ts): planned on the photo
+  // turned by whole quarter turns and, for one of every mirror pair, its rows flipped. The
+  // spec's points are quantised to 1/1024 px there, so that a photo and its mirror image
+  // give one spec bit for bit.
   const turns = quarterTurns(spec);
-  const turn = quarterTurnAffine(turns, photo.width, photo.height);
-  const turnedSpec = turns ? moveSpecPoints(spec, turn) : spec;
-  const turnedPlan = planFrame(turnedSpec, turns % 2 ? photo.height : photo.width, turns % 2 ? photo.width : photo.height, pxPerD);
+  const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
+  const quarter = quarterTurnAffine(turns, photo.width, photo.height);
+  const quarterRgb = turns ? deps.core.turn_quarters(photo.rgb, photo.width, photo.height, turns) : photo.rgb;
+  const flipped = flipsRows(moveSpecPoints(spec, quarter), quarterRgb, tw, th);
+  const turn = flipped ? composeAffine(rowFlipAffine(th), quarter) : quarter;
+  const turnedRgb = flipped ? flipRows(quarterRgb, tw, th) : quarterRgb;
+  const turnedSpec = quantiseSpecPoints(moveSpecPoints(spec, turn));
+  const turnedPlan = planFrame(turnedSpec, tw, th, pxPerD);
   const plan: FramePlan = { ...turnedPlan, toWorking: composeAffine(turnedPlan.toWorking, turn) };
   const excluded = new Set(spec.exclude ?? []);
   const targets = spec.cables.filter((c) => !excluded.has(c.id));
@@ -288,8 +296,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
 
   const tPre = performance.now();
-  const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
-  const turnedRgb = turns ? deps.core.turn_quarters(photo.rgb, photo.width, photo.height, turns) : photo.rgb;
   const frame = prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, options.canny ?? DEFAULT_CANNY);
   const preprocessMs = performance.now() - tPre;
 

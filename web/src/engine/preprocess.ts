@@ -135,13 +135,66 @@ export function quarterTurnAffine(turns: number, width: number, height: number):
   return m;
 }
 
-/** The spec's points moved by the affine `m` (a rotation: the exit side keeps its meaning). */
+/** Our rule `mirror_canonical`: after `quarter_turn_first` a photo and its mirror image
+ *  differ by a flip of the rows (y → h − 1 − y), and the core's decisions (window lattices,
+ *  ties, interpolation) are not all symmetric under it. So one of every mirror pair is
+ *  flipped, and both reach the engine as one input, bit for bit. Which one is decided by a
+ *  key that the flip negates: the cables' colours read across the connector (the order the
+ *  flip reverses) against the same read backwards; for a palindrome of colours, the photo's
+ *  brightness below its middle row against above it. True: flip the rows. A photo and spec
+ *  symmetric in both are left as they are. */
+export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, height: number): boolean {
+  const [nx, ny] = exitDirection(spec);
+  const starts = startPoints(spec);
+  // Across the connector: the working frame's y before the crop, which the flip negates.
+  const across = (p: Vec2) => -ny * p[0] + nx * p[1];
+  const colours = [...spec.cables].sort((a, b) => across(starts.get(a.id)!) - across(starts.get(b.id)!)).map((c) => c.color_rgb);
+  for (let i = 0, j = colours.length - 1; i < j; i++, j--)
+    for (let k = 0; k < 3; k++) if (colours[i]![k] !== colours[j]![k]) return colours[i]![k]! > colours[j]![k]!;
+  // Integer sums: the flip negates the moment exactly.
+  let moment = 0;
+  for (let y = 0; y < height; y++) {
+    let row = 0;
+    for (let i = y * width * 3, end = i + width * 3; i < end; i++) row += rgb[i]!;
+    moment += row * (2 * y - (height - 1));
+  }
+  return moment > 0;
+}
+
+/** Original → flipped coordinates of `flipRows`, as an affine. */
+export function rowFlipAffine(height: number): FramePlan['toWorking'] {
+  return [1, 0, 0, 0, -1, height - 1];
+}
+
+/** Interleaved RGB with its rows in reverse order (a lossless permutation). */
+export function flipRows(rgb: Uint8Array, width: number, height: number): Uint8Array {
+  const out = new Uint8Array(rgb.length);
+  const row = width * 3;
+  for (let y = 0; y < height; y++) out.set(rgb.subarray(y * row, (y + 1) * row), (height - 1 - y) * row);
+  return out;
+}
+
+/** The spec's points moved by the affine `m`; a reflection (negative determinant) flips
+ *  the exit side, so that the cables still leave the connector on the same side of it. */
 export function moveSpecPoints(spec: HarnessSpec, m: FramePlan['toWorking']): HarnessSpec {
   const to = (p: Vec2) => applyAffine(m, p);
+  const reflects = m[0] * m[4] - m[1] * m[3] < 0;
   return {
     ...spec,
+    ...(reflects ? { exit_side: spec.exit_side === 'left' ? 'right' : 'left' } : {}),
     connector: { ...spec.connector, first_corner: to(spec.connector.first_corner), second_corner: to(spec.connector.second_corner) },
     cables: spec.cables.map((c) => (c.start_px ? { ...c, start_px: to(c.start_px) } : c)),
+  };
+}
+
+/** The spec's corners and clicked starts rounded to 1/1024 px: two ways of computing one
+ *  point (a photo turned or mirrored and back) then agree bit for bit. */
+export function quantiseSpecPoints(spec: HarnessSpec): HarnessSpec {
+  const q = (p: Vec2): Vec2 => [Math.round(p[0] * 1024) / 1024, Math.round(p[1] * 1024) / 1024];
+  return {
+    ...spec,
+    connector: { ...spec.connector, first_corner: q(spec.connector.first_corner), second_corner: q(spec.connector.second_corner) },
+    cables: spec.cables.map((c) => (c.start_px ? { ...c, start_px: q(c.start_px) } : c)),
   };
 }
 
