@@ -18,7 +18,7 @@ import { benchmarkSet } from './set.ts';
 const { values } = parseArgs({
   options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, out: { type: 'string' } },
 });
-const set = values.set === 'classic' || values.set === 'wide2' ? values.set : 'wide';
+const set = values.set === 'classic' || values.set === 'wide2' || values.set === 'wide3' ? values.set : 'wide';
 const first = Number(values.first ?? 100);
 const perGroup = Number(values['per-group'] ?? 10);
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;

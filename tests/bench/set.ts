@@ -68,9 +68,11 @@ export function scene(group: Group, index: number): SceneSpec {
  * cast shadows in any direction, JPEG 70–95. Scenes 0–39 of each group were rendered and
  * scored once before anything was tuned on them: a held-out set to keep, never to tune on
  * (tune on 100 and above). Version 2 (`wide2`, other seeds) adds mixed diameters and a
- * second row of loose cables over the starts; its scenes 0–39 are a second held-out set. */
-export function wideScene(group: Group, index: number, version: 1 | 2 = 1): SceneSpec {
-  const seed = (version === 1 ? 50_000 : 60_000) + 1000 * (GROUPS.indexOf(group) + 1) + index;
+ * second row of loose cables over the starts; its scenes 0–39 are a second held-out set.
+ * Version 3 (`wide3`, 2026-12-18) adds touching cables of one colour to the bundles of the
+ * adjacent group; its scenes 0–39 were rendered and scored once before anything was tuned. */
+export function wideScene(group: Group, index: number, version: 1 | 2 | 3 = 1): SceneSpec {
+  const seed = { 1: 50_000, 2: 60_000, 3: 70_000 }[version] + 1000 * (GROUPS.indexOf(group) + 1) + index;
   const r = mulberry32(seed);
   const pick = <T>(xs: readonly T[]) => xs[Math.floor(r() * xs.length)]!;
   const range = (lo: number, hi: number) => lo + r() * (hi - lo);
@@ -116,7 +118,13 @@ export function wideScene(group: Group, index: number, version: 1 | 2 = 1): Scen
     config.background = pick(['homogeneous', 'marbled', 'wood']);
   }
   // Version 2 adds mixed diameters to half the scenes.
-  if (version === 2 && r() < 0.5) config.diameter_spread = range(0.1, 0.5);
+  if (version >= 2 && r() < 0.5) config.diameter_spread = range(0.1, 0.5);
+  // Version 3: bundles in which cables of one colour touch, over the whole run or over
+  // 30–60 % of it before they part.
+  if (version === 3 && group === 'adjacent') {
+    config.same_colour_followers = range(0.3, 0.8);
+    if (r() < 0.5) config.touching_share = range(0.3, 0.6);
+  }
   const s: SceneSpec = { name: `wide${version === 1 ? '' : version}-${group}-${String(index).padStart(2, '0')}`, group, config };
   if (r() < 0.6) s.jpeg = 70 + Math.floor(r() * 26);
   return s;
@@ -125,8 +133,8 @@ export function wideScene(group: Group, index: number, version: 1 | 2 = 1): Scen
 /** `perGroup` scenes per group, indices from `first`: scenes 0–4 of each group were looked at
  * while the refinements were developed, so `first` ≥ 5 gives a held-out set. `wide` takes
  * them from `wideScene` instead. */
-export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' | 'wide2' = 'classic'): SceneSpec[] {
-  const make = set === 'wide' ? (g: Group, i: number) => wideScene(g, i) : set === 'wide2' ? (g: Group, i: number) => wideScene(g, i, 2) : scene;
+export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' | 'wide2' | 'wide3' = 'classic'): SceneSpec[] {
+  const make = set === 'wide' ? (g: Group, i: number) => wideScene(g, i) : set === 'wide2' ? (g: Group, i: number) => wideScene(g, i, 2) : set === 'wide3' ? (g: Group, i: number) => wideScene(g, i, 3) : scene;
   return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => make(g, first + i)));
 }
 

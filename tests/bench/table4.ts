@@ -36,7 +36,7 @@ const deps = await loadEngine();
 const t0 = performance.now();
 const scenes: (LoadedScene & { group: string })[] = [];
 process.stdout.write(`rendering ${perGroup * GROUPS.length} synthetic scenes into ${sceneDir} `);
-const set = values.set === 'wide' || values.set === 'wide2' ? values.set : 'classic';
+const set = values.set === 'wide' || values.set === 'wide2' || values.set === 'wide3' ? values.set : 'classic';
 if (values.set !== undefined && values.set !== set) throw new Error(`--set must be classic, wide or wide2, got ${values.set}`);
 for (const s of benchmarkSet(perGroup, first, set)) {
   scenes.push({ ...(await loadScene(deps, sceneDir, s)), group: s.group });

@@ -20,22 +20,34 @@ export interface CableConditions {
 }
 
 function segmentsCross(a: Pt, b: Pt, c: Pt, d: Pt): boolean {
-  const orient = (p: Pt, q: Pt, r: Pt) => (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
-  const [o1, o2, o3, o4] = [orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)];
+  const o1 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+  const o2 = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+  const o3 = (d[0] - c[0]) * (a[1] - c[1]) - (d[1] - c[1]) * (a[0] - c[0]);
+  const o4 = (d[0] - c[0]) * (b[1] - c[1]) - (d[1] - c[1]) * (b[0] - c[0]);
   return o1 * o2 < 0 && o3 * o4 < 0;
 }
 
 function pointSegmentDist2(p: Pt, a: Pt, b: Pt): number {
-  const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+  const dx = b[0] - a[0];
+  const dy = b[1] - a[1];
   const l2 = dx * dx + dy * dy;
   const t = l2 > 0 ? Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2)) : 0;
-  const [ex, ey] = [a[0] + t * dx - p[0], a[1] + t * dy - p[1]];
+  const ex = a[0] + t * dx - p[0];
+  const ey = a[1] + t * dy - p[1];
   return ex * ex + ey * ey;
+}
+
+/** The polyline thinned to points about `step` apart (the truth holds one every few px). */
+function thinned(line: Pt[], step: number): Pt[] {
+  const out: Pt[] = line.slice(0, 1);
+  for (const p of line.slice(1, -1)) if (Math.hypot(p[0] - out[out.length - 1]![0], p[1] - out[out.length - 1]![1]) >= step) out.push(p);
+  if (line.length > 1) out.push(line[line.length - 1]!);
+  return out;
 }
 
 /** Each truth cable's conditions, keyed by id; `d`: the cable diameter, px. */
 export function truthConditions(truth: TruthFile, d: number): Map<string, CableConditions> {
-  const cables = truth.cables.map((c) => ({ id: c.id, label: c.label ?? '', line: c.polyline as Pt[] }));
+  const cables = truth.cables.map((c) => ({ id: c.id, label: c.label ?? '', line: thinned(c.polyline as Pt[], d / 2) }));
   const out = new Map<string, CableConditions>();
   for (const c of cables) {
     let crossings = 0;

@@ -105,18 +105,34 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     let mut paths: Vec<CablePath> = Vec::new();
     let mut leader: Option<(Vec<Point>, usize)> = None;
     for i in 0..cfg.n_cables {
-        let (label, color) = PALETTE[order[i % palette_size]];
         let v0 = width_mm / 2.0 - (i + 1) as f64 * pitch_mm; // contract: i/(n+1) from first_corner
         let mut pts = Vec::new();
         let follow = cfg.adjacent && i % 3 != 0 && leader.is_some();
+        // Draws only when the option is on, so that scenes without it stay as they were.
+        let same_as_before = follow && cfg.same_colour_followers > 0.0 && rng.uniform() < cfg.same_colour_followers;
+        let (label, color) = match paths.last() {
+            Some(before) if same_as_before => (before.label, before.color),
+            _ => PALETTE[order[i % palette_size]],
+        };
         if follow {
             // A bundle: follow the leader, sliding from the connector pitch to touching.
             let (lp, li) = leader.as_ref().expect("leader");
             let k = (i - li) as f64;
+            // `touching_share`: where the follower parts from its leader, to a lane of its own,
+            // as a share of the leader's run inside the photo.
+            let part_mm = (cfg.touching_share > 0.0).then(|| {
+                let inside = lp
+                    .iter()
+                    .map(|p| to_image(p.x, p.y))
+                    .take_while(|q| q.x >= 0.0 && q.y >= 0.0 && q.x <= (w - 1) as f64 && q.y <= (h - 1) as f64)
+                    .count();
+                cfg.touching_share * inside as f64 * step_mm
+            });
             for (j, p) in lp.iter().enumerate() {
                 let s = j as f64 * step_mm;
                 let t = smoothstep(0.0, 25.0, s);
-                let off = k * (pitch_mm * (1.0 - t) + d_mm * 1.02 * t);
+                let parted = part_mm.map_or(0.0, |m| smoothstep(m, m + 40.0, s));
+                let off = k * (pitch_mm * (1.0 - t) + d_mm * 1.02 * t) + k * parted * 3.0 * pitch_mm;
                 // Offset along the leader's normal.
                 let q = lp[(j + 1).min(lp.len() - 1)];
                 let pp = lp[j.saturating_sub(1)];

@@ -55,6 +55,12 @@ pub struct SceneConfig {
     pub clutter: usize,
     /// Bundles of cables that run touching for long stretches.
     pub adjacent: bool,
+    /// With `adjacent`: the share of the cables following a bundle's leader that take the
+    /// colour of the cable before them, so that two cables of one colour touch (issue 15).
+    pub same_colour_followers: f64,
+    /// With `adjacent`: a follower touches its leader over this share of its run, then
+    /// parts from it (0 = over the whole run).
+    pub touching_share: f64,
     /// How much the cables bend and so cross (0 = straight).
     pub bend: f64,
     /// An object over the first millimetres of some cables.
@@ -102,6 +108,8 @@ impl Default for SceneConfig {
             repeated_colors: true,
             clutter: 0,
             adjacent: false,
+            same_colour_followers: 0.0,
+            touching_share: 0.0,
             bend: 1.0,
             occluded_starts: false,
             lighting_gradient: 0.15,

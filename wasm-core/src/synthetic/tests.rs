@@ -119,3 +119,49 @@ fn mixed_diameters_thicken_cables_and_keep_d_the_smallest() {
     assert_eq!(thin.description["truth"]["cables"], thick.description["truth"]["cables"]);
     assert!(render(&SceneConfig { diameter_spread: 0.8, ..cfg }).unwrap_err().contains("diameter_spread"));
 }
+
+/// The truth's centrelines of a rendered scene, with each cable's label.
+fn truth_lines(sc: &Scene) -> Vec<(String, Vec<[f64; 2]>)> {
+    let cables = sc.description["truth"]["cables"].as_array().unwrap();
+    cables
+        .iter()
+        .map(|c| (c["label"].as_str().unwrap().to_owned(), serde_json::from_value(c["polyline"].clone()).unwrap()))
+        .collect()
+}
+
+/// Distance from `p` to the nearest vertex of `line` (the truth is sampled finely).
+fn near(p: [f64; 2], line: &[[f64; 2]]) -> f64 {
+    line.iter().map(|q| (p[0] - q[0]).hypot(p[1] - q[1])).fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn same_colour_followers_touch_their_neighbour_and_part_after_the_touching_share() {
+    let base = SceneConfig {
+        width: 700,
+        height: 400,
+        px_per_mm: 5.0,
+        n_cables: 3,
+        adjacent: true,
+        bend: 0.3,
+        ..Default::default()
+    };
+    let d_px = base.cable_diameter_mm * base.px_per_mm;
+    let alike = render(&SceneConfig { same_colour_followers: 1.0, ..base.clone() }).unwrap();
+    let lines = truth_lines(&alike);
+    // A bundle of three: the followers take the colour of the cable before them.
+    assert!(lines.iter().all(|(l, _)| *l == lines[0].0), "{:?}", lines.iter().map(|(l, _)| l).collect::<Vec<_>>());
+    // Halfway along, neighbours touch: centres about one diameter apart.
+    let mid = lines[1].1[lines[1].1.len() / 2];
+    let gap = near(mid, &lines[0].1);
+    assert!((gap - d_px).abs() < 0.2 * d_px, "gap {gap} px, D {d_px} px");
+    // Without the option the scene is as it was: colours from the palette, no draw taken.
+    let before = render(&base).unwrap();
+    let after = render(&SceneConfig { same_colour_followers: 0.0, touching_share: 0.0, ..base.clone() }).unwrap();
+    assert_eq!(before.rgb, after.rgb);
+    // With a touching share, a follower is far from its leader near the end of the run.
+    let parting = render(&SceneConfig { touching_share: 0.3, ..base.clone() }).unwrap();
+    let lines = truth_lines(&parting);
+    let inside: Vec<[f64; 2]> = lines[1].1.iter().copied().filter(|p| p[0] >= 0.0 && p[0] < 700.0 && p[1] >= 0.0 && p[1] < 400.0).collect();
+    let late = inside[inside.len() * 9 / 10];
+    assert!(near(late, &lines[0].1) > 2.0 * d_px, "{} px from the leader", near(late, &lines[0].1));
+}
