@@ -65,15 +65,15 @@ const bwpC = (sc: LoadedScene, switches: Partial<Record<Refinement, boolean>>) =
   estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, without: Object.entries(switches).filter(([, on]) => !on).map(([name]) => name) });
 const isCorrect = (r: Scored, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
 
-describe('distinct_lines', () => {
-  it('two cables of one colour that took one line get separate curves, the thief its own', async () => {
-    // Benchmark scene occluded-14: without the rule, c2 takes c6's line (its start error is
-    // far larger than c6's) and both come out on one curve. `forward_fallback`, which also
-    // mends such pairs (FWP answers for the thief), is off to see this rule alone. (It was
-    // complex-03 until `quarter_turn_first`, with which c6 there no longer takes c3's line.)
+describe('line_assignment', () => {
+  it('two cables of one colour that took one line get separate curves, each its own', async () => {
+    // Benchmark scene occluded-14: without the rule, c2 takes c6's line and both come out
+    // on one curve; c6 is the surer of the two, so c2 is estimated again with c6's curve to
+    // avoid. `forward_fallback`, which also mends such pairs (FWP answers for the thief), is
+    // off to see this rule alone.
     const sc = await mechanismScene('occluded', 14);
     const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
-    const run = (distinct_lines: boolean) => bwpC(sc, { distinct_lines, forward_fallback: false });
+    const run = (line_assignment: boolean) => bwpC(sc, { line_assignment, forward_fallback: false });
     const shared = (r: Scored) => {
       const [a, b] = ['c2', 'c6'].map((id) => r.result.cables.find((c) => c.id === id)!);
       return scoreResult({ cables: [a!] } as ResultFile, { cables: [{ id: a!.id, polyline: b!.polyline }] } as TruthFile, D).cables[0]!.coverage;
@@ -90,10 +90,10 @@ describe('distinct_lines', () => {
 
 describe('shares_curve_with', () => {
   it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
-    // The scene of the test above: without `distinct_lines` c2 and c6 come out on one curve.
+    // The scene of the test above: without `line_assignment` c2 and c6 come out on one curve.
     const sc = await mechanismScene('occluded', 14);
     const flags = (r: Scored, id: string) => r.result.cables.find((c) => c.id === id)!.shares_curve_with?.map((s) => s.id) ?? [];
-    const before = bwpC(sc, { distinct_lines: false, forward_fallback: false });
+    const before = bwpC(sc, { line_assignment: false, forward_fallback: false });
     expect(flags(before, 'c2')).toEqual(['c6']);
     expect(flags(before, 'c6')).toEqual(['c2']);
     const after = bwpC(sc, { forward_fallback: false });

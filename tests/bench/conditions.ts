@@ -15,14 +15,22 @@ import { benchmarkSet } from './set.ts';
 import { truthConditions } from './truth-conditions.ts';
 
 const { values } = parseArgs({
-  options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' }, save: { type: 'string' } },
+  options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' }, save: { type: 'string' }, option: { type: 'string', multiple: true } },
 });
-const set = values.set === 'classic' || values.set === 'wide2' ? values.set : 'wide';
+const set = values.set === 'classic' || values.set === 'wide2' || values.set === 'wide3' ? values.set : 'wide';
 const first = Number(values.first ?? (set === 'wide' ? 0 : 240));
 const perGroup = Number(values['per-group'] ?? 40);
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
 const deps = await loadEngine();
+// --option stage.option=value (repeatable): the default pipeline with one option changed, to
+// measure a change before it becomes the default.
+const pipeline = structuredClone(values.paper ? PAPER_PIPELINE : BEST_PIPELINE) as unknown as Record<string, Record<string, unknown>>;
+for (const kv of values.option ?? []) {
+  const m = /^(\w+)\.(\w+)=(.+)$/.exec(kv);
+  if (!m || !pipeline[m[1]!] || !(m[2]! in pipeline[m[1]!]!)) throw new Error(`--option ${kv}: expected stage.option=value of the pipeline's options`);
+  pipeline[m[1]!]![m[2]!] = JSON.parse(m[3]!);
+}
 
 const tally = new Map<string, [number, number]>();
 const count = (key: string, correct: boolean) => {
@@ -36,7 +44,7 @@ let okCables = 0;
 let okRight = 0;
 for (const s of benchmarkSet(perGroup, first, set)) {
   const sc = await loadScene(deps, join(outDir, 'scenes'), s);
-  const { result, score } = estimateAndScore(deps, sc, { algorithm, critique: true, pxPerD: 4, pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE });
+  const { result, score } = estimateAndScore(deps, sc, { algorithm, critique: true, pxPerD: 4, pipeline: pipeline as unknown as typeof BEST_PIPELINE });
   const cfg = s.config as Record<string, unknown>;
   const labels = sc.harness.cables.map((c) => c.label ?? '');
   const fromTruth = truthConditions(sc.truth, sc.harness.cable_diameter_mm / mmPerPx(sc.harness));

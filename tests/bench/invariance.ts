@@ -1,7 +1,9 @@
 // Invariance under equivalent descriptions of one photo (issue 15), measured: per transform
 // and configuration, the cables whose status or curve (beyond D/4) changed, and the correct
 // cables before → after, over the shared photos and synthetic scenes.
-//   npm run bench:invariance [-- --first 240 --per-group 3 --out bench-out]
+//   npm run bench:invariance [-- --first 240 --per-group 3 --out bench-out --only 'mirrored']
+// The last figure of each cell: photos whose correct count moved by more than one (the
+// issue's bound for the resampling transforms).
 
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
@@ -12,7 +14,7 @@ import { CONFIGS, diameterPx, differences, EXACT, RESAMPLING, type Case, type Tr
 import { loadRealPhotos, loadScene } from './run-set.ts';
 import { benchmarkSet } from './set.ts';
 
-const { values } = parseArgs({ options: { first: { type: 'string' }, 'per-group': { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { first: { type: 'string' }, 'per-group': { type: 'string' }, out: { type: 'string' }, only: { type: 'string', multiple: true } } });
 const first = Number(values.first ?? 240);
 const perGroup = Number(values['per-group'] ?? 3);
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
@@ -30,8 +32,8 @@ const transforms: [string, (c: Case) => Transformed][] = [
   ...Object.entries(RESAMPLING).map(([n, f]) => [n, (c: Case) => f(deps, c)] as [string, (c: Case) => Transformed]),
 ];
 console.log(`${'transform'.padEnd(52)}${CONFIGS.map((c) => c.name.padEnd(32)).join('')}`);
-console.log(`${''.padEnd(52)}${CONFIGS.map(() => 'changed  correct before→after'.padEnd(32)).join('')}`);
-for (const [name, transform] of transforms) {
+console.log(`${''.padEnd(52)}${CONFIGS.map(() => 'changed  correct before→after, ±2+'.padEnd(32)).join('')}`);
+for (const [name, transform] of transforms.filter(([n]) => !values.only || values.only.includes(n))) {
   const cells: string[] = [];
   for (const cfg of CONFIGS) {
     const opts = { algorithm: cfg.algorithm, critique: true, pxPerD: 4, pipeline: cfg.pipeline };
@@ -39,16 +41,19 @@ for (const [name, transform] of transforms) {
     let cables = 0;
     let before = 0;
     let after = 0;
+    let moved = 0;
     for (const c of cases) {
       const a = estimateHarness(deps, c.photo, c.spec, opts).result;
       const t = transform(c);
       const b = estimateHarness(deps, t.photo, t.spec, opts).result;
       changed += differences(a, b, t.back, diameterPx(c.spec) / 4).length;
       cables += a.cables.length;
-      before += scoreResult(a, c.truth, diameterPx(c.spec)).correct;
-      after += scoreResult(b, t.truth, diameterPx(t.spec)).correct;
+      const [ka, kb] = [scoreResult(a, c.truth, diameterPx(c.spec)).correct, scoreResult(b, t.truth, diameterPx(t.spec)).correct];
+      before += ka;
+      after += kb;
+      if (Math.abs(ka - kb) > 1) moved++;
     }
-    cells.push(`${changed}/${cables}`.padEnd(9) + `${before}→${after}`.padEnd(23));
+    cells.push(`${changed}/${cables}`.padEnd(9) + `${before}→${after}, ${moved}`.padEnd(23));
   }
   console.log(`${name.padEnd(52)}${cells.join('')}`);
 }

@@ -165,8 +165,7 @@ impl Engine {
     /// `estimates` holding the current estimate of each cable estimated again or whose
     /// status the verdict changed.
     pub fn finish_harness(&mut self) -> Result<String, JsError> {
-        let margin = self.settings.px_per_d; // one diameter
-        let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness, margin);
+        let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness);
         let estimates: serde_json::Map<String, serde_json::Value> = self
             .harness
             .iter()

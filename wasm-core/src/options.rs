@@ -72,7 +72,7 @@ impl PipelineOptions {
                 support_check: true,
                 bridge_start: true,
                 extend_to_border: true,
-                distinct_lines: true,
+                line_assignment: true,
             },
             verdict: VerdictOptions { supported_ok: true },
         }
@@ -102,7 +102,7 @@ impl PipelineOptions {
                 support_check: false,
                 bridge_start: false,
                 extend_to_border: false,
-                distinct_lines: false,
+                line_assignment: false,
             },
             verdict: VerdictOptions { supported_ok: false },
         }
@@ -350,10 +350,10 @@ pub struct SecondOpinionOptions {
     /// BWP: a line that ends short of the image border is continued forward through an
     /// occlusion when that reaches the border.
     pub extend_to_border: bool,
-    /// BWP with repeated colours: when two cables of one colour follow one curve, the one
-    /// whose line passes clearly farther from its start is estimated again with the other's
-    /// curve to avoid (`pipeline::harness`).
-    pub distinct_lines: bool,
+    /// BWP with repeated colours: claims of cables of one colour on one curve are resolved by
+    /// confidence, surest first; a cable whose curve conflicts with one taken before it is
+    /// estimated again with the taken curves to avoid (`pipeline::harness`).
+    pub line_assignment: bool,
 }
 
 /// `bridge_start`: how far past the line's first point the bridge may meet it (diameters).
@@ -379,7 +379,7 @@ pub const SUPPORT_CHECK_SHARE: f64 = 0.25;
 /// as well added little and cost time.
 pub const SUPPORT_CHECK_ACTIONS: [Action; 2] = [Action::A1_2, Action::A2_2];
 
-/// `distinct_lines`: a curve follows another when this share of its points lies within
+/// `line_assignment`: a curve follows another when this share of its points lies within
 /// `SHARED_TOLERANCE_D` diameters of it (our measurement).
 pub const SHARED_SHARE: f64 = 0.5;
 
@@ -442,7 +442,7 @@ refinements!(
     SupportCheck,
     BridgeStart,
     ExtendToBorder,
-    DistinctLines,
+    LineAssignment,
     SupportedVerdict,
 );
 
@@ -489,7 +489,7 @@ impl Refinement {
             Self::SupportCheck => opinions.support_check = false,
             Self::BridgeStart => opinions.bridge_start = false,
             Self::ExtendToBorder => opinions.extend_to_border = false,
-            Self::DistinctLines => opinions.distinct_lines = false,
+            Self::LineAssignment => opinions.line_assignment = false,
             Self::SupportedVerdict => o.verdict.supported_ok = false,
             Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan => {}
         }

@@ -1,6 +1,6 @@
-//! The harness-level pass, once per photo after every cable is estimated: cables of one
-//! colour whose curves run on one another. With `distinct_lines` (BWP) the one
-//! that took the other's line is estimated again with that curve to avoid; then every pair
+//! The harness-level pass, once per photo after every cable is estimated: two cables
+//! cannot run on the same pixels except where they cross. With `line_assignment` (BWP)
+//! claims on one curve by cables of one colour are resolved by confidence; then every pair
 //! still sharing a stretch is flagged (`CableResult.shares_curve_with` in the contract).
 
 use super::*;
@@ -27,7 +27,7 @@ pub struct SharedStretch {
 }
 
 /// What the pass did: the cables estimated again (their estimates replaced in place when the
-/// new one no longer follows the other's curve), and each cable's shared stretches.
+/// new one conflicts with no curve taken before it), and each cable's shared stretches.
 #[derive(Debug, Default, Serialize)]
 pub struct HarnessPass {
     pub estimated_again: Vec<String>,
@@ -42,13 +42,6 @@ fn points(e: &CableEstimate) -> Vec<Point> {
     e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect()
 }
 
-/// BWP's start error of an estimate's returned iteration, working px. An FWP answer
-/// (`forward_fallback`) has none and counts as infinite, so of a pair it is the one estimated
-/// again; counting it as 0 (it begins at the start) measured 2 cables worse on scenes 80–99.
-fn start_error(e: &CableEstimate) -> f64 {
-    e.iterations.get(e.chosen_iteration.unwrap_or(0)).and_then(|r| r.start_error).unwrap_or(f64::INFINITY)
-}
-
 /// Every pair of estimated (not failed) cables of one colour, in request order; the caller
 /// reads the estimates as each pair comes up, so a pair sees what earlier pairs replaced.
 fn same_colour_pair(cables: &[HarnessCable], i: usize, j: usize) -> bool {
@@ -56,50 +49,22 @@ fn same_colour_pair(cables: &[HarnessCable], i: usize, j: usize) -> bool {
     ok(&cables[i]) && ok(&cables[j]) && same_color(cables[i].request.color, cables[j].request.color)
 }
 
-/// Runs the pass over `cables` (in request order). `margin`: how much farther from its start
-/// (working px, one diameter) the line of the one estimated again must pass.
-pub fn harness_pass(
-    frame: &Frame,
-    s: &EngineSettings,
-    cache: &mut Cache,
-    cables: &mut [HarnessCable],
-    margin: f64,
-) -> HarnessPass {
+/// Runs the pass over `cables` (in request order).
+pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables: &mut [HarnessCable]) -> HarnessPass {
     let tolerance = SHARED_TOLERANCE_D * s.px_per_d;
-    let follows = |a: &[Point], b: &[Point]| {
-        share_near(a, b, tolerance) > SHARED_SHARE || share_near(b, a, tolerance) > SHARED_SHARE
+    // Two curves conflict when one follows the other (`SHARED_SHARE` of it within D/2) or
+    // they run together for a flagged stretch.
+    let conflict = |a: &[Point], b: &[Point]| {
+        share_near(a, b, tolerance) > SHARED_SHARE
+            || share_near(b, a, tolerance) > SHARED_SHARE
+            || shared_run(a, b, tolerance).max(shared_run(b, a, tolerance)) >= SHARED_STRETCH_D * s.px_per_d
     };
     let mut pass = HarnessPass::default();
-    let n = cables.len();
-    if s.pipeline.second_opinions.distinct_lines && s.algorithm == Algorithm::Bwp {
-        for i in 0..n {
-            for j in i + 1..n {
-                if !same_colour_pair(cables, i, j) {
-                    continue;
-                }
-                let (ei, ej) = (cables[i].estimate.as_ref().unwrap(), cables[j].estimate.as_ref().unwrap());
-                let (pi, pj) = (points(ei), points(ej));
-                if !follows(&pi, &pj) {
-                    continue;
-                }
-                let (si, sj) = (start_error(ei), start_error(ej));
-                // Two FWP answers (both infinite) are not judged: the difference is NaN.
-                if (si - sj).abs().partial_cmp(&margin) != Some(Ordering::Greater) {
-                    continue;
-                }
-                let (thief, owner_points) = if si > sj { (i, pj) } else { (j, pi) };
-                if !pass.estimated_again.contains(&cables[thief].request.id) {
-                    pass.estimated_again.push(cables[thief].request.id.clone());
-                }
-                let owner_polyline: Vec<[f64; 2]> = owner_points.iter().map(|p| [p.x, p.y]).collect();
-                let again_request = CableRequest { avoid: vec![owner_polyline], ..cables[thief].request.clone() };
-                let again = estimate_cable_observed(frame, &again_request, s, cache, &mut |_| {});
-                if again.status != Status::Failed && !follows(&points(&again), &owner_points) {
-                    cables[thief].estimate = Some(again);
-                }
-            }
-        }
+    // Only BWP's line choice can be told which curves to avoid.
+    if s.pipeline.second_opinions.line_assignment && s.algorithm == Algorithm::Bwp {
+        assign_lines_by_confidence(frame, s, cache, cables, &conflict, &mut pass.estimated_again);
     }
+    let n = cables.len();
     let mut shared: Vec<Vec<SharedStretch>> = (0..n).map(|_| Vec::new()).collect();
     let d = s.px_per_d;
     for i in 0..n {
@@ -136,4 +101,63 @@ pub fn harness_pass(
     pass.shared =
         cables.iter().zip(shared).filter(|(_, v)| !v.is_empty()).map(|(c, v)| (c.request.id.clone(), v)).collect();
     pass
+}
+
+/// `line_assignment` (ours; it replaced `distinct_lines`, which estimated again the one of a
+/// pair whose line passed farther from its start): within each colour, claims on a curve go
+/// to the cables the engine is surest of. The cables are taken by confidence (as if
+/// unflagged), most sure first, instead of first come; one whose curve conflicts with a curve
+/// already taken is estimated again with every taken curve to avoid, and keeps the new curve
+/// when that one conflicts with none of them (else its own, which the flags then report).
+fn assign_lines_by_confidence(
+    frame: &Frame,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    cables: &mut [HarnessCable],
+    conflict: &dyn Fn(&[Point], &[Point]) -> bool,
+    estimated_again: &mut Vec<String>,
+) {
+    let n = cables.len();
+    let estimated = |c: &HarnessCable| c.estimate.as_ref().is_some_and(|e| e.status != Status::Failed);
+    let mut grouped = vec![false; n];
+    for first in 0..n {
+        if grouped[first] || !estimated(&cables[first]) {
+            continue;
+        }
+        let group: Vec<usize> = (first..n)
+            .filter(|&k| !grouped[k] && estimated(&cables[k]) && same_color(cables[k].request.color, cables[first].request.color))
+            .collect();
+        for &k in &group {
+            grouped[k] = true;
+        }
+        if group.len() < 2 {
+            continue;
+        }
+        let sure = |k: usize, cables: &[HarnessCable]| {
+            let e = cables[k].estimate.as_ref().unwrap();
+            confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false))
+        };
+        let mut order: Vec<(f64, usize)> = group.iter().map(|&k| (sure(k, cables), k)).collect();
+        // Most sure first; ties in request order.
+        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut taken: Vec<Vec<Point>> = Vec::new();
+        for (_, k) in order {
+            let own = points(cables[k].estimate.as_ref().unwrap());
+            if !taken.iter().any(|t| conflict(&own, t)) {
+                taken.push(own);
+                continue;
+            }
+            let avoid = taken.iter().map(|t| t.iter().map(|p| [p.x, p.y]).collect()).collect();
+            let request = CableRequest { avoid, ..cables[k].request.clone() };
+            let again = estimate_cable_observed(frame, &request, s, cache, &mut |_| {});
+            estimated_again.push(cables[k].request.id.clone());
+            let new = points(&again);
+            if again.status != Status::Failed && !taken.iter().any(|t| conflict(&new, t)) {
+                cables[k].estimate = Some(again);
+                taken.push(new);
+            } else {
+                taken.push(own);
+            }
+        }
+    }
 }

@@ -73,7 +73,7 @@ pub struct CableRequest {
     /// Seed for the cross-validation split.
     #[serde(default)]
     pub seed: u64,
-    /// `distinct_lines`: other cables' estimates (working frame) that this
+    /// `line_assignment`: other cables' estimates (working frame) that this
     /// cable's estimate must not follow.
     #[serde(default)]
     pub avoid: Vec<Vec<[f64; 2]>>,

@@ -1,4 +1,4 @@
-//! Curves that run on one another: the measures behind `distinct_lines`, the avoided
+//! Curves that run on one another: the measures behind `line_assignment`, the avoided
 //! curves of a cable request, and the shared-curve flags.
 
 use super::*;
@@ -37,7 +37,7 @@ pub fn shared_run(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
     best
 }
 
-/// Whether `points` follows one of `cable.avoid` (`distinct_lines`).
+/// Whether `points` follows one of `cable.avoid` (`line_assignment`).
 pub(super) fn follows_avoided(points: &[Point], cable: &CableRequest, px_per_d: f64) -> bool {
     cable.avoid.iter().any(|a| {
         let other: Vec<Point> = a.iter().map(|q| Point::new(q[0], q[1])).collect();

@@ -218,7 +218,7 @@ fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
             cable("b2", [0, 0, 200], 25.0, 0.1, 0.95),
             cable("g1", [0, 200, 0], 35.0, 0.0, 0.3),
         ];
-        let pass = harness_pass(&frame, &settings, &mut Cache::default(), &mut cables, 4.0);
+        let pass = harness_pass(&frame, &settings, &mut Cache::default(), &mut cables);
         let statuses = cables.iter().map(|c| c.estimate.as_ref().unwrap().status).collect::<Vec<_>>();
         let confidence = pass.confidence.iter().map(|(_, p, _)| *p).collect::<Vec<_>>();
         (statuses, confidence)

@@ -238,7 +238,7 @@ interface CableRequest {
 
 /** What `CoreEngine.finish_harness` returns. */
 interface HarnessPass {
-  /** Cables estimated again by `distinct_lines`, with their current estimates. */
+  /** Cables estimated again by `line_assignment`, with their current estimates. */
   estimated_again: string[];
   estimates: Record<string, CoreEstimate>;
   shared: [string, SharedStretch[]][];
@@ -364,7 +364,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       }
       elapsed.set(c.id, performance.now() - tc);
     });
-    // The harness-level pass, in the core: `distinct_lines`, then the shared-curve flags.
+    // The harness-level pass, in the core: `line_assignment`, then the shared-curve flags.
     const tr = performance.now();
     const pass = JSON.parse(engine.finish_harness()) as HarnessPass;
     for (const [id, est] of Object.entries(pass.estimates)) estimates.set(id, est);

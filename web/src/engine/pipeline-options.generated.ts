@@ -121,11 +121,11 @@ bridge_start: boolean,
  */
 extend_to_border: boolean, 
 /**
- * BWP with repeated colours: when two cables of one colour follow one curve, the one
- * whose line passes clearly farther from its start is estimated again with the other's
- * curve to avoid (`pipeline::harness`).
+ * BWP with repeated colours: claims of cables of one colour on one curve are resolved by
+ * confidence, surest first; a cable whose curve conflicts with one taken before it is
+ * estimated again with the taken curves to avoid (`pipeline::harness`).
  */
-distinct_lines: boolean, };
+line_assignment: boolean, };
 
 export type VerdictOptions = { 
 /**
@@ -138,7 +138,7 @@ supported_ok: boolean, };
 
 export type PipelineOptions = { segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "exclusive_lines" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "distinct_lines" | "supported_verdict";
+export type Refinement = "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "exclusive_lines" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -205,7 +205,7 @@ export const BEST_PIPELINE: PipelineOptions = {
     "support_check": true,
     "bridge_start": true,
     "extend_to_border": true,
-    "distinct_lines": true
+    "line_assignment": true
   },
   "verdict": {
     "supported_ok": true
@@ -245,7 +245,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
     "support_check": false,
     "bridge_start": false,
     "extend_to_border": false,
-    "distinct_lines": false
+    "line_assignment": false
   },
   "verdict": {
     "supported_ok": false
@@ -253,7 +253,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'exclusive_lines', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'distinct_lines', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'exclusive_lines', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {
