@@ -73,7 +73,7 @@ describe('estimate one photo', () => {
     expect(stages.output_curve).toEqual({ local_fit: 'off', anchor_start: true, centre_snap: false });
     const bad = await run([...args('x.json'), '--without', 'local_fit,nope']);
     expect(bad.code).toBe(2);
-    expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: background_colors, shading_rays, /);
+    expect(bad.err[0]).toMatch(/^error: --without: "nope" is not a refinement \(known: mirror_canonical, background_colors, shading_rays, /);
     expect((await run([...args('x.json'), '--paper', '--without', 'local_fit'])).err[0]).toMatch(/--paper is the paper's method/);
   });
 

@@ -2,9 +2,10 @@
 // The transforms that are exact for the engine must give every cable the same status and a
 // curve within D/4 of the original's, mapped back: the same harness described from the
 // other corner, the photo turned by quarter turns with the spec turned alike (our rule
-// `quarter_turn_first`), the photo mirrored with its spec (`mirror_canonical`), the starts
-// written three ways. Every configuration: default and the paper's method, FWP-C and
-// BWP-C; the shared photos when present and one synthetic scene of each benchmark group.
+// `quarter_turn_first`), the photo mirrored with its spec (`mirror_canonical`; not in the
+// paper's method, which works on the photo as given), the starts written three ways. Every
+// configuration: default and the paper's method, FWP-C and BWP-C; the shared photos when
+// present and one synthetic scene of each benchmark group.
 // The resampling transforms do not hold yet; `npm run bench:invariance` measures them
 // (README, "Not yet").
 
@@ -44,7 +45,8 @@ describe('equivalent descriptions give the same curves', () => {
     it(`${name}: the same status and curves within D/4`, () => {
       const failures: string[] = [];
       for (const c of cases)
-        for (const cfg of CONFIGS) {
+        // The paper's method works on the photo as given (`mirror_canonical` is ours).
+        for (const cfg of CONFIGS.filter((k) => name !== 'mirrored' || k.pipeline.preprocessing.mirror_canonical)) {
           const t = transform(c);
           const b = estimateHarness(deps, t.photo, t.spec, { algorithm: cfg.algorithm, critique: true, pxPerD: 4, pipeline: cfg.pipeline }).result;
           const diff = differences(original(c, cfg), b, t.back, diameterPx(c.spec) / 4);

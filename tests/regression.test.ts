@@ -106,9 +106,10 @@ describe('forward_fallback', () => {
     // Benchmark scene occluded-18: BWP's accepted line for c2 ends about 5 D from c2's start
     // (it is a neighbour's); FWP with its critique, from the start, follows c2 itself.
     // `support_check`, which also mends c2 (its first curve runs off its mask), is off to see
-    // this rule alone; so is `wider_turns`, with which BWP's own line is c2's.
+    // this rule alone; so are `wider_turns`, with which BWP's own line is c2's, and
+    // `line_assignment`, which hands c2 its own line as well.
     const sc = await mechanismScene('occluded', 18);
-    const run = (forward_fallback: boolean) => bwpC(sc, { forward_fallback, support_check: false, wider_turns: false });
+    const run = (forward_fallback: boolean) => bwpC(sc, { forward_fallback, support_check: false, wider_turns: false, line_assignment: false });
     const before = run(false);
     const b = before.result.cables.find((c) => c.id === 'c2')!;
     const chosen = b.history!.filter((h) => !h.reverted).at(-1)!;
@@ -130,9 +131,11 @@ describe('support_check', () => {
     // over pixels its mask does not have; estimated again from the initial parameters moved
     // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
     // `connected_turns` and `wider_turns` are off: with them c4's propagation bends onto a
-    // same-coloured stroke touching the cable and no start mends it (their cost here).
+    // same-coloured stroke touching the cable and no start mends it (their cost here); so
+    // are `line_assignment`, which mends c4 as well, and `mirror_canonical`: the case was
+    // found on the photo as given, and its mirror image does not show it.
     const sc = await mechanismScene('complex', 18);
-    const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false });
+    const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false, line_assignment: false, mirror_canonical: false });
     const before = run(false);
     expect(isCorrect(before, 'c4')).toBe(false);
     const after = run(true);

@@ -23,6 +23,7 @@ use ts_rs::TS;
 #[cfg_attr(test, derive(TS))]
 #[serde(deny_unknown_fields)]
 pub struct PipelineOptions {
+    pub preprocessing: PreprocessingOptions,
     pub segmentation: SegmentationOptions,
     pub propagation: PropagationOptions,
     pub line_choice: LineChoiceOptions,
@@ -43,6 +44,7 @@ impl PipelineOptions {
     /// Every change on: the best measured pipeline, the default everywhere.
     pub fn best() -> Self {
         Self {
+            preprocessing: PreprocessingOptions { mirror_canonical: true },
             segmentation: SegmentationOptions {
                 background_colors: true,
                 shading: Shading::RaysDeeperRivals,
@@ -54,12 +56,7 @@ impl PipelineOptions {
                 wider_turns: true,
                 direction: TravelDirection::Smoothed,
             },
-            line_choice: LineChoiceOptions {
-                start_aware_choice: true,
-                bwp_reach: true,
-                exclusive_lines: true,
-                real_heads: true,
-            },
+            line_choice: LineChoiceOptions { start_aware_choice: true, bwp_reach: true, real_heads: true },
             output_curve: OutputCurveOptions {
                 local_fit: LocalFit::SpanByCrossValidation,
                 anchor_start: true,
@@ -81,6 +78,7 @@ impl PipelineOptions {
     /// The paper's method: every change off.
     pub fn paper() -> Self {
         Self {
+            preprocessing: PreprocessingOptions { mirror_canonical: false },
             segmentation: SegmentationOptions { background_colors: false, shading: Shading::Off, mixed_pixels: false },
             propagation: PropagationOptions {
                 run_candidates: false,
@@ -88,12 +86,7 @@ impl PipelineOptions {
                 wider_turns: false,
                 direction: TravelDirection::TwoPoints,
             },
-            line_choice: LineChoiceOptions {
-                start_aware_choice: false,
-                bwp_reach: false,
-                exclusive_lines: false,
-                real_heads: false,
-            },
+            line_choice: LineChoiceOptions { start_aware_choice: false, bwp_reach: false, real_heads: false },
             output_curve: OutputCurveOptions { local_fit: LocalFit::Off, anchor_start: false, centre_snap: false },
             critique: CritiqueOptions { returns: CritiqueReturns::Last },
             second_opinions: SecondOpinionOptions {
@@ -116,6 +109,20 @@ impl PipelineOptions {
         }
         self
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Preprocessing (Section 3.1; applied by the driver, `web/src/engine/preprocess.ts`)
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(deny_unknown_fields)]
+pub struct PreprocessingOptions {
+    /// One of every mirror pair of photos has its rows flipped after the quarter turns, so a
+    /// photo and its mirror image reach the engine as one input (`flipsRows`). Off in the
+    /// paper's method, which works on the photo as given: on the authors' photos, flipped,
+    /// it scored 6 instead of 13 of 20 cables (BWP-C).
+    pub mirror_canonical: bool,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -231,9 +238,6 @@ pub struct LineChoiceOptions {
     /// A BWP line succeeds only when it also reaches `BWP_REACH_SHARE` of the analysed
     /// length, so the critique retunes lines that stop early.
     pub bwp_reach: bool,
-    /// A line whose fit passes closer to another same-coloured cable's start than to this
-    /// one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
-    pub exclusive_lines: bool,
     /// The choice judges each line without the points before its first run of
     /// `REAL_HEAD_RUN` segmented points (`backward::trim_invented_head`); the chosen line is
     /// kept whole.
@@ -419,6 +423,7 @@ macro_rules! refinements {
 }
 
 refinements!(
+    MirrorCanonical,
     BackgroundColors,
     ShadingRays,
     DeepShadows,
@@ -430,7 +435,6 @@ refinements!(
     SmoothedDirection,
     StartAwareChoice,
     BwpReach,
-    ExclusiveLines,
     RealHeads,
     LocalFit,
     LocalFitSpan,
@@ -462,6 +466,7 @@ impl Refinement {
         let (seg, prop, choice, out, opinions) =
             (&mut o.segmentation, &mut o.propagation, &mut o.line_choice, &mut o.output_curve, &mut o.second_opinions);
         match self {
+            Self::MirrorCanonical => o.preprocessing.mirror_canonical = false,
             Self::BackgroundColors => seg.background_colors = false,
             Self::ShadingRays => seg.shading = Shading::Off,
             Self::DeepShadows if seg.shading == Shading::RaysDeeperRivals => seg.shading = Shading::Rays,
@@ -475,7 +480,6 @@ impl Refinement {
             Self::SmoothedDirection => prop.direction = TravelDirection::TwoPoints,
             Self::StartAwareChoice => choice.start_aware_choice = false,
             Self::BwpReach => choice.bwp_reach = false,
-            Self::ExclusiveLines => choice.exclusive_lines = false,
             Self::RealHeads => choice.real_heads = false,
             Self::LocalFit => out.local_fit = LocalFit::Off,
             Self::LocalFitSpan if out.local_fit == LocalFit::SpanByCrossValidation => {

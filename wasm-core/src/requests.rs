@@ -34,9 +34,6 @@ pub fn parse_settings(json: &str) -> Result<EngineSettings, String> {
     if !(positive(s.px_per_d) && s.px_per_d <= 64.0 && positive(s.px_per_mm)) {
         return Err("engine settings: px_per_d must be in (0, 64] and px_per_mm positive".into());
     }
-    if s.all_starts.iter().flatten().any(|v| !v.is_finite()) {
-        return Err("engine settings: every start must be finite".into());
-    }
     if let Some(p) = &s.initial {
         let all = [p.thr1, p.thr2, p.thr3, p.ws_depth, p.ws_half_height];
         if all.iter().any(|&v| !positive(v) || v > 1e4) || p.mpc_max > 100_000 || p.mp_max > 100_000 {

@@ -117,7 +117,7 @@ fn fuzz_decoder() {
 }
 
 /// Valid JSON the driver sends, for the string mutations to start from.
-const SETTINGS: &str = r#"{"px_per_d":4,"px_per_mm":3.03,"algorithm":"bwp","critique":true,"all_colors":[[200,30,30],[30,30,200]],"all_starts":[[3,20],[3,31]],"debug":false,"initial":null}"#;
+const SETTINGS: &str = r#"{"px_per_d":4,"px_per_mm":3.03,"algorithm":"bwp","critique":true,"all_colors":[[200,30,30],[30,30,200]],"debug":false,"initial":null}"#;
 const REQUEST: &str =
     r#"{"id":"c1","color":[200,30,30],"start":[3,20],"length_px":null,"seed":1,"avoid":[[[3,31],[60,31]]]}"#;
 const TOKENS: [&str; 12] =

@@ -42,6 +42,7 @@ fn options_read_back_as_written_and_unknown_fields_are_refused() {
 /// The TypeScript the front end imports. `DLO_WRITE_TS=1` rewrites it (`npm run gen:options`).
 fn typescript() -> String {
     let decls = [
+        PreprocessingOptions::decl(),
         Shading::decl(),
         SegmentationOptions::decl(),
         Connectivity::decl(),

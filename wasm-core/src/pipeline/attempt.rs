@@ -149,13 +149,7 @@ pub(super) fn run_bwp(
         reach: START_AWARE_REACH_MM * s.px_per_mm,
         min_share: START_AWARE_MIN_SHARE,
     });
-    let other_starts =
-        if s.pipeline.line_choice.exclusive_lines { other_starts_of_color(cable.color, start, s) } else { vec![] };
-    let rules = ChoiceRules {
-        start_aware,
-        other_starts,
-        real_head_run: s.pipeline.line_choice.real_heads.then_some(REAL_HEAD_RUN),
-    };
+    let rules = ChoiceRules { start_aware, real_head_run: s.pipeline.line_choice.real_heads.then_some(REAL_HEAD_RUN) };
     let candidates: Vec<MergedLine> = if cable.avoid.is_empty() {
         (*merged).clone()
     } else {
@@ -207,15 +201,4 @@ pub(super) fn run_bwp(
         }
         None => Attempt::nothing(start.x, true, lines),
     }
-}
-
-/// `exclusive_lines`: the theoretical starts of the other cables of `color`.
-pub(super) fn other_starts_of_color(color: [u8; 3], own: Point, s: &EngineSettings) -> Vec<Point> {
-    s.all_colors
-        .iter()
-        .zip(&s.all_starts)
-        .map(|(&c, o)| (c, Point::new(o[0], o[1])))
-        .filter(|&(c, o)| same_color(c, color) && o.dist(own) > 0.5)
-        .map(|(_, o)| o)
-        .collect()
 }

@@ -42,8 +42,7 @@ fn points(e: &CableEstimate) -> Vec<Point> {
     e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect()
 }
 
-/// Every pair of estimated (not failed) cables of one colour, in request order; the caller
-/// reads the estimates as each pair comes up, so a pair sees what earlier pairs replaced.
+/// Whether cables `i` and `j` are both estimated (not failed) and of one colour.
 fn same_colour_pair(cables: &[HarnessCable], i: usize, j: usize) -> bool {
     let ok = |c: &HarnessCable| c.estimate.as_ref().is_some_and(|e| e.status != Status::Failed);
     ok(&cables[i]) && ok(&cables[j]) && same_color(cables[i].request.color, cables[j].request.color)
@@ -125,7 +124,9 @@ fn assign_lines_by_confidence(
             continue;
         }
         let group: Vec<usize> = (first..n)
-            .filter(|&k| !grouped[k] && estimated(&cables[k]) && same_color(cables[k].request.color, cables[first].request.color))
+            .filter(|&k| {
+                !grouped[k] && estimated(&cables[k]) && same_color(cables[k].request.color, cables[first].request.color)
+            })
             .collect();
         for &k in &group {
             grouped[k] = true;

@@ -46,10 +46,6 @@ pub struct EngineSettings {
     /// The reference colour of every cable in the harness, excluded ones too (Algorithm 1, c_all;
     /// also gives n, the number of cables of each colour).
     pub all_colors: Vec<[u8; 3]>,
-    /// The theoretical start of every cable, working frame, in the order of `all_colors`
-    /// (`exclusive_lines`).
-    #[serde(default)]
-    pub all_starts: Vec<[f64; 2]>,
     /// Return masks, windows and skeletons per iteration.
     #[serde(default)]
     pub debug: bool,

@@ -134,7 +134,6 @@ fn bwp_reach_sends_a_line_that_stops_at_73_percent_to_the_critique() {
         algorithm: Algorithm::Bwp,
         critique: true,
         all_colors: vec![[0, 0, 0]],
-        all_starts: vec![[0.0, 30.0]],
         debug: false,
         initial: None,
         pipeline: PipelineOptions {
@@ -206,7 +205,6 @@ fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
             algorithm: Algorithm::Bwp,
             critique: true,
             all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200], [0, 200, 0]],
-            all_starts: vec![],
             debug: false,
             initial: None,
             pipeline: PipelineOptions { verdict: VerdictOptions { supported_ok }, ..PipelineOptions::best() },

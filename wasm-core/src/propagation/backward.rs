@@ -157,10 +157,6 @@ pub struct StartAwareChoice {
 #[derive(Debug, Clone, Default)]
 pub struct ChoiceRules {
     pub start_aware: Option<StartAwareChoice>,
-    /// `exclusive_lines`: the starts of the other cables of this colour. A line
-    /// whose fit passes closer to one of them than to this start is theirs, and is taken
-    /// only when every one of the n largest is.
-    pub other_starts: Vec<Point>,
     /// `real_heads`: the choice judges lines without the points before their
     /// first run of this many consecutive segmented (not invented) points.
     pub real_head_run: Option<usize>,
@@ -200,23 +196,15 @@ pub fn choose_line_with(
     let whole = merged;
     let merged: &[MergedLine] = judged.as_deref().unwrap_or(&whole);
     let error_at = |fit: &Polynomial, p: Point| (fit.eval(p.x) - p.y).abs();
-    let claimed = |fit: &Polynomial, err: f64| rules.other_starts.iter().any(|&o| error_at(fit, o) < err);
     let mut best: Option<(f64, usize, Polynomial)> = None;
-    let mut best_unclaimed: Option<(f64, usize, Polynomial)> = None;
     for (k, m) in merged.iter().enumerate().take(n_same_color) {
         let Some(fit) = fit_cross_validated(&m.points, seed) else {
             continue;
         };
         let err = error_at(&fit, start);
-        if !claimed(&fit, err) && best_unclaimed.as_ref().is_none_or(|(e, _, _)| err < *e) {
-            best_unclaimed = Some((err, k, fit.clone()));
-        }
         if best.as_ref().is_none_or(|(e, _, _)| err < *e) {
             best = Some((err, k, fit));
         }
-    }
-    if best_unclaimed.is_some() {
-        best = best_unclaimed;
     }
     if let Some(rule) = rules.start_aware {
         if best.as_ref().is_none_or(|(e, _, _)| *e > rule.tolerance) {
@@ -236,7 +224,7 @@ pub fn choose_line_with(
                     continue;
                 };
                 let err = error_at(&fit, start);
-                if err <= rule.tolerance && !claimed(&fit, err) {
+                if err <= rule.tolerance {
                     best = Some((err, k, fit));
                     break;
                 }
@@ -353,27 +341,6 @@ mod tests {
             &ChoiceRules { start_aware: Some(rule), ..ChoiceRules::default() },
         );
         assert!(r.start_error > 20.0);
-    }
-
-    #[test]
-    fn exclusive_lines_leave_a_line_to_the_cable_whose_start_it_passes() {
-        let line = |y: f64, pixels: usize| {
-            let points: Vec<Point> = (0..30).map(|i| Point::new(i as f64 * 8.0, y)).collect();
-            MergedLine { invented: vec![false; points.len()], points, captured_count: pixels, members: vec![0] }
-        };
-        // Two cables of one colour start 10 px apart; the other cable's line (y = 58) passes
-        // 8 px from this start, this cable's own line (y = 40) 10 px.
-        let (start, other) = (Point::new(0.0, 50.0), Point::new(0.0, 60.0));
-        let merged = vec![line(58.0, 300), line(40.0, 200)];
-        let paper = choose_line(merged.clone(), start, 2, 1);
-        assert!((paper.chosen.unwrap().0.points[0].y - 58.0).abs() < 1e-9);
-        let rules = ChoiceRules { other_starts: vec![other], ..ChoiceRules::default() };
-        let exclusive = choose_line_with(merged.clone(), start, 2, 1, &rules);
-        assert!((exclusive.chosen.unwrap().0.points[0].y - 40.0).abs() < 1e-9);
-        // When every candidate is another cable's, Algorithm 2's choice stands.
-        let rules = ChoiceRules { other_starts: vec![other, Point::new(0.0, 41.0)], ..ChoiceRules::default() };
-        let fallback = choose_line_with(merged, start, 2, 1, &rules);
-        assert!((fallback.chosen.unwrap().0.points[0].y - 58.0).abs() < 1e-9);
     }
 
     #[test]

@@ -161,7 +161,8 @@ fn same_colour_followers_touch_their_neighbour_and_part_after_the_touching_share
     // With a touching share, a follower is far from its leader near the end of the run.
     let parting = render(&SceneConfig { touching_share: 0.3, ..base.clone() }).unwrap();
     let lines = truth_lines(&parting);
-    let inside: Vec<[f64; 2]> = lines[1].1.iter().copied().filter(|p| p[0] >= 0.0 && p[0] < 700.0 && p[1] >= 0.0 && p[1] < 400.0).collect();
+    let inside: Vec<[f64; 2]> =
+        lines[1].1.iter().copied().filter(|p| p[0] >= 0.0 && p[0] < 700.0 && p[1] >= 0.0 && p[1] < 400.0).collect();
     let late = inside[inside.len() * 9 / 10];
     assert!(near(late, &lines[0].1) > 2.0 * d_px, "{} px from the leader", near(late, &lines[0].1));
 }

@@ -269,15 +269,16 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   checkOptions(options);
   const pipeline = options.without?.length ? pipelineWithout(deps.core, options.without, options.pipeline) : (options.pipeline ?? BEST_PIPELINE);
   const mmpp = mmPerPx(spec);
-  // `quarter_turn_first`, then `mirror_canonical` (preprocess.ts): planned on the photo
-  // turned by whole quarter turns and, for one of every mirror pair, its rows flipped. The
+  // `quarter_turn_first`, then `mirror_canonical` (preprocess.ts; not in the paper's
+  // method): planned on the photo turned by whole quarter turns and, for one of every mirror
+  // pair, its rows flipped. The
   // spec's points are quantised to 1/1024 px there, so that a photo and its mirror image
   // give one spec bit for bit.
   const turns = quarterTurns(spec);
   const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
   const quarter = quarterTurnAffine(turns, photo.width, photo.height);
   const quarterRgb = turns ? deps.core.turn_quarters(photo.rgb, photo.width, photo.height, turns) : photo.rgb;
-  const flipped = flipsRows(moveSpecPoints(spec, quarter), quarterRgb, tw, th);
+  const flipped = pipeline.preprocessing.mirror_canonical && flipsRows(moveSpecPoints(spec, quarter), quarterRgb, tw, th);
   const turn = flipped ? composeAffine(rowFlipAffine(th), quarter) : quarter;
   const turnedRgb = flipped ? flipRows(quarterRgb, tw, th) : quarterRgb;
   const turnedSpec = quantiseSpecPoints(moveSpecPoints(spec, turn));
@@ -321,7 +322,6 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     algorithm: options.algorithm,
     critique: options.critique,
     all_colors: harness.map((c) => c.color_rgb),
-    all_starts: harness.map((c) => workingStarts.get(c.id)!),
     debug: options.debug === true,
     initial: options.params ? { ...initialParams(pxPerD), ...options.params } : null,
     pipeline,

@@ -1,6 +1,15 @@
 // Generated from wasm-core/src/options.rs by `npm run gen:options`; do not edit.
 // The core's tests fail when this file differs from what they generate.
 
+export type PreprocessingOptions = { 
+/**
+ * One of every mirror pair of photos has its rows flipped after the quarter turns, so a
+ * photo and its mirror image reach the engine as one input (`flipsRows`). Off in the
+ * paper's method, which works on the photo as given: on the authors' photos, flipped,
+ * it scored 6 instead of 13 of 20 cables (BWP-C).
+ */
+mirror_canonical: boolean, };
+
 export type Shading = "off" | "rays" | "rays_deeper_rivals";
 
 export type SegmentationOptions = { 
@@ -54,11 +63,6 @@ start_aware_choice: boolean,
  * length, so the critique retunes lines that stop early.
  */
 bwp_reach: boolean, 
-/**
- * A line whose fit passes closer to another same-coloured cable's start than to this
- * one's is left to that cable unless all n largest are (`backward::ChoiceRules`).
- */
-exclusive_lines: boolean, 
 /**
  * The choice judges each line without the points before its first run of
  * `REAL_HEAD_RUN` segmented points (`backward::trim_invented_head`); the chosen line is
@@ -136,9 +140,9 @@ export type VerdictOptions = {
  */
 supported_ok: boolean, };
 
-export type PipelineOptions = { segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
+export type PipelineOptions = { preprocessing: PreprocessingOptions, segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "exclusive_lines" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
+export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -174,6 +178,9 @@ export type CannySettings = { low: number, high: number, };
 
 /** Every change on: the best measured pipeline, the default. */
 export const BEST_PIPELINE: PipelineOptions = {
+  "preprocessing": {
+    "mirror_canonical": true
+  },
   "segmentation": {
     "background_colors": true,
     "shading": "rays_deeper_rivals",
@@ -188,7 +195,6 @@ export const BEST_PIPELINE: PipelineOptions = {
   "line_choice": {
     "start_aware_choice": true,
     "bwp_reach": true,
-    "exclusive_lines": true,
     "real_heads": true
   },
   "output_curve": {
@@ -214,6 +220,9 @@ export const BEST_PIPELINE: PipelineOptions = {
 
 /** The paper's method: every change off. */
 export const PAPER_PIPELINE: PipelineOptions = {
+  "preprocessing": {
+    "mirror_canonical": false
+  },
   "segmentation": {
     "background_colors": false,
     "shading": "off",
@@ -228,7 +237,6 @@ export const PAPER_PIPELINE: PipelineOptions = {
   "line_choice": {
     "start_aware_choice": false,
     "bwp_reach": false,
-    "exclusive_lines": false,
     "real_heads": false
   },
   "output_curve": {
@@ -253,7 +261,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'exclusive_lines', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {
