@@ -26,10 +26,7 @@ const FLOORS = [
   // 12, not 13: `wider_turns` (+26 synthetic FWP cables on scenes 0–79 without critique,
   // +23 with) costs wh1_multicolor c7 without the critique, which mends it.
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
-  // 14, not 16, since `mirror_canonical` (2026-12-18): it processes wh1_multicolor as its
-  // mirror image, where FWP-C gets 5 of its 10 cables instead of 7 (`--without
-  // mirror_canonical` gives 16). Earlier rounds were tuned on these photos as given.
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 14 },
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
   // 16 as measured, with or without `connected_turns` and `wider_turns` (it had been left at 15).
   { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 16 },
   // 18 since `BWP_REACH_SHARE` 0.75 sends wh1_multicolor c6 (yellow, lost at 75 % over the

@@ -142,7 +142,9 @@ export function quarterTurnAffine(turns: number, width: number, height: number):
  *  key that the flip negates: the cables' colours read across the connector (the order the
  *  flip reverses) against the same read backwards; for a palindrome of colours, the photo's
  *  brightness below its middle row against above it. True: flip the rows. A photo and spec
- *  symmetric in both are left as they are. */
+ *  symmetric in both are left as they are. Which of a pair is flipped is a convention; this
+ *  one leaves the two shared real photos as taken, on which the earlier rounds were
+ *  measured and tuned (the other flipped both, and cost FWP-C 2 of their 20 cables). */
 export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, height: number): boolean {
   const [nx, ny] = exitDirection(spec);
   const starts = startPoints(spec);
@@ -150,7 +152,7 @@ export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, hei
   const across = (p: Vec2) => -ny * p[0] + nx * p[1];
   const colours = [...spec.cables].sort((a, b) => across(starts.get(a.id)!) - across(starts.get(b.id)!)).map((c) => c.color_rgb);
   for (let i = 0, j = colours.length - 1; i < j; i++, j--)
-    for (let k = 0; k < 3; k++) if (colours[i]![k] !== colours[j]![k]) return colours[i]![k]! > colours[j]![k]!;
+    for (let k = 0; k < 3; k++) if (colours[i]![k] !== colours[j]![k]) return colours[i]![k]! < colours[j]![k]!;
   // Integer sums: the flip negates the moment exactly.
   let moment = 0;
   for (let y = 0; y < height; y++) {
@@ -158,7 +160,7 @@ export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, hei
     for (let i = y * width * 3, end = i + width * 3; i < end; i++) row += rgb[i]!;
     moment += row * (2 * y - (height - 1));
   }
-  return moment > 0;
+  return moment < 0;
 }
 
 /** Original → flipped coordinates of `flipRows`, as an affine. */
