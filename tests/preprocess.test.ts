@@ -119,20 +119,22 @@ describe('mirror_canonical', () => {
   const photo = (seed: number) => new Uint8Array(w * h * 3).map((_, i) => (i * 7919 + seed * 104729) % 251);
   const flip = rowFlipAffine(h);
 
-  it('flips exactly one of a photo and its mirror image, by the colours across the connector', () => {
+  it('flips exactly one of a photo and its mirror image, by the colours across the connector', async () => {
+    const core = await loadCore();
     const s = spec([[200, 0, 0], [0, 200, 0], [0, 0, 200]]);
     const rgb = photo(1);
-    const decision = flipsRows(s, rgb, w, h);
-    expect(flipsRows(moveSpecPoints(s, flip), flipRows(rgb, w, h), w, h)).toBe(!decision);
+    const decision = flipsRows(s, () => core.row_brightness_moment(rgb, w, h));
+    expect(flipsRows(moveSpecPoints(s, flip), () => core.row_brightness_moment(flipRows(rgb, w, h), w, h))).toBe(!decision);
     // The colours read backwards give the other answer whatever the photo.
-    expect(flipsRows(spec([[0, 0, 200], [0, 200, 0], [200, 0, 0]]), rgb, w, h)).toBe(!decision);
+    expect(flipsRows(spec([[0, 0, 200], [0, 200, 0], [200, 0, 0]]), () => core.row_brightness_moment(rgb, w, h))).toBe(!decision);
   });
 
-  it('decides a palindrome of colours by the photo, again opposite for the mirror image', () => {
+  it('decides a palindrome of colours by the photo, again opposite for the mirror image', async () => {
+    const core = await loadCore();
     const s = spec([[200, 0, 0], [0, 200, 0], [200, 0, 0]]);
     for (const seed of [1, 2, 3, 4]) {
       const rgb = photo(seed);
-      expect(flipsRows(moveSpecPoints(s, flip), flipRows(rgb, w, h), w, h)).toBe(!flipsRows(s, rgb, w, h));
+      expect(flipsRows(moveSpecPoints(s, flip), () => core.row_brightness_moment(flipRows(rgb, w, h), w, h))).toBe(!flipsRows(s, () => core.row_brightness_moment(rgb, w, h)));
     }
   });
 

@@ -15,7 +15,7 @@ import { loadEngine } from '../web/src/engine/node.ts';
 import { insertViaPoint, mmPerPx } from '../web/src/engine/preprocess.ts';
 import { loadScene, type LoadedScene } from './bench/run-set.ts';
 import { wideScene } from './bench/set.ts';
-import { distanceTo, operatorClick } from './helpers/operator.ts';
+import { distanceTo, operatorClick, wrongCables } from './helpers/operator.ts';
 
 let deps: EngineDeps;
 const scenes: LoadedScene[] = [];
@@ -32,14 +32,9 @@ describe('via_px', () => {
     let wrong = 0;
     let mended = 0;
     for (const sc of scenes) {
-      const d = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
-      const base = estimateHarness(deps, sc.photo, sc.harness, opts).result;
-      const baseScore = scoreResult(base, sc.truth, d);
-      for (const cs of baseScore.cables.filter((c) => !c.correct)) {
+      for (const cs of wrongCables(deps, sc, opts)) {
+        const { d, base, spec, cable, truth } = cs;
         wrong++;
-        const spec: HarnessSpec = structuredClone(sc.harness);
-        const cable = spec.cables.find((c) => c.id === cs.id)!;
-        const truth = sc.truth.cables.find((t) => t.id === cs.id)!.polyline;
         let r = base;
         for (let click = 0; click < 2; click++) {
           const at = operatorClick(truth, r.cables.find((c) => c.id === cs.id)!.polyline, d);

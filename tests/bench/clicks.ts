@@ -10,9 +10,9 @@ import { scoreResult } from '../../web/src/contract/scoring.ts';
 import type { HarnessSpec, TruthFile } from '../../web/src/contract/types.ts';
 import { BEST_PIPELINE, estimateHarness, type Algorithm, type EngineDeps, type Photo } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
-import { insertViaPoint, mmPerPx } from '../../web/src/engine/preprocess.ts';
+import { insertViaPoint } from '../../web/src/engine/preprocess.ts';
 import { loadRealPhotos, loadScene } from './run-set.ts';
-import { operatorClick } from '../helpers/operator.ts';
+import { operatorClick, wrongCables } from '../helpers/operator.ts';
 import { benchmarkSet } from './set.ts';
 
 const { values } = parseArgs({
@@ -38,14 +38,9 @@ async function main() {
   const fixedAfter = new Array<number>(MAX_CLICKS + 1).fill(0);
   const times: number[] = [];
   for (const sc of scenes) {
-    const d = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
-    const base = estimateHarness(deps, sc.photo, sc.harness, opts).result;
-    const score = scoreResult(base, sc.truth, d);
-    for (const cs of score.cables.filter((c) => !c.correct)) {
+    for (const cs of wrongCables(deps, sc, opts)) {
+      const { d, base, score, truth, spec, cable } = cs;
       wrong++;
-      const truth = sc.truth.cables.find((t) => t.id === cs.id)!.polyline;
-      const spec: HarnessSpec = structuredClone(sc.harness);
-      const cable = spec.cables.find((c) => c.id === cs.id)!;
       let curve = base.cables.find((c) => c.id === cs.id)?.polyline ?? [];
       for (let click = 1; click <= MAX_CLICKS; click++) {
         const at = operatorClick(truth, curve, d);

@@ -1,6 +1,33 @@
 // A simulated operator for "fix a cable with a click": where a person would click.
 
-import type { Vec2 } from '../../web/src/contract/types.ts';
+import { scoreResult, type ImageScore } from '../../web/src/contract/scoring.ts';
+import type { HarnessSpec, ResultFile, TruthFile, Vec2 } from '../../web/src/contract/types.ts';
+import { estimateHarness, type EngineDeps, type EstimateOptions, type Photo } from '../../web/src/engine/driver.ts';
+import { mmPerPx } from '../../web/src/engine/preprocess.ts';
+
+/** One cable the pipeline got wrong, as the operator meets it: the scene's first result and
+ *  score, the diameter, the cable's truth, and a copy of the spec to add clicks to. */
+export interface WrongCable {
+  id: string;
+  d: number;
+  base: ResultFile;
+  score: ImageScore;
+  truth: Vec2[];
+  spec: HarnessSpec;
+  cable: HarnessSpec['cables'][number];
+}
+
+/** Every cable of `scene` that `opts` gets wrong, each with its own copy of the spec. */
+export function* wrongCables(deps: EngineDeps, scene: { harness: HarnessSpec; truth: TruthFile; photo: Photo }, opts: EstimateOptions): Generator<WrongCable> {
+  const d = scene.harness.cable_diameter_mm / mmPerPx(scene.harness);
+  const base = estimateHarness(deps, scene.photo, scene.harness, opts).result;
+  const score = scoreResult(base, scene.truth, d);
+  for (const cs of score.cables.filter((c) => !c.correct)) {
+    const spec: HarnessSpec = structuredClone(scene.harness);
+    const truth = scene.truth.cables.find((t) => t.id === cs.id)!.polyline;
+    yield { id: cs.id, d, base, score, truth, spec, cable: spec.cables.find((c) => c.id === cs.id)! };
+  }
+}
 
 export function distanceTo(pl: Vec2[], p: Vec2): number {
   let best = Infinity;

@@ -85,6 +85,12 @@ pub fn rgb_to_rgba(rgb: &[u8]) -> Vec<u8> {
     crate::decode::rgb_to_rgba(rgb)
 }
 
+/// `decode::row_brightness_moment` (the driver's `mirror_canonical`).
+#[wasm_bindgen]
+pub fn row_brightness_moment(rgb: &[u8], width: u32, height: u32) -> f64 {
+    crate::decode::row_brightness_moment(rgb, width as usize, height as usize)
+}
+
 /// RGB turned clockwise by whole quarter turns (`decode::turn_quarters`).
 #[wasm_bindgen]
 pub fn turn_quarters(rgb: &[u8], width: u32, height: u32, turns: u8) -> Vec<u8> {

@@ -183,6 +183,22 @@ pub fn turn_quarters(rgb: &[u8], width: usize, height: usize, turns: u8) -> Vec<
     out
 }
 
+/// The brightness of a `width` × `height` RGB photo below its middle row less that above it,
+/// each pixel's channel sum weighted by its row's signed distance from the middle (in half
+/// rows): the driver's `mirror_canonical` tie-break. Integer sums, so flipping the rows negates
+/// it exactly.
+pub fn row_brightness_moment(rgb: &[u8], width: usize, height: usize) -> f64 {
+    if rgb.len() != width * height * 3 {
+        return 0.0;
+    }
+    let moment: i128 = rgb
+        .chunks_exact(width * 3)
+        .enumerate()
+        .map(|(y, row)| row.iter().map(|&v| v as i128).sum::<i128>() * (2 * y as i128 - (height as i128 - 1)))
+        .sum();
+    moment as f64
+}
+
 /// RGBA (a canvas `ImageData`) back to interleaved RGB, alpha dropped.
 pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
     rgba.chunks_exact(4).flat_map(|px| [px[0], px[1], px[2]]).collect()
@@ -218,6 +234,20 @@ pub fn encode_jpeg(width: u32, height: u32, rgb: &[u8], quality: u8) -> Result<V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_row_brightness_moment_changes_sign_exactly_when_the_rows_are_flipped() {
+        let (w, h) = (5, 4);
+        let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 37 % 251) as u8).collect();
+        let flipped: Vec<u8> = rgb.chunks_exact(w * 3).rev().flatten().copied().collect();
+        let m = row_brightness_moment(&rgb, w, h);
+        assert!(m != 0.0);
+        assert_eq!(row_brightness_moment(&flipped, w, h), -m);
+        // A bright bottom row weighs positive.
+        let mut bottom = vec![0u8; w * h * 3];
+        bottom[(h - 1) * w * 3..].fill(255);
+        assert!(row_brightness_moment(&bottom, w, h) > 0.0);
+    }
 
     #[test]
     fn png_round_trip() {

@@ -13,6 +13,8 @@ import { applyAffine, composeAffine, densify, flipRows, flipsRows, invertAffine,
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
+  /** Brightness below the middle row less above it (`decode::row_brightness_moment`). */
+  row_brightness_moment(rgb: Uint8Array, width: number, height: number): number;
   /** RGB turned clockwise by whole quarter turns (`decode::turn_quarters`). */
   turn_quarters(rgb: Uint8Array, width: number, height: number, turns: number): Uint8Array;
   /** Options (JSON) with the named changes (JSON list) switched off (`requests::pipeline_without`). */
@@ -278,7 +280,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
   const quarter = quarterTurnAffine(turns, photo.width, photo.height);
   const quarterRgb = turns ? deps.core.turn_quarters(photo.rgb, photo.width, photo.height, turns) : photo.rgb;
-  const flipped = pipeline.preprocessing.mirror_canonical && flipsRows(moveSpecPoints(spec, quarter), quarterRgb, tw, th);
+  const flipped = pipeline.preprocessing.mirror_canonical && flipsRows(moveSpecPoints(spec, quarter), () => deps.core.row_brightness_moment(quarterRgb, tw, th));
   const turn = flipped ? composeAffine(rowFlipAffine(th), quarter) : quarter;
   const turnedRgb = flipped ? flipRows(quarterRgb, tw, th) : quarterRgb;
   const turnedSpec = quantiseSpecPoints(moveSpecPoints(spec, turn));

@@ -145,7 +145,7 @@ export function quarterTurnAffine(turns: number, width: number, height: number):
  *  symmetric in both are left as they are. Which of a pair is flipped is a convention; this
  *  one leaves the two shared real photos as taken, on which the earlier rounds were
  *  measured and tuned (the other flipped both, and cost FWP-C 2 of their 20 cables). */
-export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, height: number): boolean {
+export function flipsRows(spec: HarnessSpec, brightnessMoment: () => number): boolean {
   const [nx, ny] = exitDirection(spec);
   const starts = startPoints(spec);
   // Across the connector: the working frame's y before the crop, which the flip negates.
@@ -153,14 +153,8 @@ export function flipsRows(spec: HarnessSpec, rgb: Uint8Array, width: number, hei
   const colours = [...spec.cables].sort((a, b) => across(starts.get(a.id)!) - across(starts.get(b.id)!)).map((c) => c.color_rgb);
   for (let i = 0, j = colours.length - 1; i < j; i++, j--)
     for (let k = 0; k < 3; k++) if (colours[i]![k] !== colours[j]![k]) return colours[i]![k]! < colours[j]![k]!;
-  // Integer sums: the flip negates the moment exactly.
-  let moment = 0;
-  for (let y = 0; y < height; y++) {
-    let row = 0;
-    for (let i = y * width * 3, end = i + width * 3; i < end; i++) row += rgb[i]!;
-    moment += row * (2 * y - (height - 1));
-  }
-  return moment < 0;
+  // `decode::row_brightness_moment`, asked only for a palindrome.
+  return brightnessMoment() < 0;
 }
 
 /** Original → flipped coordinates of `flipRows`, as an affine. */
