@@ -51,7 +51,7 @@ impl PipelineOptions {
                 mixed_pixels: true,
             },
             propagation: PropagationOptions {
-                run_candidates: true,
+                candidates: Candidates::RunsAndRibbons,
                 connectivity: Connectivity::PreferAndFollowBends,
                 wider_turns: true,
                 direction: TravelDirection::Smoothed,
@@ -81,7 +81,7 @@ impl PipelineOptions {
             preprocessing: PreprocessingOptions { mirror_canonical: false },
             segmentation: SegmentationOptions { background_colors: false, shading: Shading::Off, mixed_pixels: false },
             propagation: PropagationOptions {
-                run_candidates: false,
+                candidates: Candidates::Pixels,
                 connectivity: Connectivity::Off,
                 wider_turns: false,
                 direction: TravelDirection::TwoPoints,
@@ -178,9 +178,8 @@ pub const DEEP_SHADOW_LOW: f32 = 0.35;
 #[cfg_attr(test, derive(TS))]
 #[serde(deny_unknown_fields)]
 pub struct PropagationOptions {
-    /// Window candidates are the midpoints of runs of segmented pixels (one per cable
-    /// crossing the border) instead of every border pixel.
-    pub run_candidates: bool,
+    /// Which points of a window's border are its candidates.
+    pub candidates: Candidates,
     /// Whether a candidate's connection to the current point inside the window counts.
     pub connectivity: Connectivity,
     /// Steps may turn up to `WIDER_TURN_DEG` before the direction point replaces them.
@@ -188,6 +187,27 @@ pub struct PropagationOptions {
     /// How the direction of travel is taken.
     pub direction: TravelDirection,
 }
+
+/// A window's candidates, from the runs of consecutive segmented pixels on its border.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum Candidates {
+    /// Every segmented border pixel (the paper).
+    Pixels,
+    /// `run_candidates`: the midpoint of each run (one per cable crossing the border); a run
+    /// wider than `RUN_MAX_D` is more than one cable and gives all its pixels.
+    Runs,
+    /// `ribbon_axes` (ours, builds on `run_candidates`): a run across the window as wide as
+    /// k cables side by side (k = its length over one cable's along the direction of
+    /// travel) gives k candidates, one on each cable's axis. Touching cables of one colour
+    /// are one wide run in the mask; with all its pixels the closest to the direction point,
+    /// often a seam between two cables, is followed.
+    RunsAndRibbons,
+}
+
+/// `run_candidates`: the widest run, in diameters, taken as one cable (our choice).
+pub const RUN_MAX_D: f64 = 1.5;
 
 /// Candidates connected to the current point through segmented pixels inside the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -429,6 +449,7 @@ refinements!(
     DeepShadows,
     MixedPixels,
     RunCandidates,
+    RibbonAxes,
     ConnectedCandidates,
     ConnectedTurns,
     WiderTurns,
@@ -471,7 +492,8 @@ impl Refinement {
             Self::ShadingRays => seg.shading = Shading::Off,
             Self::DeepShadows if seg.shading == Shading::RaysDeeperRivals => seg.shading = Shading::Rays,
             Self::MixedPixels => seg.mixed_pixels = false,
-            Self::RunCandidates => prop.run_candidates = false,
+            Self::RunCandidates => prop.candidates = Candidates::Pixels,
+            Self::RibbonAxes if prop.candidates == Candidates::RunsAndRibbons => prop.candidates = Candidates::Runs,
             Self::ConnectedCandidates => prop.connectivity = Connectivity::Off,
             Self::ConnectedTurns if prop.connectivity == Connectivity::PreferAndFollowBends => {
                 prop.connectivity = Connectivity::Prefer
@@ -495,7 +517,7 @@ impl Refinement {
             Self::ExtendToBorder => opinions.extend_to_border = false,
             Self::LineAssignment => opinions.line_assignment = false,
             Self::SupportedVerdict => o.verdict.supported_ok = false,
-            Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan => {}
+            Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan | Self::RibbonAxes => {}
         }
     }
 

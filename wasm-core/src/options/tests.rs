@@ -22,6 +22,7 @@ fn each_change_switches_off_alone_except_the_levels_built_on_it() {
             Refinement::ShadingRays => vec![Refinement::ShadingRays, Refinement::DeepShadows],
             Refinement::ConnectedCandidates => vec![Refinement::ConnectedCandidates, Refinement::ConnectedTurns],
             Refinement::LocalFit => vec![Refinement::LocalFit, Refinement::LocalFitSpan],
+            Refinement::RunCandidates => vec![Refinement::RunCandidates, Refinement::RibbonAxes],
             _ => vec![r],
         };
         assert_eq!(off, expected, "without {r:?}");
@@ -47,6 +48,7 @@ fn typescript() -> String {
         SegmentationOptions::decl(),
         Connectivity::decl(),
         TravelDirection::decl(),
+        Candidates::decl(),
         PropagationOptions::decl(),
         LineChoiceOptions::decl(),
         LocalFit::decl(),

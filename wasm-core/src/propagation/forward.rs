@@ -5,8 +5,14 @@
 
 use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
-use crate::options::{Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG};
+use crate::options::{Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RUN_MAX_D};
 use serde::Serialize;
+
+/// `ribbon_axes`: the direction of travel's component along the axis is taken as at least
+/// cos 75°, the steepest that `smoothed_direction` allows.
+const MIN_AXIS_COS: f64 = 0.2588;
+/// `ribbon_axes`: a ribbon is measured beyond the window over at most this many cables.
+const RIBBON_MAX_CABLES: f64 = 8.0;
 
 /// Why a propagation stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -88,13 +94,43 @@ pub fn locate_start(mask: &Mask, theoretical: Point, radius: f64) -> Option<Poin
     best.map(|(_, p)| p)
 }
 
+/// How a run of consecutive segmented pixels along a line of pixels becomes candidates.
+#[derive(Debug, Clone, Copy)]
+struct RunRule {
+    /// A run longer than this (px) is more than one cable; 0 splits every run into its pixels
+    /// (the paper's candidates).
+    max_run: f64,
+    /// `ribbon_axes`: one cable's run length down a column of the window; a longer run is
+    /// split into as many cables side by side, one candidate on each axis.
+    ribbon: Option<f64>,
+}
+
+/// The runs of consecutive segmented pixels along a line of pixels, as (first, last).
+fn runs(pixels: impl Iterator<Item = ((i64, i64), bool)>, mut each: impl FnMut((i64, i64), (i64, i64))) {
+    let mut run: Option<((i64, i64), (i64, i64))> = None;
+    for (p, on) in pixels {
+        match (on, run) {
+            (true, None) => run = Some((p, p)),
+            (true, Some((a, _))) => run = Some((a, p)),
+            (false, Some((a, b))) => {
+                each(a, b);
+                run = None;
+            }
+            (false, None) => {}
+        }
+    }
+    if let Some((a, b)) = run {
+        each(a, b);
+    }
+}
+
 /// Midpoints of the runs of consecutive segmented pixels along a line of pixels.
 /// A run is one crossing of a cable, so its midpoint is a point on the cable's axis
 /// (the paper takes single border pixels; runs are our refinement, used by default).
-/// A run wider than 1.5 diameters is more than one cable (touching or crossing): its
-/// pixels are all candidates, so the direction point decides.
+/// A run wider than `RUN_MAX_D` diameters is more than one cable (touching or crossing):
+/// its pixels are all candidates, so the direction point decides.
 fn run_midpoints(pixels: impl Iterator<Item = ((i64, i64), bool)>, max_run: f64, out: &mut Vec<Point>) {
-    let emit = |a: (i64, i64), b: (i64, i64), out: &mut Vec<Point>| {
+    runs(pixels, |a, b| {
         let len = (b.0 - a.0).abs().max((b.1 - a.1).abs()) as f64 + 1.0;
         if len > max_run {
             let n = len as i64 - 1;
@@ -103,42 +139,68 @@ fn run_midpoints(pixels: impl Iterator<Item = ((i64, i64), bool)>, max_run: f64,
         } else {
             out.push(Point::new((a.0 + b.0) as f64 / 2.0, (a.1 + b.1) as f64 / 2.0));
         }
+    });
+}
+
+/// The candidates of column `x` of a window, rows `y0..=y1`.
+/// `ribbon_axes`: a run wider than one cable is measured to its true ends (beyond the
+/// window when it reaches the window's edge) and holds k = length / one cable's run cables
+/// side by side; the axes of those inside the window are its candidates.
+fn column_candidates(mask: &Mask, x: i64, (y0, y1): (i64, i64), rule: RunRule, out: &mut Vec<Point>) {
+    let pixels = (y0..=y1).map(|y| ((x, y), mask.get(x, y)));
+    let Some(one) = rule.ribbon else {
+        return run_midpoints(pixels, rule.max_run, out);
     };
-    let mut run: Option<((i64, i64), (i64, i64))> = None;
-    for (p, on) in pixels {
-        match (on, run) {
-            (true, None) => run = Some((p, p)),
-            (true, Some((a, _))) => run = Some((a, p)),
-            (false, Some((a, b))) => {
-                emit(a, b, out);
-                run = None;
-            }
-            (false, None) => {}
+    // A ribbon is measured over at most this many cables beyond the window.
+    let reach = (RIBBON_MAX_CABLES * one).ceil() as i64;
+    runs(pixels, |(_, a), (_, b)| {
+        let (mut lo, mut hi) = (a, b);
+        while a == y0 && a - lo < reach && mask.get(x, lo - 1) {
+            lo -= 1;
         }
-    }
-    if let Some((a, b)) = run {
-        emit(a, b, out);
-    }
+        while b == y1 && hi - b < reach && mask.get(x, hi + 1) {
+            hi += 1;
+        }
+        let len = (hi - lo + 1) as f64;
+        let k = (len / one).round();
+        if (b - a + 1) as f64 <= rule.max_run && k <= 1.0 {
+            out.push(Point::new(x as f64, (a + b) as f64 / 2.0));
+            return;
+        }
+        // k cables side by side: the centre of each k-th of the run.
+        let k = k.max(1.0);
+        let step = len / k;
+        let before = out.len();
+        out.extend(
+            (0..k as usize)
+                .map(|j| lo as f64 + (j as f64 + 0.5) * step - 0.5)
+                .filter(|&y| y >= a as f64 - 0.5 && y <= b as f64 + 0.5)
+                .map(|y| Point::new(x as f64, y)),
+        );
+        if out.len() == before {
+            out.push(Point::new(x as f64, (a + b) as f64 / 2.0));
+        }
+    });
 }
 
 /// Candidates on the window border: the far edge, and the side edges over the second
-/// half of the depth (authors' code).
-fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64, out: &mut Vec<Point>) {
+/// half of the depth (authors' code). Runs along the side edges lie along the cables, so
+/// ribbons are not split there.
+fn border_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, rule: RunRule, out: &mut Vec<Point>) {
     out.clear();
-    let far = p.0 + dir * depth;
-    run_midpoints((-hh..=hh).map(|dy| ((far, p.1 + dy), mask.get(far, p.1 + dy))), max_run, out);
+    column_candidates(mask, p.0 + dir * depth, (p.1 - hh, p.1 + hh), rule, out);
     for y in [p.1 - hh, p.1 + hh] {
         // The far corner belongs to the far edge already.
-        run_midpoints(((depth + 1) / 2..depth).map(|k| ((p.0 + dir * k, y), mask.get(p.0 + dir * k, y))), max_run, out);
+        let side = ((depth + 1) / 2..depth).map(|k| ((p.0 + dir * k, y), mask.get(p.0 + dir * k, y)));
+        run_midpoints(side, rule.max_run, out);
     }
 }
 
 /// Fallback when the border is empty: candidates strictly inside the window, column by column.
-fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, max_run: f64, out: &mut Vec<Point>) {
+fn inside_candidates(mask: &Mask, p: (i64, i64), depth: i64, hh: i64, dir: i64, rule: RunRule, out: &mut Vec<Point>) {
     out.clear();
     for k in 1..depth {
-        let x = p.0 + dir * k;
-        run_midpoints((-(hh - 1)..hh).map(|dy| ((x, p.1 + dy), mask.get(x, p.1 + dy))), max_run, out);
+        column_candidates(mask, p.0 + dir * k, (p.1 - (hh - 1), p.1 + hh - 1), rule, out);
     }
 }
 
@@ -289,10 +351,10 @@ fn direction_point(p: Point, d: (f64, f64), depth: f64, hh: f64) -> Point {
 /// through the two previous points. `smoothed_direction`: over up to three
 /// steps, clamped to ±75° of the propagation axis (the model is y(x), so a cable cannot
 /// turn back).
-fn travel_direction(points: &[Point], dir: f64, smoothed: bool) -> (f64, f64) {
+fn travel_direction(points: &[Point], dir: f64, how: TravelDirection) -> (f64, f64) {
     let n = points.len();
     let last = points[n - 1];
-    if !smoothed {
+    if how == TravelDirection::TwoPoints {
         let prev = points[n.saturating_sub(2)];
         let (dx, dy) = (last.x - prev.x, last.y - prev.y);
         // Every point lies ahead of the one before (windows open along the axis); where two
@@ -360,15 +422,19 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
         let d = if first_step {
             (cfg.direction, 0.0)
         } else {
-            travel_direction(&out.points, cfg.direction, cfg.options.direction == TravelDirection::Smoothed)
+            travel_direction(&out.points, cfg.direction, cfg.options.direction)
         };
         let dp = direction_point(p, d, step_depth as f64, step_hh as f64);
 
         // Without the run refinement every run is split into its pixels (the paper's candidates).
-        let max_run = if cfg.options.run_candidates { 1.5 * cfg.cable_width } else { 0.0 };
-        border_candidates(mask, pi, step_depth, step_hh, dir, max_run, &mut cands);
+        let max_run = if cfg.options.candidates == Candidates::Pixels { 0.0 } else { RUN_MAX_D * cfg.cable_width };
+        // A cable travelling along d crosses a column of the window over D / |d.x| pixels.
+        let ribbon = (cfg.options.candidates == Candidates::RunsAndRibbons)
+            .then(|| cfg.cable_width / d.0.abs().max(MIN_AXIS_COS));
+        let rule = RunRule { max_run, ribbon };
+        border_candidates(mask, pi, step_depth, step_hh, dir, rule, &mut cands);
         if cands.is_empty() {
-            inside_candidates(mask, pi, step_depth, step_hh, dir, max_run, &mut cands);
+            inside_candidates(mask, pi, step_depth, step_hh, dir, rule, &mut cands);
         }
         // Whether the candidates left are connected to the current point, when computed.
         let mut connected: Option<bool> = None;

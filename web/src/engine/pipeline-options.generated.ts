@@ -33,12 +33,13 @@ export type Connectivity = "off" | "prefer" | "prefer_and_follow_bends";
 
 export type TravelDirection = "two_points" | "smoothed";
 
+export type Candidates = "pixels" | "runs" | "runs_and_ribbons";
+
 export type PropagationOptions = { 
 /**
- * Window candidates are the midpoints of runs of segmented pixels (one per cable
- * crossing the border) instead of every border pixel.
+ * Which points of a window's border are its candidates.
  */
-run_candidates: boolean, 
+candidates: Candidates, 
 /**
  * Whether a candidate's connection to the current point inside the window counts.
  */
@@ -142,7 +143,7 @@ supported_ok: boolean, };
 
 export type PipelineOptions = { preprocessing: PreprocessingOptions, segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
+export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -187,7 +188,7 @@ export const BEST_PIPELINE: PipelineOptions = {
     "mixed_pixels": true
   },
   "propagation": {
-    "run_candidates": true,
+    "candidates": "runs_and_ribbons",
     "connectivity": "prefer_and_follow_bends",
     "wider_turns": true,
     "direction": "smoothed"
@@ -229,7 +230,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
     "mixed_pixels": false
   },
   "propagation": {
-    "run_candidates": false,
+    "candidates": "pixels",
     "connectivity": "off",
     "wider_turns": false,
     "direction": "two_points"
@@ -261,7 +262,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {

@@ -1,7 +1,7 @@
 //! Tests of `propagation::forward`.
 
 use super::*;
-use crate::options::PipelineOptions;
+use crate::options::{Candidates, PipelineOptions};
 use crate::test_support::{cfg, draw, Lcg};
 
 fn max_err(points: &[Point], f: impl Fn(f64) -> f64) -> f64 {
@@ -12,18 +12,22 @@ fn max_err(points: &[Point], f: impl Fn(f64) -> f64) -> f64 {
 fn the_paper_travels_along_the_two_previous_points_and_the_smoothed_direction_over_three_steps() {
     // A path that bends up steeply at its last step.
     let pts = [Point::new(0.0, 0.0), Point::new(4.0, 0.0), Point::new(8.0, 0.0), Point::new(9.0, 4.0)];
-    let (dx, dy) = travel_direction(&pts, 1.0, false);
+    let (dx, dy) = travel_direction(&pts, 1.0, TravelDirection::TwoPoints);
     assert!((dx - 1.0 / 17f64.sqrt()).abs() < 1e-12 && (dy - 4.0 / 17f64.sqrt()).abs() < 1e-12);
     // Smoothed: from the first point (three steps back), 9 × 4, well within ±75°.
-    let (dx, dy) = travel_direction(&pts, 1.0, true);
+    let (dx, dy) = travel_direction(&pts, 1.0, TravelDirection::Smoothed);
     assert!((dy.atan2(dx) - 4f64.atan2(9.0)).abs() < 1e-12);
     // Straight up is beyond ±75°: smoothed clamps, the paper follows it.
     let up = [Point::new(0.0, 0.0), Point::new(0.001, 5.0)];
     assert!(
-        (travel_direction(&up, 1.0, true).1.atan2(travel_direction(&up, 1.0, true).0) - 75f64.to_radians()).abs()
+        (travel_direction(&up, 1.0, TravelDirection::Smoothed)
+            .1
+            .atan2(travel_direction(&up, 1.0, TravelDirection::Smoothed).0)
+            - 75f64.to_radians())
+        .abs()
             < 1e-9
     );
-    assert!(travel_direction(&up, 1.0, false).1 > 0.999);
+    assert!(travel_direction(&up, 1.0, TravelDirection::TwoPoints).1 > 0.999);
 }
 
 #[test]
@@ -236,4 +240,29 @@ fn locate_start_snaps_to_the_nearest_segmented_pixel() {
     let p = locate_start(&m, Point::new(8.0, 25.0), 8.0).unwrap();
     assert_eq!((p.x, p.y), (10.0, 22.0));
     assert!(locate_start(&m, Point::new(8.0, 45.0), 8.0).is_none());
+}
+
+#[test]
+fn ribbon_axes_keep_each_of_three_touching_cables_of_one_colour_on_its_own_axis() {
+    // Three 4 px cables side by side with no seam between them: one 12 px ribbon in the
+    // mask, leaving the connector straight and bending down and up (radius 32 D at the
+    // turns). A cable's candidates in a column are the three axes, so a propagation from any
+    // of them stays on it. (Where the radius is under about 25 D, the direction of travel,
+    // which lags the bend, still jumps to the stripe outside it: not handled.)
+    let middle = |x: f64| 60.0 + 16.0 * (x / 45.0).cos();
+    let mut m = Mask::new(300, 120);
+    draw(&mut m, 0, 300, 12.0, middle);
+    let run = |candidates: Candidates, offset: f64| {
+        let mut c = cfg(300);
+        c.options.candidates = candidates;
+        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
+        max_err(&r.points, |x| middle(x) + offset)
+    };
+    for offset in [-4.0, 0.0, 4.0] {
+        let err = run(Candidates::RunsAndRibbons, offset);
+        assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
+    }
+    // With a run's every pixel as candidates, the outer cables slide across the ribbon.
+    let worst = [-4.0, 4.0].map(|o| run(Candidates::Runs, o)).into_iter().fold(0.0, f64::max);
+    assert!(worst > 2.5, "without ribbon axes: {worst}");
 }
