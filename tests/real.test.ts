@@ -27,8 +27,9 @@ const FLOORS = [
   // +23 with) costs wh1_multicolor c7 without the critique, which mends it.
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
   { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
-  // 16 as measured, with or without `connected_turns` and `wider_turns` (it had been left at 15).
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 16 },
+  // 15, not 16: `ribbon_axes` (held-out wide3 0–39 BWP-C 1241 → 1265) costs wh1_multicolor
+  // c4 (blue) without the critique, which mends it.
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 15 },
   // 18 since `BWP_REACH_SHARE` 0.75 sends wh1_multicolor c6 (yellow, lost at 75 % over the
   // red patch) to the critique. Not 19: `deep_shadows` (+20 synthetic cables on scenes 0–39
   // and 60–79) costs wh1_multicolor c1, a black cable beside the red one, uncertain either way.

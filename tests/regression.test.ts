@@ -118,7 +118,10 @@ describe('forward_fallback', () => {
     const after = run(true);
     const a = after.result.cables.find((c) => c.id === 'c2')!;
     expect(a.algorithm).toBe('fwp');
-    expect(a.status).toBe('ok');
+    // Its verdict is the confidence model's: `uncertain` at 0.77 since the model was refitted
+    // with the one-colour bundles of wide3, where answers from the other algorithm are right
+    // less often (it was `ok` before).
+    expect(a.status).not.toBe('failed');
     expect(isCorrect(after, 'c2')).toBe(true);
     // Cables whose BWP line meets their start are left to BWP.
     expect(after.result.cables.filter((c) => c.algorithm === 'fwp').length).toBeLessThan(after.result.cables.length / 2);
@@ -132,10 +135,10 @@ describe('support_check', () => {
     // by Table 3's A1.2 or A2.2, its curve stays on its mask and on the cable.
     // `connected_turns` and `wider_turns` are off: with them c4's propagation bends onto a
     // same-coloured stroke touching the cable and no start mends it (their cost here); so
-    // are `line_assignment`, which mends c4 as well, and `mirror_canonical`: the case was
-    // found on the photo as given, and its mirror image does not show it.
+    // are `line_assignment` and `ribbon_axes`, which mend c4 as well, and `mirror_canonical`:
+    // the case was found on the photo as given, and its mirror image does not show it.
     const sc = await mechanismScene('complex', 18);
-    const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false, line_assignment: false, mirror_canonical: false });
+    const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false, line_assignment: false, mirror_canonical: false, ribbon_axes: false });
     const before = run(false);
     expect(isCorrect(before, 'c4')).toBe(false);
     const after = run(true);

@@ -1,8 +1,9 @@
 // Fits `confidence`'s logistic model (wasm-core/src/pipeline/confidence.rs, `WEIGHTS`) on
-// development scenes only: the wide set from scene 100 on, FWP-C and BWP-C, default pipeline.
+// development scenes only: the wide and wide3 sets from scene 100 on, FWP-C and BWP-C,
+// default pipeline.
 // Prints the weights as Rust and the fit's reliability table on the scenes it was fitted on
 // (the held-out calibration is `npm run bench:conditions`).
-//   npm run bench:calibrate [-- --first 100 --per-group 15]
+//   npm run bench:calibrate [-- --first 100 --per-group 15 --sets wide,wide3]
 
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -15,7 +16,8 @@ import { reliabilityLines } from './reliability.ts';
 import { loadScene } from './run-set.ts';
 import { benchmarkSet } from './set.ts';
 
-const { values } = parseArgs({ options: { first: { type: 'string' }, 'per-group': { type: 'string' }, out: { type: 'string' }, ridge: { type: 'string' }, refit: { type: 'boolean' } } });
+const { values } = parseArgs({ options: { first: { type: 'string' }, 'per-group': { type: 'string' }, out: { type: 'string' }, ridge: { type: 'string' }, refit: { type: 'boolean' }, sets: { type: 'string' } } });
+const sets = (values.sets ?? 'wide,wide3').split(',') as ('wide' | 'wide3')[];
 const first = Number(values.first ?? 100);
 if (first < 100) throw new Error('--first must be 100 or more: scenes below 100 are the held-out set');
 const perGroup = Number(values['per-group'] ?? 15);
@@ -26,9 +28,9 @@ let xs: number[][] = [];
 let ys: number[] = [];
 let names: string[] = [];
 // The evidence gathered, kept so that `--refit` fits again without estimating again.
-const samplesPath = join(outDir, `calibration-${first}-${perGroup}.json`);
+const samplesPath = join(outDir, `calibration-${sets.join('+')}-${first}-${perGroup}.json`);
 if (values.refit && existsSync(samplesPath)) ({ xs, ys, names } = JSON.parse(readFileSync(samplesPath, 'utf8')));
-else for (const s of benchmarkSet(perGroup, first, 'wide')) {
+else for (const s of sets.flatMap((set) => benchmarkSet(perGroup, first, set))) {
   const sc = await loadScene(deps, join(outDir, 'scenes'), s);
   const d = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
   for (const algorithm of ['bwp', 'fwp'] as Algorithm[]) {
@@ -107,8 +109,15 @@ const cv = RIDGES.map((r) => {
 const ridge = values.ridge !== undefined ? Number(values.ridge) : RIDGES[cv.indexOf(Math.min(...cv))]!;
 console.log(`ridge ${ridge} (five-fold log loss: ${RIDGES.map((r, i) => `${r} → ${cv[i]!.toFixed(4)}`).join(', ')})`);
 const w = fitLogistic(xs, ys, ridge);
-console.log(`fitted on ${xs.length} cables (wide ${first}–${first + perGroup - 1} of each group, FWP-C and BWP-C): ${ys.filter(Boolean).length} correct`);
+console.log(`fitted on ${xs.length} cables (${sets.join(' and ')} ${first}–${first + perGroup - 1} of each group, FWP-C and BWP-C): ${ys.filter(Boolean).length} correct`);
 console.log(`// ${['intercept', ...names].join(', ')}`);
 console.log(`pub const WEIGHTS: [f64; ${w.length}] = [${w.map((v) => v.toFixed(3)).join(', ')}];`);
 const judged = xs.map((x, i) => ({ confidence: 1 / (1 + Math.exp(-x.reduce((a, v, j) => a + v * w[j]!, 0))), correct: ys[i] === 1 }));
 for (const l of reliabilityLines(judged)) console.log(l);
+// The verdict's threshold (`OK_CONFIDENCE`): per tenth-step, how many cables would be `ok`
+// and how often those are right.
+for (let t = 0.5; t < 0.999; t += 0.05) {
+  const ok = judged.filter((j) => j.confidence >= t);
+  const right = ok.filter((j) => j.correct).length;
+  console.log(`confidence ≥ ${t.toFixed(2)}: ${ok.length} ok (${((100 * ok.length) / judged.length).toFixed(1)} %), right ${((100 * right) / Math.max(1, ok.length)).toFixed(1)} %`);
+}

@@ -33,10 +33,17 @@ pub struct Evidence {
     pub off_mask_excess: f64,
     /// Other cables of the same colour in the harness, at most 3, over 3.
     pub colour_repeats: f64,
+    /// The largest share of the curve beside another estimated cable of its colour, within
+    /// `ALONGSIDE_D` of its curve but not on it (within D/2): a bundle of one colour, where a
+    /// curve can slip onto its neighbour's stripe. Running on it is `shared`'s.
+    pub alongside: f64,
 }
 
+/// `alongside`: a neighbour's curve this near (diameters) runs beside this one.
+pub const ALONGSIDE_D: f64 = 1.5;
+
 /// The names of `Evidence`'s fields in the order of `WEIGHTS` (after the intercept).
-pub const EVIDENCE_NAMES: [&str; 12] = [
+pub const EVIDENCE_NAMES: [&str; 13] = [
     "accepted",
     "unsupported",
     "shared",
@@ -49,10 +56,11 @@ pub const EVIDENCE_NAMES: [&str; 12] = [
     "fwp",
     "off_mask_excess",
     "colour_repeats",
+    "alongside",
 ];
 
 impl Evidence {
-    pub fn as_array(&self) -> [f64; 12] {
+    pub fn as_array(&self) -> [f64; 13] {
         [
             self.accepted,
             self.unsupported,
@@ -66,12 +74,20 @@ impl Evidence {
             self.fwp,
             self.off_mask_excess,
             self.colour_repeats,
+            self.alongside,
         ]
     }
 
     /// The evidence on `e`, the estimate of `request` (`shared`: whether the harness pass
-    /// flagged its curve).
-    pub fn of(e: &CableEstimate, request: &CableRequest, frame: &Frame, s: &EngineSettings, shared: bool) -> Self {
+    /// flagged its curve; `alongside`: as the field).
+    pub fn of(
+        e: &CableEstimate,
+        request: &CableRequest,
+        frame: &Frame,
+        s: &EngineSettings,
+        shared: bool,
+        alongside: f64,
+    ) -> Self {
         let record = e.chosen_iteration.and_then(|i| e.iterations.get(i));
         let d = s.px_per_d;
         let analysed =
@@ -92,20 +108,22 @@ impl Evidence {
             fwp: (s.algorithm == Algorithm::Fwp) as u8 as f64,
             off_mask_excess: ((unsupported - SUPPORT_CHECK_SHARE) * 4.0).max(0.0),
             colour_repeats: ((cables_of_color(request.color, &s.all_colors) - 1).min(3)) as f64 / 3.0,
+            alongside,
         }
     }
 }
 
 /// Intercept, then one weight per `EVIDENCE_NAMES`: fitted by `npm run bench:calibrate` on the
-/// wide set's development scenes 100–114 of each group, FWP-C and BWP-C (1132 cables; ridge
-/// 1e-5 by five-fold cross-validation). Never on the held-out scenes 0–39.
-pub const WEIGHTS: [f64; 13] =
-    [-15.064, -1.376, -18.461, -2.829, -0.654, 19.741, -0.268, -6.437, 3.187, -0.125, 0.506, -3.625, -0.653];
+/// development scenes 100–114 of each group of the wide and wide3 sets (wide3 has bundles of
+/// one colour), FWP-C and BWP-C (2164 cables; ridge 1e-5 by five-fold cross-validation).
+/// Never on the held-out scenes 0–39.
+pub const WEIGHTS: [f64; 14] =
+    [-8.745, -0.452, -16.942, -2.082, -0.723, 11.305, -0.497, -2.649, 3.959, -0.970, -0.164, 3.192, -1.718, 3.495];
 
-/// The verdict (`supported_ok`) reports `ok` only from this confidence on: the lowest tenth-step
-/// threshold whose `ok` cables were right 98 % of the time on those development scenes
-/// (0.8: 97.9 %, 0.85: 98.2 %; the target is 98 %).
-pub const OK_CONFIDENCE: f64 = 0.85;
+/// The verdict (`supported_ok`) reports `ok` only from this confidence on: the lowest
+/// 0.05-step threshold whose cables were right 98 % of the time on those development scenes
+/// (0.85: 97.5 %, 0.90: 98.1 %; the target is 98 %).
+pub const OK_CONFIDENCE: f64 = 0.90;
 
 /// The probability that the estimate is correct; 0 for a failed cable.
 pub fn confidence(e: &CableEstimate, evidence: &Evidence) -> f64 {

@@ -81,9 +81,22 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
             shared[j].push(SharedStretch { id: cables[i].request.id.clone(), length_d });
         }
     }
-    for (c, stretches) in cables.iter().zip(&shared) {
+    let near = ALONGSIDE_D * d;
+    let alongside: Vec<f64> = (0..n)
+        .map(|i| {
+            let own = cables[i].estimate.as_ref().map(points).unwrap_or_default();
+            (0..n)
+                .filter(|&j| j != i && same_colour_pair(cables, i, j))
+                .map(|j| {
+                    let other = points(cables[j].estimate.as_ref().unwrap());
+                    share_near(&own, &other, near) - share_near(&own, &other, tolerance)
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for ((c, stretches), &alongside) in cables.iter().zip(&shared).zip(&alongside) {
         let Some(e) = c.estimate.as_ref() else { continue };
-        let evidence = Evidence::of(e, &c.request, frame, s, !stretches.is_empty());
+        let evidence = Evidence::of(e, &c.request, frame, s, !stretches.is_empty(), alongside);
         pass.confidence.push((c.request.id.clone(), confidence(e, &evidence), evidence));
     }
     if s.pipeline.verdict.supported_ok {
@@ -134,9 +147,10 @@ fn assign_lines_by_confidence(
         if group.len() < 2 {
             continue;
         }
+        // As if unflagged and alone: the curves are what is being decided.
         let sure = |k: usize, cables: &[HarnessCable]| {
             let e = cables[k].estimate.as_ref().unwrap();
-            confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false))
+            confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false, 0.0))
         };
         let mut order: Vec<(f64, usize)> = group.iter().map(|&k| (sure(k, cables), k)).collect();
         // Most sure first; ties in request order.

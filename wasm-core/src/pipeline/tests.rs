@@ -181,8 +181,9 @@ fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> Cabl
 
 #[test]
 fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
-    // Five accepted cables: two red ones on one line, a blue one whose curve is 40 % off its
-    // mask, a blue one on its own, well supported, and a green one with a poor line likelihood.
+    // Six accepted cables: two red ones on one line, a blue one whose curve is 40 % off its
+    // mask, a blue one on its own, well supported, a blue one one diameter beside it, and a
+    // green one with a poor line likelihood.
     let (w, h) = (60, 40);
     let frame =
         Frame { width: w, height: h, rgb: vec![0; w * h * 3], edge_dist: vec![0.0; w * h], valid: None, x_min: 0 };
@@ -204,7 +205,7 @@ fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
             px_per_mm: 4.0,
             algorithm: Algorithm::Bwp,
             critique: true,
-            all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200], [0, 200, 0]],
+            all_colors: vec![[200, 0, 0], [200, 0, 0], [0, 0, 200], [0, 0, 200], [0, 0, 200], [0, 200, 0]],
             debug: false,
             initial: None,
             pipeline: PipelineOptions { verdict: VerdictOptions { supported_ok }, ..PipelineOptions::best() },
@@ -214,20 +215,24 @@ fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
             cable("r2", [200, 0, 0], 5.5, 0.0, 0.95),
             cable("b1", [0, 0, 200], 15.0, 0.4, 0.95),
             cable("b2", [0, 0, 200], 25.0, 0.1, 0.95),
+            cable("b3", [0, 0, 200], 29.0, 0.0, 0.95),
             cable("g1", [0, 200, 0], 35.0, 0.0, 0.3),
         ];
         let pass = harness_pass(&frame, &settings, &mut Cache::default(), &mut cables);
         let statuses = cables.iter().map(|c| c.estimate.as_ref().unwrap().status).collect::<Vec<_>>();
         let confidence = pass.confidence.iter().map(|(_, p, _)| *p).collect::<Vec<_>>();
-        (statuses, confidence)
+        let alongside = pass.confidence.iter().map(|(_, _, e)| e.alongside).collect::<Vec<_>>();
+        (statuses, confidence, alongside)
     };
     use Status::*;
-    let (statuses, p) = run(true);
-    assert_eq!(statuses, vec![Uncertain, Uncertain, Uncertain, Ok, Uncertain]);
+    let (statuses, p, alongside) = run(true);
+    assert_eq!(statuses, vec![Uncertain, Uncertain, Uncertain, Ok, Ok, Uncertain]);
+    // Beside a cable of its colour (one diameter apart), not on it (the red pair: `shared`).
+    assert_eq!(alongside, vec![0.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
     assert!(p[3] >= OK_CONFIDENCE, "the supported cable of its own is confident: {p:?}");
-    assert!(p[0] < p[3] && p[2] < p[3] && p[4] < p[3], "sharing, off the mask and a poor line cost confidence: {p:?}");
+    assert!(p[0] < p[3] && p[2] < p[3] && p[5] < p[3], "sharing, off the mask and a poor line cost confidence: {p:?}");
     assert!(p.iter().all(|v| (0.0..=1.0).contains(v)));
-    let (paper, same) = run(false);
-    assert_eq!(paper, vec![Ok; 5], "the paper's verdict: ok when the critique accepts");
+    let (paper, same, _) = run(false);
+    assert_eq!(paper, vec![Ok; 6], "the paper's verdict: ok when the critique accepts");
     assert_eq!(same, p, "the confidence does not depend on the verdict");
 }
