@@ -10,7 +10,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { BEST_PIPELINE, PAPER_PIPELINE, type EngineDeps, type Refinement } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { estimateAndScore, loadScene, type LoadedScene, type Scored } from './bench/run-set.ts';
-import { REGRESSION, scene } from './bench/set.ts';
+import { REGRESSION, scene, wideScene } from './bench/set.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { ResultFile, TruthFile } from '../web/src/contract/types.ts';
 import { mmPerPx } from '../web/src/engine/preprocess.ts';
@@ -85,6 +85,22 @@ describe('line_assignment', () => {
     expect(shared(after)).toBeLessThan(0.5);
     expect(isCorrect(after, 'c2')).toBe(true);
     expect(isCorrect(after, 'c6')).toBe(true);
+  });
+});
+
+describe('assignment_forward', () => {
+  it('a cable of a one-colour ribbon whose every BWP curve conflicts is answered by FWP from its start', async () => {
+    // Development scene wide3 adjacent-103 (bundles of one colour): c2's BWP curve, and its
+    // curve estimated again with the taken curves to avoid, both run on a neighbour's; FWP
+    // from c2's start, the last proposal, follows c2.
+    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-wide3-adjacent-103-')), wideScene('adjacent', 103, 3));
+    const before = bwpC(sc, { assignment_forward: false });
+    expect(isCorrect(before, 'c2')).toBe(false);
+    const after = bwpC(sc, {});
+    expect(after.result.cables.find((c) => c.id === 'c2')!.algorithm).toBe('fwp');
+    expect(isCorrect(after, 'c2')).toBe(true);
+    // No cable that was right before is wrong now.
+    expect(before.score.cables.filter((c) => c.correct && !isCorrect(after, c.id))).toEqual([]);
   });
 });
 

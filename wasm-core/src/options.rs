@@ -69,7 +69,7 @@ impl PipelineOptions {
                 support_check: true,
                 bridge_start: true,
                 extend_to_border: true,
-                line_assignment: true,
+                line_assignment: LineAssignment::AgainThenForward,
             },
             verdict: VerdictOptions { supported_ok: true },
         }
@@ -95,7 +95,7 @@ impl PipelineOptions {
                 support_check: false,
                 bridge_start: false,
                 extend_to_border: false,
-                line_assignment: false,
+                line_assignment: LineAssignment::Off,
             },
             verdict: VerdictOptions { supported_ok: false },
         }
@@ -375,9 +375,25 @@ pub struct SecondOpinionOptions {
     /// occlusion when that reaches the border.
     pub extend_to_border: bool,
     /// BWP with repeated colours: claims of cables of one colour on one curve are resolved by
-    /// confidence, surest first; a cable whose curve conflicts with one taken before it is
-    /// estimated again with the taken curves to avoid (`pipeline::harness`).
-    pub line_assignment: bool,
+    /// confidence, surest first (`pipeline::harness`).
+    pub line_assignment: LineAssignment,
+}
+
+/// How `line_assignment` gives a cable whose curve conflicts with a curve taken before it
+/// another one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(TS))]
+#[serde(rename_all = "snake_case")]
+pub enum LineAssignment {
+    /// Cables are estimated one by one (the paper).
+    Off,
+    /// `line_assignment`: estimated again with the taken curves to avoid.
+    Again,
+    /// `assignment_forward` (ours, builds on `line_assignment`): when that one conflicts too,
+    /// FWP with its critique from the known start is the last proposal. In a ribbon of one
+    /// colour every BWP line may wander across the stripes, while FWP follows the cable it
+    /// starts on.
+    AgainThenForward,
 }
 
 /// `bridge_start`: how far past the line's first point the bridge may meet it (diameters).
@@ -468,6 +484,7 @@ refinements!(
     BridgeStart,
     ExtendToBorder,
     LineAssignment,
+    AssignmentForward,
     SupportedVerdict,
 );
 
@@ -515,9 +532,16 @@ impl Refinement {
             Self::SupportCheck => opinions.support_check = false,
             Self::BridgeStart => opinions.bridge_start = false,
             Self::ExtendToBorder => opinions.extend_to_border = false,
-            Self::LineAssignment => opinions.line_assignment = false,
+            Self::LineAssignment => opinions.line_assignment = LineAssignment::Off,
+            Self::AssignmentForward if opinions.line_assignment == LineAssignment::AgainThenForward => {
+                opinions.line_assignment = LineAssignment::Again
+            }
             Self::SupportedVerdict => o.verdict.supported_ok = false,
-            Self::DeepShadows | Self::ConnectedTurns | Self::LocalFitSpan | Self::RibbonAxes => {}
+            Self::DeepShadows
+            | Self::ConnectedTurns
+            | Self::LocalFitSpan
+            | Self::RibbonAxes
+            | Self::AssignmentForward => {}
         }
     }
 

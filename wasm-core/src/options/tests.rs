@@ -23,6 +23,7 @@ fn each_change_switches_off_alone_except_the_levels_built_on_it() {
             Refinement::ConnectedCandidates => vec![Refinement::ConnectedCandidates, Refinement::ConnectedTurns],
             Refinement::LocalFit => vec![Refinement::LocalFit, Refinement::LocalFitSpan],
             Refinement::RunCandidates => vec![Refinement::RunCandidates, Refinement::RibbonAxes],
+            Refinement::LineAssignment => vec![Refinement::LineAssignment, Refinement::AssignmentForward],
             _ => vec![r],
         };
         assert_eq!(off, expected, "without {r:?}");
@@ -49,6 +50,7 @@ fn typescript() -> String {
         Connectivity::decl(),
         TravelDirection::decl(),
         Candidates::decl(),
+        LineAssignment::decl(),
         PropagationOptions::decl(),
         LineChoiceOptions::decl(),
         LocalFit::decl(),

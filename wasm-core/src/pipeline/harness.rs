@@ -60,7 +60,7 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
     };
     let mut pass = HarnessPass::default();
     // Only BWP's line choice can be told which curves to avoid.
-    if s.pipeline.second_opinions.line_assignment && s.algorithm == Algorithm::Bwp {
+    if s.pipeline.second_opinions.line_assignment != LineAssignment::Off && s.algorithm == Algorithm::Bwp {
         assign_lines_by_confidence(frame, s, cache, cables, &conflict, &mut pass.estimated_again);
     }
     let n = cables.len();
@@ -120,7 +120,8 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
 /// to the cables the engine is surest of. The cables are taken by confidence (as if
 /// unflagged), most sure first, instead of first come; one whose curve conflicts with a curve
 /// already taken is estimated again with every taken curve to avoid, and keeps the new curve
-/// when that one conflicts with none of them (else its own, which the flags then report).
+/// when that one conflicts with none of them; with `assignment_forward`, else FWP's from its
+/// start when that conflicts with none; else its own, which the flags then report.
 fn assign_lines_by_confidence(
     frame: &Frame,
     s: &EngineSettings,
@@ -170,6 +171,19 @@ fn assign_lines_by_confidence(
             if again.status != Status::Failed && !taken.iter().any(|t| conflict(&new, t)) {
                 cables[k].estimate = Some(again);
                 taken.push(new);
+                continue;
+            }
+            if s.pipeline.second_opinions.line_assignment != LineAssignment::AgainThenForward {
+                taken.push(own);
+                continue;
+            }
+            // `assignment_forward`: FWP from the known start, with its own critique.
+            let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
+            let forward = estimate_cable_observed(frame, &cables[k].request, &fwp, cache, &mut |_| {});
+            let followed = points(&forward);
+            if forward.status != Status::Failed && !taken.iter().any(|t| conflict(&followed, t)) {
+                cables[k].estimate = Some(forward);
+                taken.push(followed);
             } else {
                 taken.push(own);
             }

@@ -35,6 +35,8 @@ export type TravelDirection = "two_points" | "smoothed";
 
 export type Candidates = "pixels" | "runs" | "runs_and_ribbons";
 
+export type LineAssignment = "off" | "again" | "again_then_forward";
+
 export type PropagationOptions = { 
 /**
  * Which points of a window's border are its candidates.
@@ -127,10 +129,9 @@ bridge_start: boolean,
 extend_to_border: boolean, 
 /**
  * BWP with repeated colours: claims of cables of one colour on one curve are resolved by
- * confidence, surest first; a cable whose curve conflicts with one taken before it is
- * estimated again with the taken curves to avoid (`pipeline::harness`).
+ * confidence, surest first (`pipeline::harness`).
  */
-line_assignment: boolean, };
+line_assignment: LineAssignment, };
 
 export type VerdictOptions = { 
 /**
@@ -143,7 +144,7 @@ supported_ok: boolean, };
 
 export type PipelineOptions = { preprocessing: PreprocessingOptions, segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "supported_verdict";
+export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "assignment_forward" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -212,7 +213,7 @@ export const BEST_PIPELINE: PipelineOptions = {
     "support_check": true,
     "bridge_start": true,
     "extend_to_border": true,
-    "line_assignment": true
+    "line_assignment": "again_then_forward"
   },
   "verdict": {
     "supported_ok": true
@@ -254,7 +255,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
     "support_check": false,
     "bridge_start": false,
     "extend_to_border": false,
-    "line_assignment": false
+    "line_assignment": "off"
   },
   "verdict": {
     "supported_ok": false
@@ -262,7 +263,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'assignment_forward', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {
