@@ -10,7 +10,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { BEST_PIPELINE, PAPER_PIPELINE, type EngineDeps, type Refinement } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { estimateAndScore, loadScene, type LoadedScene, type Scored } from './bench/run-set.ts';
-import { REGRESSION, scene, wideScene } from './bench/set.ts';
+import { REGRESSION, scene, wideScene, type SceneSpec } from './bench/set.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { ResultFile, TruthFile } from '../web/src/contract/types.ts';
 import { mmPerPx } from '../web/src/engine/preprocess.ts';
@@ -60,7 +60,7 @@ describe('synthetic regression gate', () => {
 
 // The mechanism tests below: one benchmark scene, enhanced BWP-C with some refinements
 // switched, and whether a cable came out strictly correct.
-const mechanismScene = (group: 'complex' | 'occluded', n: number) => loadScene(deps, mkdtempSync(join(tmpdir(), `dlo-${group}-${n}-`)), scene(group, n));
+const mechanismScene = (spec: SceneSpec) => loadScene(deps, mkdtempSync(join(tmpdir(), `dlo-${spec.name}-`)), spec);
 const bwpC = (sc: LoadedScene, switches: Partial<Record<Refinement, boolean>>) =>
   estimateAndScore(deps, sc, { algorithm: 'bwp', critique: true, pxPerD: 4, without: Object.entries(switches).filter(([, on]) => !on).map(([name]) => name) });
 const isCorrect = (r: Scored, id: string) => r.score.cables.find((c) => c.id === id)!.correct;
@@ -71,7 +71,7 @@ describe('line_assignment', () => {
     // on one curve; c6 is the surer of the two, so c2 is estimated again with c6's curve to
     // avoid. `forward_fallback`, which also mends such pairs (FWP answers for the thief), is
     // off to see this rule alone.
-    const sc = await mechanismScene('occluded', 14);
+    const sc = await mechanismScene(scene('occluded', 14));
     const D = sc.harness.cable_diameter_mm / mmPerPx(sc.harness);
     const run = (line_assignment: boolean) => bwpC(sc, { line_assignment, forward_fallback: false });
     const shared = (r: Scored) => {
@@ -93,7 +93,7 @@ describe('assignment_forward', () => {
     // Development scene wide3 adjacent-103 (bundles of one colour): c2's BWP curve, and its
     // curve estimated again with the taken curves to avoid, both run on a neighbour's; FWP
     // from c2's start, the last proposal, follows c2.
-    const sc = await loadScene(deps, mkdtempSync(join(tmpdir(), 'dlo-wide3-adjacent-103-')), wideScene('adjacent', 103, 3));
+    const sc = await mechanismScene(wideScene('adjacent', 103, 3));
     const before = bwpC(sc, { assignment_forward: false });
     expect(isCorrect(before, 'c2')).toBe(false);
     const after = bwpC(sc, {});
@@ -107,7 +107,7 @@ describe('assignment_forward', () => {
 describe('shares_curve_with', () => {
   it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
     // The scene of the test above: without `line_assignment` c2 and c6 come out on one curve.
-    const sc = await mechanismScene('occluded', 14);
+    const sc = await mechanismScene(scene('occluded', 14));
     const flags = (r: Scored, id: string) => r.result.cables.find((c) => c.id === id)!.shares_curve_with?.map((s) => s.id) ?? [];
     const before = bwpC(sc, { line_assignment: false, forward_fallback: false });
     expect(flags(before, 'c2')).toEqual(['c6']);
@@ -124,7 +124,7 @@ describe('forward_fallback', () => {
     // `support_check`, which also mends c2 (its first curve runs off its mask), is off to see
     // this rule alone; so are `wider_turns`, with which BWP's own line is c2's, and
     // `line_assignment`, which hands c2 its own line as well.
-    const sc = await mechanismScene('occluded', 18);
+    const sc = await mechanismScene(scene('occluded', 18));
     const run = (forward_fallback: boolean) => bwpC(sc, { forward_fallback, support_check: false, wider_turns: false, line_assignment: false });
     const before = run(false);
     const b = before.result.cables.find((c) => c.id === 'c2')!;
@@ -153,7 +153,7 @@ describe('support_check', () => {
     // same-coloured stroke touching the cable and no start mends it (their cost here); so
     // are `line_assignment` and `ribbon_axes`, which mend c4 as well, and `mirror_canonical`:
     // the case was found on the photo as given, and its mirror image does not show it.
-    const sc = await mechanismScene('complex', 18);
+    const sc = await mechanismScene(scene('complex', 18));
     const run = (support_check: boolean) => bwpC(sc, { support_check, connected_turns: false, wider_turns: false, line_assignment: false, mirror_canonical: false, ribbon_axes: false });
     const before = run(false);
     expect(isCorrect(before, 'c4')).toBe(false);

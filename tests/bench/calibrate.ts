@@ -114,7 +114,7 @@ console.log(`// ${['intercept', ...names].join(', ')}`);
 console.log(`pub const WEIGHTS: [f64; ${w.length}] = [${w.map((v) => v.toFixed(3)).join(', ')}];`);
 const judged = xs.map((x, i) => ({ confidence: 1 / (1 + Math.exp(-x.reduce((a, v, j) => a + v * w[j]!, 0))), correct: ys[i] === 1 }));
 for (const l of reliabilityLines(judged)) console.log(l);
-// The verdict's threshold (`OK_CONFIDENCE`): per tenth-step, how many cables would be `ok`
+// The verdict's threshold (`OK_CONFIDENCE`): per 0.05 step, how many cables would be `ok`
 // and how often those are right.
 for (let t = 0.5; t < 0.999; t += 0.05) {
   const ok = judged.filter((j) => j.confidence >= t);

@@ -209,6 +209,14 @@ pub enum Candidates {
 /// `run_candidates`: the widest run, in diameters, taken as one cable (our choice).
 pub const RUN_MAX_D: f64 = 1.5;
 
+/// `ribbon_axes`: the direction of travel's component along the axis is taken as at least
+/// cos 75°, the steepest that `smoothed_direction` allows.
+pub const RIBBON_MIN_AXIS_COS: f64 = 0.2588;
+
+/// `ribbon_axes`: a ribbon is measured beyond the window over at most this many cables (our
+/// choice; wider bundles are not in our sets).
+pub const RIBBON_MAX_CABLES: f64 = 8.0;
+
 /// Candidates connected to the current point through segmented pixels inside the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(test, derive(TS))]

@@ -39,7 +39,8 @@ pub struct Evidence {
     pub alongside: f64,
 }
 
-/// `alongside`: a neighbour's curve this near (diameters) runs beside this one.
+/// `alongside`: a neighbour's curve this near (diameters) runs beside this one (our choice:
+/// touching cables are one diameter apart, with half a diameter for the estimates' error).
 pub const ALONGSIDE_D: f64 = 1.5;
 
 /// The names of `Evidence`'s fields in the order of `WEIGHTS` (after the intercept).

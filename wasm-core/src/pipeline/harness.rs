@@ -64,6 +64,8 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
         assign_lines_by_confidence(frame, s, cache, cables, &conflict, &mut pass.estimated_again);
     }
     let n = cables.len();
+    // Each estimated curve once, for the flags and the evidence.
+    let curves: Vec<Vec<Point>> = cables.iter().map(|c| c.estimate.as_ref().map(points).unwrap_or_default()).collect();
     let mut shared: Vec<Vec<SharedStretch>> = (0..n).map(|_| Vec::new()).collect();
     let d = s.px_per_d;
     for i in 0..n {
@@ -71,8 +73,8 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
             if !same_colour_pair(cables, i, j) {
                 continue;
             }
-            let (a, b) = (points(cables[i].estimate.as_ref().unwrap()), points(cables[j].estimate.as_ref().unwrap()));
-            let length = shared_run(&a, &b, tolerance).max(shared_run(&b, &a, tolerance)) / d;
+            let (a, b) = (&curves[i], &curves[j]);
+            let length = shared_run(a, b, tolerance).max(shared_run(b, a, tolerance)) / d;
             if !matches!(length.partial_cmp(&SHARED_STRETCH_D), Some(Ordering::Greater | Ordering::Equal)) {
                 continue;
             }
@@ -84,13 +86,9 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
     let near = ALONGSIDE_D * d;
     let alongside: Vec<f64> = (0..n)
         .map(|i| {
-            let own = cables[i].estimate.as_ref().map(points).unwrap_or_default();
             (0..n)
                 .filter(|&j| j != i && same_colour_pair(cables, i, j))
-                .map(|j| {
-                    let other = points(cables[j].estimate.as_ref().unwrap());
-                    share_near(&own, &other, near) - share_near(&own, &other, tolerance)
-                })
+                .map(|j| share_beside(&curves[i], &curves[j], tolerance, near))
                 .fold(0.0, f64::max)
         })
         .collect();

@@ -17,6 +17,18 @@ pub fn share_near(points: &[Point], other: &[Point], tolerance: f64) -> f64 {
     near as f64 / points.len() as f64
 }
 
+/// Share of `points` beside the polyline `other`: within `near` of it but not within `on`
+/// (`alongside`). One index answers both distances.
+pub fn share_beside(points: &[Point], other: &[Point], on: f64, near: f64) -> f64 {
+    if points.is_empty() || other.is_empty() {
+        return 0.0;
+    }
+    let index = SegmentIndex::new(other);
+    let n = points.len() as f64;
+    let count = |tolerance: f64| points.iter().filter(|&&p| index.within(p, tolerance)).count() as f64;
+    count(near) / n - count(on) / n
+}
+
 /// The longest stretch of `points` (arc length along it) whose points lie within `tolerance`
 /// of the polyline `other`: how long one curve runs on another.
 pub fn shared_run(points: &[Point], other: &[Point], tolerance: f64) -> f64 {

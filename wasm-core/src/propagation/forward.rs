@@ -5,14 +5,11 @@
 
 use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
-use crate::options::{Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RUN_MAX_D};
+use crate::options::{
+    Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RIBBON_MAX_CABLES,
+    RIBBON_MIN_AXIS_COS, RUN_MAX_D,
+};
 use serde::Serialize;
-
-/// `ribbon_axes`: the direction of travel's component along the axis is taken as at least
-/// cos 75°, the steepest that `smoothed_direction` allows.
-const MIN_AXIS_COS: f64 = 0.2588;
-/// `ribbon_axes`: a ribbon is measured beyond the window over at most this many cables.
-const RIBBON_MAX_CABLES: f64 = 8.0;
 
 /// Why a propagation stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -430,7 +427,7 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
         let max_run = if cfg.options.candidates == Candidates::Pixels { 0.0 } else { RUN_MAX_D * cfg.cable_width };
         // A cable travelling along d crosses a column of the window over D / |d.x| pixels.
         let ribbon = (cfg.options.candidates == Candidates::RunsAndRibbons)
-            .then(|| cfg.cable_width / d.0.abs().max(MIN_AXIS_COS));
+            .then(|| cfg.cable_width / d.0.abs().max(RIBBON_MIN_AXIS_COS));
         let rule = RunRule { max_run, ribbon };
         border_candidates(mask, pi, step_depth, step_hh, dir, rule, &mut cands);
         if cands.is_empty() {
