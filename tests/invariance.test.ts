@@ -6,19 +6,23 @@
 // paper's method, which works on the photo as given), the starts written three ways. Every
 // configuration: default and the paper's method, FWP-C and BWP-C; the shared photos when
 // present and one synthetic scene of each benchmark group.
-// The resampling transforms do not hold yet; `npm run bench:invariance` measures them
-// (README, "Not yet").
+// The resampling transforms (scaled by 0.5 and 1.5, JPEG at quality 70) must keep each
+// photo's correct count within one cable: they hold for the default BWP-C on the synthetic
+// scenes, and are asserted there; on the shared photos (two white cables crossing each
+// other) and in the other configurations they do not hold yet, and `npm run
+// bench:invariance` measures them (README, "Not yet").
 
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
+import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { ResultFile } from '../web/src/contract/types.ts';
 import { estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { loadRealPhotos, loadScene } from './bench/run-set.ts';
 import { GROUPS, scene } from './bench/set.ts';
-import { CONFIGS, diameterPx, differences, EXACT, type Case } from './helpers/transforms.ts';
+import { CONFIGS, diameterPx, differences, EXACT, RESAMPLING, type Case } from './helpers/transforms.ts';
 
 let deps: EngineDeps;
 const cases: Case[] = [];
@@ -53,5 +57,21 @@ describe('equivalent descriptions give the same curves', () => {
           if (diff.length) failures.push(`${c.name} ${cfg.name}: ${diff.join('; ')}`);
         }
       expect(failures).toEqual([]);
+    }, 600_000);
+});
+
+describe('a resampled photo keeps its correct count within one cable', () => {
+  const cfg = CONFIGS.find((k) => k.name === 'default BWP-C')!;
+  for (const [name, transform] of Object.entries(RESAMPLING))
+    it(`${name}: default BWP-C, each synthetic scene`, () => {
+      const moved: string[] = [];
+      for (const c of cases.filter((k) => !k.name.startsWith('wh1'))) {
+        const t = transform(deps, c);
+        const b = estimateHarness(deps, t.photo, t.spec, { algorithm: cfg.algorithm, critique: true, pxPerD: 4, pipeline: cfg.pipeline }).result;
+        const before = scoreResult(original(c, cfg), c.truth, diameterPx(c.spec)).correct;
+        const after = scoreResult(b, t.truth, diameterPx(t.spec)).correct;
+        if (Math.abs(after - before) > 1) moved.push(`${c.name}: ${before} → ${after} correct`);
+      }
+      expect(moved).toEqual([]);
     }, 600_000);
 });
