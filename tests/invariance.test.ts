@@ -7,9 +7,9 @@
 // configuration: default and the paper's method, FWP-C and BWP-C; the shared photos when
 // present and one synthetic scene of each benchmark group.
 // The resampling transforms (scaled by 0.5 and 1.5, JPEG at quality 70) must keep each
-// photo's correct count within one cable: they hold for the default BWP-C on the synthetic
-// scenes, and are asserted there; on the shared photos (two white cables crossing each
-// other) and in the other configurations they do not hold yet, and `npm run
+// photo's correct count within one cable: they hold for the default FWP-C and BWP-C on the
+// synthetic scenes above, and are asserted there; on the shared photos (two white cables
+// on a light background) and in the paper's method they do not hold yet, and `npm run
 // bench:invariance` measures them (README, "Not yet").
 
 import { mkdtempSync } from 'node:fs';
@@ -18,7 +18,7 @@ import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { ResultFile } from '../web/src/contract/types.ts';
-import { estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
+import { BEST_PIPELINE, estimateHarness, type EngineDeps } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { loadRealPhotos, loadScene } from './bench/run-set.ts';
 import { GROUPS, scene } from './bench/set.ts';
@@ -61,9 +61,10 @@ describe('equivalent descriptions give the same curves', () => {
 });
 
 describe('a resampled photo keeps its correct count within one cable', () => {
-  const cfg = CONFIGS.find((k) => k.name === 'default BWP-C')!;
-  for (const [name, transform] of Object.entries(RESAMPLING))
-    it(`${name}: default BWP-C, each synthetic scene`, () => {
+  // The paper's method is not asked to hold: it is the paper's (`npm run bench:invariance`).
+  const configs = CONFIGS.filter((k) => k.pipeline === BEST_PIPELINE);
+  for (const [cfg, [name, transform]] of configs.flatMap((k) => Object.entries(RESAMPLING).map((t) => [k, t] as const)))
+    it(`${name}: ${cfg.name}, each synthetic scene`, () => {
       const moved: string[] = [];
       for (const c of cases.filter((k) => !k.name.startsWith('wh1'))) {
         const t = transform(deps, c);
