@@ -37,6 +37,12 @@ pub struct Evidence {
     /// `ALONGSIDE_D` of its curve but not on it (within D/2): a bundle of one colour, where a
     /// curve can slip onto its neighbour's stripe. Running on it is `shared`'s.
     pub alongside: f64,
+    /// A second propagation checked the curve (BWP's forward check ran).
+    pub checked: f64,
+    /// `CableEstimate::agreement` where checked, else 0.
+    pub agreement: f64,
+    /// `CableEstimate::other_on_curve` where checked, else 0.
+    pub other_on_curve: f64,
 }
 
 /// `alongside`: a neighbour's curve this near (diameters) runs beside this one (our choice:
@@ -44,7 +50,7 @@ pub struct Evidence {
 pub const ALONGSIDE_D: f64 = 1.5;
 
 /// The names of `Evidence`'s fields in the order of `WEIGHTS` (after the intercept).
-pub const EVIDENCE_NAMES: [&str; 13] = [
+pub const EVIDENCE_NAMES: [&str; 16] = [
     "accepted",
     "unsupported",
     "shared",
@@ -58,10 +64,13 @@ pub const EVIDENCE_NAMES: [&str; 13] = [
     "off_mask_excess",
     "colour_repeats",
     "alongside",
+    "checked",
+    "agreement",
+    "other_on_curve",
 ];
 
 impl Evidence {
-    pub fn as_array(&self) -> [f64; 13] {
+    pub fn as_array(&self) -> [f64; 16] {
         [
             self.accepted,
             self.unsupported,
@@ -76,6 +85,9 @@ impl Evidence {
             self.off_mask_excess,
             self.colour_repeats,
             self.alongside,
+            self.checked,
+            self.agreement,
+            self.other_on_curve,
         ]
     }
 
@@ -110,20 +122,26 @@ impl Evidence {
             off_mask_excess: ((unsupported - SUPPORT_CHECK_SHARE) * 4.0).max(0.0),
             colour_repeats: ((cables_of_color(request.color, &s.all_colors) - 1).min(3)) as f64 / 3.0,
             alongside,
+            checked: e.agreement.is_some() as u8 as f64,
+            agreement: e.agreement.unwrap_or(0.0),
+            other_on_curve: e.other_on_curve.unwrap_or(0.0),
         }
     }
 }
 
 /// Intercept, then one weight per `EVIDENCE_NAMES`: fitted by `npm run bench:calibrate` on the
 /// development scenes 100–114 of each group of the wide and wide3 sets (wide3 has bundles of
-/// one colour), FWP-C and BWP-C (2164 cables; ridge 1e-5 by five-fold cross-validation).
+/// one colour), FWP-C and BWP-C (2164 cables; ridge 1e-5 by five-fold cross-validation, log
+/// loss 0.1718; without `checked`, `agreement` and `other_on_curve` 0.1773).
 /// Never on the held-out scenes 0–39.
-pub const WEIGHTS: [f64; 14] =
-    [-8.745, -0.452, -16.942, -2.082, -0.723, 11.305, -0.497, -2.649, 3.959, -0.970, -0.164, 3.192, -1.718, 3.495];
+pub const WEIGHTS: [f64; 17] = [
+    -9.274, 0.008, -16.867, -2.245, -0.544, 11.296, -0.248, -3.014, 2.955, 0.005, 0.768, 3.198, -1.503, 3.708, -0.773,
+    -0.729, 2.647,
+];
 
 /// The verdict (`supported_ok`) reports `ok` only from this confidence on: the lowest
 /// 0.05-step threshold whose cables were right 98 % of the time on those development scenes
-/// (0.85: 97.5 %, 0.90: 98.1 %; the target is 98 %).
+/// (0.85: 97.7 %, 0.90: 98.3 %; the target is 98 %).
 pub const OK_CONFIDENCE: f64 = 0.90;
 
 /// The probability that the estimate is correct; 0 for a failed cable.

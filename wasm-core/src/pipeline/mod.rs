@@ -137,6 +137,15 @@ pub struct CableEstimate {
     /// The share of the curve that does not run on its own mask (`critique::unsupported_share`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unsupported_share: Option<f64>,
+    /// BWP with `forward_check`: the share of the curve within D of the other propagation's
+    /// skeleton (FWP's from the start, or BWP's line when FWP's answer was taken): two
+    /// propagations from opposite ends that agree (the confidence's `agreement`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub agreement: Option<f64>,
+    /// With `agreement`: the share of the other propagation's skeleton within D of the curve
+    /// (low where it left the curve, whatever its reach).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other_on_curve: Option<f64>,
 }
 
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
@@ -371,14 +380,18 @@ fn estimate_critiqued(
         v
     };
     let mut forward_taken = false;
+    // The other propagation's skeleton, for `agreement`.
+    let mut other_skeleton: Option<Vec<Point>> = None;
     if let (Some((_, it, a)), Algorithm::Bwp, true) = (&mut best, s.algorithm, s.pipeline.second_opinions.forward_check)
     {
         let p = iterations[*it].params;
         let mask = cache.mask(frame, cable.color, &p, s);
         let forward = run_fwp(&mask, frame, cable, &p, s);
         if forward_check_prefers(&forward, a) && !follows_avoided(&forward.skeleton, cable, s.px_per_d) {
-            *a = forward;
+            other_skeleton = Some(std::mem::replace(a, forward).skeleton);
             forward_taken = true;
+        } else {
+            other_skeleton = Some(forward.skeleton);
         }
     }
     let estimate = match best {
@@ -388,6 +401,8 @@ fn estimate_critiqued(
                 let mask = cache.mask(frame, cable.color, &iterations[it].params, s);
                 polyline = centring::snap_to_mask_centre(&polyline, &mask, s.px_per_d);
             }
+            let agreement = other_skeleton.as_ref().map(|o| share_near(&polyline, o, s.px_per_d));
+            let other_on_curve = other_skeleton.as_ref().map(|o| share_near(o, &polyline, s.px_per_d));
             let status = if polyline.len() < 2 {
                 Status::Failed
             } else if accepted {
@@ -406,6 +421,8 @@ fn estimate_critiqued(
                 problems,
                 algorithm: s.algorithm,
                 unsupported_share: None,
+                agreement,
+                other_on_curve,
             }
         }
         None => CableEstimate {
@@ -419,6 +436,8 @@ fn estimate_critiqued(
             problems,
             algorithm: s.algorithm,
             unsupported_share: None,
+            agreement: None,
+            other_on_curve: None,
         },
     };
     Critiqued { estimate, accepted, forward_taken }

@@ -176,6 +176,8 @@ fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> Cabl
         problems: vec![],
         algorithm: Algorithm::Bwp,
         unsupported_share: Some(share),
+        agreement: None,
+        other_on_curve: None,
     }
 }
 
@@ -235,4 +237,31 @@ fn the_verdict_keeps_ok_for_supported_confident_curves_of_their_own() {
     let (paper, same, _) = run(false);
     assert_eq!(paper, vec![Ok; 6], "the paper's verdict: ok when the critique accepts");
     assert_eq!(same, p, "the confidence does not depend on the verdict");
+}
+
+#[test]
+fn a_curve_the_second_propagation_leaves_is_trusted_less() {
+    // A well-supported BWP curve, checked by FWP from the start: when FWP's skeleton runs on
+    // the curve all the way the cable is `ok`-confident; when most of FWP's skeleton leaves
+    // the curve (the two propagations followed different cables), the odds that it is wrong
+    // are several times higher.
+    let estimate = |other_on_curve: f64| CableEstimate {
+        agreement: Some(1.0),
+        other_on_curve: Some(other_on_curve),
+        ..accepted_estimate("c1", 10.0, 0.0, 0.95)
+    };
+    let evidence = |e: &CableEstimate| Evidence {
+        accepted: 1.0,
+        line_likelihood: 0.95,
+        reach: 1.0,
+        checked: e.agreement.is_some() as u8 as f64,
+        agreement: e.agreement.unwrap_or(0.0),
+        other_on_curve: e.other_on_curve.unwrap_or(0.0),
+        ..Evidence::default()
+    };
+    let (agrees, leaves) = (estimate(1.0), estimate(0.2));
+    let (p_agrees, p_leaves) = (confidence(&agrees, &evidence(&agrees)), confidence(&leaves, &evidence(&leaves)));
+    assert!(p_agrees >= OK_CONFIDENCE, "{p_agrees}");
+    let wrong_odds = |p: f64| (1.0 - p) / p;
+    assert!(wrong_odds(p_leaves) > 5.0 * wrong_odds(p_agrees), "{p_leaves} against {p_agrees}");
 }

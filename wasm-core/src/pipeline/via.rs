@@ -288,6 +288,9 @@ pub(super) fn through_via_points(
         skeleton: to_arr(&skeleton),
         // Piecewise: no single polynomial describes the curve.
         model: None,
+        // The operator's points, not a propagation, decide the curve.
+        agreement: None,
+        other_on_curve: None,
         ..estimate
     }
 }
