@@ -39,10 +39,34 @@ pub struct Evidence {
     pub alongside: f64,
     /// A second propagation checked the curve (BWP's forward check ran).
     pub checked: f64,
-    /// `CableEstimate::agreement` where checked, else 0.
+    /// `Agreement::curve_on_other` where checked, else 0.
     pub agreement: f64,
-    /// `CableEstimate::other_on_curve` where checked, else 0.
+    /// `Agreement::other_on_curve` where checked, else 0.
     pub other_on_curve: f64,
+}
+
+/// BWP's forward check as a second opinion on the curve: FWP from the known start, or BWP's
+/// line when FWP's answer was taken. Two propagations from opposite ends that follow one
+/// cable agree along it (ours).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Agreement {
+    /// The share of the curve within D of the other propagation's skeleton.
+    pub curve_on_other: f64,
+    /// The share of that skeleton within D of the curve: low where the two followed
+    /// different cables, whatever the other's reach.
+    pub other_on_curve: f64,
+}
+
+impl Agreement {
+    /// Between the returned `curve` and the `other` skeleton; `d`: the cable diameter, px.
+    pub fn between(curve: &[Point], other: &[Point], d: f64) -> Self {
+        Agreement { curve_on_other: share_near(curve, other, d), other_on_curve: share_near(other, curve, d) }
+    }
+
+    /// As the model's evidence: (checked, agreement, other_on_curve), zeros when no check ran.
+    pub fn evidence(a: Option<Self>) -> (f64, f64, f64) {
+        a.map_or((0.0, 0.0, 0.0), |a| (1.0, a.curve_on_other, a.other_on_curve))
+    }
 }
 
 /// `alongside`: a neighbour's curve this near (diameters) runs beside this one (our choice:
@@ -108,6 +132,7 @@ impl Evidence {
         let end = e.polyline.iter().map(|p| p[0]).fold(request.start[0], f64::max);
         let steps = e.skeleton.len().max(2) as f64 - 1.0;
         let unsupported = e.unsupported_share.unwrap_or(1.0);
+        let (checked, agreement, other_on_curve) = Agreement::evidence(e.agreement);
         Evidence {
             accepted: (e.iterations.iter().any(|r| r.problem.is_none()) && e.status != Status::Failed) as u8 as f64,
             unsupported,
@@ -122,9 +147,9 @@ impl Evidence {
             off_mask_excess: ((unsupported - SUPPORT_CHECK_SHARE) * 4.0).max(0.0),
             colour_repeats: ((cables_of_color(request.color, &s.all_colors) - 1).min(3)) as f64 / 3.0,
             alongside,
-            checked: e.agreement.is_some() as u8 as f64,
-            agreement: e.agreement.unwrap_or(0.0),
-            other_on_curve: e.other_on_curve.unwrap_or(0.0),
+            checked,
+            agreement,
+            other_on_curve,
         }
     }
 }

@@ -137,15 +137,9 @@ pub struct CableEstimate {
     /// The share of the curve that does not run on its own mask (`critique::unsupported_share`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unsupported_share: Option<f64>,
-    /// BWP with `forward_check`: the share of the curve within D of the other propagation's
-    /// skeleton (FWP's from the start, or BWP's line when FWP's answer was taken): two
-    /// propagations from opposite ends that agree (the confidence's `agreement`).
+    /// BWP with `forward_check`: how the curve and the other propagation's skeleton agree.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub agreement: Option<f64>,
-    /// With `agreement`: the share of the other propagation's skeleton within D of the curve
-    /// (low where it left the curve, whatever its reach).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub other_on_curve: Option<f64>,
+    pub agreement: Option<Agreement>,
 }
 
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
@@ -401,8 +395,7 @@ fn estimate_critiqued(
                 let mask = cache.mask(frame, cable.color, &iterations[it].params, s);
                 polyline = centring::snap_to_mask_centre(&polyline, &mask, s.px_per_d);
             }
-            let agreement = other_skeleton.as_ref().map(|o| share_near(&polyline, o, s.px_per_d));
-            let other_on_curve = other_skeleton.as_ref().map(|o| share_near(o, &polyline, s.px_per_d));
+            let agreement = other_skeleton.map(|o| Agreement::between(&polyline, &o, s.px_per_d));
             let status = if polyline.len() < 2 {
                 Status::Failed
             } else if accepted {
@@ -422,7 +415,6 @@ fn estimate_critiqued(
                 algorithm: s.algorithm,
                 unsupported_share: None,
                 agreement,
-                other_on_curve,
             }
         }
         None => CableEstimate {
@@ -437,7 +429,6 @@ fn estimate_critiqued(
             algorithm: s.algorithm,
             unsupported_share: None,
             agreement: None,
-            other_on_curve: None,
         },
     };
     Critiqued { estimate, accepted, forward_taken }

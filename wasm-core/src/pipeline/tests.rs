@@ -177,7 +177,6 @@ fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> Cabl
         algorithm: Algorithm::Bwp,
         unsupported_share: Some(share),
         agreement: None,
-        other_on_curve: None,
     }
 }
 
@@ -246,18 +245,20 @@ fn a_curve_the_second_propagation_leaves_is_trusted_less() {
     // the curve (the two propagations followed different cables), the odds that it is wrong
     // are several times higher.
     let estimate = |other_on_curve: f64| CableEstimate {
-        agreement: Some(1.0),
-        other_on_curve: Some(other_on_curve),
+        agreement: Some(Agreement { curve_on_other: 1.0, other_on_curve }),
         ..accepted_estimate("c1", 10.0, 0.0, 0.95)
     };
-    let evidence = |e: &CableEstimate| Evidence {
-        accepted: 1.0,
-        line_likelihood: 0.95,
-        reach: 1.0,
-        checked: e.agreement.is_some() as u8 as f64,
-        agreement: e.agreement.unwrap_or(0.0),
-        other_on_curve: e.other_on_curve.unwrap_or(0.0),
-        ..Evidence::default()
+    let evidence = |e: &CableEstimate| {
+        let (checked, agreement, other_on_curve) = Agreement::evidence(e.agreement);
+        Evidence {
+            accepted: 1.0,
+            line_likelihood: 0.95,
+            reach: 1.0,
+            checked,
+            agreement,
+            other_on_curve,
+            ..Evidence::default()
+        }
     };
     let (agrees, leaves) = (estimate(1.0), estimate(0.2));
     let (p_agrees, p_leaves) = (confidence(&agrees, &evidence(&agrees)), confidence(&leaves, &evidence(&leaves)));

@@ -290,7 +290,6 @@ pub(super) fn through_via_points(
         model: None,
         // The operator's points, not a propagation, decide the curve.
         agreement: None,
-        other_on_curve: None,
         ..estimate
     }
 }
