@@ -69,7 +69,7 @@ impl PipelineOptions {
                 support_check: true,
                 bridge_start: true,
                 extend_to_border: true,
-                line_assignment: LineAssignment::AgainThenForward,
+                line_assignment: LineAssignment::Global,
             },
             verdict: VerdictOptions { supported_ok: true },
         }
@@ -402,6 +402,13 @@ pub enum LineAssignment {
     /// colour every BWP line may wander across the stripes, while FWP follows the cable it
     /// starts on.
     AgainThenForward,
+    /// `assignment_global` (ours, builds on `assignment_forward`; issue 15, "assignment, not
+    /// first come"): then each colour of several cables is assigned again as a whole. Each
+    /// cable in a conflict or under `OK_CONFIDENCE` proposes its curve and FWP's from its
+    /// start; of the combinations in which no two curves conflict, the surest in sum answers.
+    /// First come by confidence fails where the surest curve is the wrong one: it takes a
+    /// neighbour's stripe, and the neighbour, told to avoid it, has nowhere left to go.
+    Global,
 }
 
 /// `bridge_start`: how far past the line's first point the bridge may meet it (diameters).
@@ -493,6 +500,7 @@ refinements!(
     ExtendToBorder,
     LineAssignment,
     AssignmentForward,
+    AssignmentGlobal,
     SupportedVerdict,
 );
 
@@ -541,15 +549,21 @@ impl Refinement {
             Self::BridgeStart => opinions.bridge_start = false,
             Self::ExtendToBorder => opinions.extend_to_border = false,
             Self::LineAssignment => opinions.line_assignment = LineAssignment::Off,
-            Self::AssignmentForward if opinions.line_assignment == LineAssignment::AgainThenForward => {
+            Self::AssignmentForward
+                if matches!(opinions.line_assignment, LineAssignment::AgainThenForward | LineAssignment::Global) =>
+            {
                 opinions.line_assignment = LineAssignment::Again
+            }
+            Self::AssignmentGlobal if opinions.line_assignment == LineAssignment::Global => {
+                opinions.line_assignment = LineAssignment::AgainThenForward
             }
             Self::SupportedVerdict => o.verdict.supported_ok = false,
             Self::DeepShadows
             | Self::ConnectedTurns
             | Self::LocalFitSpan
             | Self::RibbonAxes
-            | Self::AssignmentForward => {}
+            | Self::AssignmentForward
+            | Self::AssignmentGlobal => {}
         }
     }
 

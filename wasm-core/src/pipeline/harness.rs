@@ -171,7 +171,10 @@ fn assign_lines_by_confidence(
                 taken.push(new);
                 continue;
             }
-            if s.pipeline.second_opinions.line_assignment != LineAssignment::AgainThenForward {
+            if !matches!(
+                s.pipeline.second_opinions.line_assignment,
+                LineAssignment::AgainThenForward | LineAssignment::Global
+            ) {
                 taken.push(own);
                 continue;
             }
@@ -186,5 +189,142 @@ fn assign_lines_by_confidence(
                 taken.push(own);
             }
         }
+        if s.pipeline.second_opinions.line_assignment == LineAssignment::Global {
+            assign_group_globally(frame, s, cache, cables, &group, conflict, estimated_again);
+        }
+    }
+}
+
+/// One curve `assignment_global` may give a cable: None for the estimate it has.
+struct Proposal {
+    estimate: Option<CableEstimate>,
+    curve: Vec<Point>,
+    confidence: f64,
+}
+
+/// `assignment_global`: the cables of `group` (one colour) whose curves still conflict, or
+/// whose confidence (as if unflagged) is under `OK_CONFIDENCE`, propose their curve and, for a
+/// BWP curve, FWP's from their start; the combination of proposals in which no two curves of
+/// the group conflict and whose confidences sum highest answers (the most cables right that the
+/// engine can expect). Nothing changes when no combination is free of conflicts. Cables of a
+/// colour of their own are left alone: asked the same way, FWP's answer gained 0 and lost 2
+/// cables on the development scenes.
+fn assign_group_globally(
+    frame: &Frame,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    cables: &mut [HarnessCable],
+    group: &[usize],
+    conflict: &dyn Fn(&[Point], &[Point]) -> bool,
+    estimated_again: &mut Vec<String>,
+) {
+    let curves: Vec<Vec<Point>> = group.iter().map(|&k| points(cables[k].estimate.as_ref().unwrap())).collect();
+    let sure = |e: &CableEstimate, k: usize| confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false, 0.0));
+    let reconsidered: Vec<bool> = (0..group.len())
+        .map(|i| {
+            (0..group.len()).any(|j| j != i && conflict(&curves[i], &curves[j]))
+                || sure(cables[group[i]].estimate.as_ref().unwrap(), group[i]) < OK_CONFIDENCE
+        })
+        .collect();
+    if !reconsidered.contains(&true) {
+        return;
+    }
+    // Per cable of the group, its proposals; the current one first.
+    let mut proposals: Vec<Vec<Proposal>> = Vec::new();
+    let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
+    for (i, &k) in group.iter().enumerate() {
+        let current = cables[k].estimate.as_ref().unwrap();
+        let mut own = vec![Proposal { estimate: None, curve: curves[i].clone(), confidence: sure(current, k) }];
+        if reconsidered[i] && current.algorithm == Algorithm::Bwp {
+            let forward = estimate_cable_observed(frame, &cables[k].request, &fwp, cache, &mut |_| {});
+            if forward.status != Status::Failed {
+                let (curve, confidence) = (points(&forward), sure(&forward, k));
+                own.push(Proposal { estimate: Some(forward), curve, confidence });
+            }
+        }
+        proposals.push(own);
+    }
+    // Which proposals conflict, once each.
+    let flat: Vec<(usize, usize)> =
+        proposals.iter().enumerate().flat_map(|(i, o)| (0..o.len()).map(move |k| (i, k))).collect();
+    let mut conflicting = std::collections::HashSet::new();
+    for (x, &(i, a)) in flat.iter().enumerate() {
+        for &(j, b) in &flat[x + 1..] {
+            if i != j && conflict(&proposals[i][a].curve, &proposals[j][b].curve) {
+                conflicting.insert(((i, a), (j, b)));
+                conflicting.insert(((j, b), (i, a)));
+            }
+        }
+    }
+    let scores: Vec<Vec<f64>> = proposals.iter().map(|o| o.iter().map(|p| p.confidence).collect()).collect();
+    let Some(choice) = best_free_combination(&scores, &|x, y| conflicting.contains(&(x, y))) else { return };
+    for ((&k, options), o) in group.iter().zip(proposals).zip(choice) {
+        if let Some(Proposal { estimate: Some(e), .. }) = options.into_iter().nth(o) {
+            cables[k].estimate = Some(e);
+            if !estimated_again.contains(&cables[k].request.id) {
+                estimated_again.push(cables[k].request.id.clone());
+            }
+        }
+    }
+}
+
+/// `assignment_global`'s search: one option per cable (`scores[cable][option]`), no two chosen
+/// options in `conflict` (given as (cable, option) pairs), the highest sum of scores (ties: the
+/// earlier options); None when every combination has a conflict. Depth first over every
+/// combination: a colour's cables in conflict are a few, with two options each.
+pub fn best_free_combination(
+    scores: &[Vec<f64>],
+    conflict: &dyn Fn((usize, usize), (usize, usize)) -> bool,
+) -> Option<Vec<usize>> {
+    fn search(
+        scores: &[Vec<f64>],
+        conflict: &dyn Fn((usize, usize), (usize, usize)) -> bool,
+        chosen: &mut Vec<usize>,
+        sum: f64,
+        best: &mut Option<(f64, Vec<usize>)>,
+    ) {
+        let i = chosen.len();
+        if i == scores.len() {
+            if best.as_ref().is_none_or(|(b, _)| sum > *b + 1e-9) {
+                *best = Some((sum, chosen.clone()));
+            }
+            return;
+        }
+        for (option, score) in scores[i].iter().enumerate() {
+            if chosen.iter().enumerate().all(|(j, &o)| !conflict((i, option), (j, o))) {
+                chosen.push(option);
+                search(scores, conflict, chosen, sum + score, best);
+                chosen.pop();
+            }
+        }
+    }
+    let mut best = None;
+    search(scores, conflict, &mut Vec::new(), 0.0, &mut best);
+    best.map(|(_, choice)| choice)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_surest_curve_gives_way_when_only_that_frees_both_cables() {
+        // Cable 0's surest curve (0.95) runs on cable 1's stripe, where cable 1's only curve
+        // (0.90) runs; cable 0's other proposal (0.80, FWP from its start) is its own stripe.
+        // First come by confidence keeps 0.95 and leaves cable 1 nowhere to go.
+        let on_one_stripe = |x: (usize, usize), y: (usize, usize)| {
+            let mut pair = [x, y];
+            pair.sort();
+            pair == [(0, 0), (1, 0)]
+        };
+        assert_eq!(best_free_combination(&[vec![0.95, 0.80], vec![0.90]], &on_one_stripe), Some(vec![1, 0]));
+    }
+
+    #[test]
+    fn of_two_free_combinations_the_surer_answers_and_none_when_all_conflict() {
+        let free = |_: (usize, usize), _: (usize, usize)| false;
+        assert_eq!(best_free_combination(&[vec![0.6, 0.9], vec![0.7, 0.2]], &free), Some(vec![1, 0]));
+        let all = |x: (usize, usize), y: (usize, usize)| x.0 != y.0;
+        assert_eq!(best_free_combination(&[vec![0.6, 0.9], vec![0.7]], &all), None);
     }
 }
