@@ -104,6 +104,24 @@ describe('assignment_forward', () => {
   });
 });
 
+describe('assignment_global', () => {
+  it('the surer of two black cables on one stripe gives way, and both get their own', async () => {
+    // Development scene wide3 adjacent-117: c1's BWP curve takes c2's stripe and is the surer
+    // of the two, so first come by confidence keeps it and c2, told to avoid it, has nowhere
+    // to go: both come out on c2's stripe. Assigned as a whole, c1 takes FWP's curve from its
+    // start, the one combination in which the two do not conflict.
+    const sc = await mechanismScene(wideScene('adjacent', 117, 3));
+    const before = bwpC(sc, { assignment_global: false });
+    expect(before.result.cables.find((c) => c.id === 'c1')!.shares_curve_with?.map((x) => x.id)).toEqual(['c2']);
+    expect(isCorrect(before, 'c1')).toBe(false);
+    const after = bwpC(sc, {});
+    expect(after.result.cables.filter((c) => c.shares_curve_with)).toEqual([]);
+    expect(isCorrect(after, 'c1')).toBe(true);
+    expect(isCorrect(after, 'c2')).toBe(true);
+    expect(before.score.cables.filter((c) => c.correct && !isCorrect(after, c.id))).toEqual([]);
+  });
+});
+
 describe('shares_curve_with', () => {
   it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
     // The scene of the test above: without `line_assignment` c2 and c6 come out on one curve.
