@@ -59,8 +59,10 @@ pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables
             || shared_run(a, b, tolerance).max(shared_run(b, a, tolerance)) >= SHARED_STRETCH_D * s.px_per_d
     };
     let mut pass = HarnessPass::default();
-    // Only BWP's line choice can be told which curves to avoid.
-    if s.pipeline.second_opinions.line_assignment != LineAssignment::Off && s.algorithm == Algorithm::Bwp {
+    // Only BWP's line choice can be told which curves to avoid; FWP's curves are assigned as a
+    // whole only (`assignment_global`).
+    let assignment = s.pipeline.second_opinions.line_assignment;
+    if assignment != LineAssignment::Off && (s.algorithm == Algorithm::Bwp || assignment == LineAssignment::Global) {
         assign_lines_by_confidence(frame, s, cache, cables, &conflict, &mut pass.estimated_again);
     }
     let n = cables.len();
@@ -144,6 +146,10 @@ fn assign_lines_by_confidence(
             grouped[k] = true;
         }
         if group.len() < 2 {
+            continue;
+        }
+        if s.algorithm == Algorithm::Fwp {
+            assign_group_globally(frame, s, cache, cables, &group, conflict, estimated_again);
             continue;
         }
         // As if unflagged and alone: the curves are what is being decided.
@@ -231,12 +237,16 @@ fn assign_group_globally(
     }
     // Per cable of the group, its proposals; the current one first.
     let mut proposals: Vec<Vec<Proposal>> = Vec::new();
-    let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
+    // The other propagation: FWP from the start for a BWP curve, BWP for an FWP one.
+    let other = |a: Algorithm| EngineSettings {
+        algorithm: if a == Algorithm::Bwp { Algorithm::Fwp } else { Algorithm::Bwp },
+        ..s.clone()
+    };
     for (i, &k) in group.iter().enumerate() {
         let current = cables[k].estimate.as_ref().unwrap();
         let mut own = vec![Proposal { estimate: None, curve: curves[i].clone(), confidence: sure(current, k) }];
-        if reconsidered[i] && current.algorithm == Algorithm::Bwp {
-            let forward = estimate_cable_observed(frame, &cables[k].request, &fwp, cache, &mut |_| {});
+        if reconsidered[i] && current.algorithm == s.algorithm {
+            let forward = estimate_cable_observed(frame, &cables[k].request, &other(s.algorithm), cache, &mut |_| {});
             if forward.status != Status::Failed {
                 let (curve, confidence) = (points(&forward), sure(&forward, k));
                 own.push(Proposal { estimate: Some(forward), curve, confidence });
