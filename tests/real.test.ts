@@ -26,10 +26,13 @@ const FLOORS = [
   // 12, not 13: `wider_turns` (+26 synthetic FWP cables on scenes 0–79 without critique,
   // +23 with) costs wh1_multicolor c7 without the critique, which mends it.
   { mode: 'enhanced', algorithm: 'fwp', critique: false, floor: 12 },
-  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 16 },
+  // 18 since `assignment_global` (BWP's curve for an unsure FWP cable of a repeated colour).
+  { mode: 'enhanced', algorithm: 'fwp', critique: true, floor: 18 },
   // 15, not 16: `ribbon_axes` (held-out wide3 0–39 BWP-C 1241 → 1265) costs wh1_multicolor
-  // c4 (blue) without the critique, which mends it.
-  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 15 },
+  // c4 (blue) without the critique, which mends it. 14 since `assignment_global` with the
+  // confidence refitted after it (held-out wide3 BWP-C 1277 → 1288, FWP-C 1237 → 1264): one
+  // cable of wh1_multicolor without the critique, all five wrong there `uncertain`.
+  { mode: 'enhanced', algorithm: 'bwp', critique: false, floor: 14 },
   // 18 since `BWP_REACH_SHARE` 0.75 sends wh1_multicolor c6 (yellow, lost at 75 % over the
   // red patch) to the critique. Not 19: `deep_shadows` (+20 synthetic cables on scenes 0–39
   // and 60–79) costs wh1_multicolor c1, a black cable beside the red one, uncertain either way.

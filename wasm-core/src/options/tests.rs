@@ -23,7 +23,10 @@ fn each_change_switches_off_alone_except_the_levels_built_on_it() {
             Refinement::ConnectedCandidates => vec![Refinement::ConnectedCandidates, Refinement::ConnectedTurns],
             Refinement::LocalFit => vec![Refinement::LocalFit, Refinement::LocalFitSpan],
             Refinement::RunCandidates => vec![Refinement::RunCandidates, Refinement::RibbonAxes],
-            Refinement::LineAssignment => vec![Refinement::LineAssignment, Refinement::AssignmentForward],
+            Refinement::LineAssignment => {
+                vec![Refinement::LineAssignment, Refinement::AssignmentForward, Refinement::AssignmentGlobal]
+            }
+            Refinement::AssignmentForward => vec![Refinement::AssignmentForward, Refinement::AssignmentGlobal],
             _ => vec![r],
         };
         assert_eq!(off, expected, "without {r:?}");

@@ -157,11 +157,11 @@ impl Evidence {
 /// Intercept, then one weight per `EVIDENCE_NAMES`: fitted by `npm run bench:calibrate` on the
 /// development scenes 100–114 of each group of the wide and wide3 sets (wide3 has bundles of
 /// one colour), FWP-C and BWP-C (2164 cables; ridge 1e-5 by five-fold cross-validation, log
-/// loss 0.1718; without `checked`, `agreement` and `other_on_curve` 0.1773).
+/// loss 0.1629; refitted after `assignment_global`, which changed the estimates it sees).
 /// Never on the held-out scenes 0–39.
 pub const WEIGHTS: [f64; 17] = [
-    -9.274, 0.008, -16.867, -2.245, -0.544, 11.296, -0.248, -3.014, 2.955, 0.005, 0.768, 3.198, -1.503, 3.708, -0.773,
-    -0.729, 2.647,
+    -8.939, 0.050, -17.474, -2.367, -0.373, 11.686, -0.488, -3.147, 2.842, 0.056, 0.061, 3.582, -1.574, 3.873, -1.422,
+    -0.830, 2.937,
 ];
 
 /// The verdict (`supported_ok`) reports `ok` only from this confidence on: the lowest
