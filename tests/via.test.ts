@@ -52,8 +52,9 @@ describe('via_px', () => {
     console.log(`via_px: ${mended} of ${wrong} wrong cables right after at most two clicks`);
     expect(wrong).toBeGreaterThanOrEqual(5);
     // As measured: 5 of 7 on these scenes when via points came in; 4 of 7 since
-    // `mirror_canonical` and `line_assignment` changed which estimates are wrong here.
-    expect(mended).toBeGreaterThanOrEqual(4);
+    // `mirror_canonical` and `line_assignment` changed which estimates are wrong here; 3 of 6
+    // since `assignment_global` gets one of those four right without a click.
+    expect(mended).toBeGreaterThanOrEqual(3);
   });
 
   it('keeps an estimate that already passes through the click', () => {

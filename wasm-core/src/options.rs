@@ -405,7 +405,8 @@ pub enum LineAssignment {
     /// `assignment_global` (ours, builds on `assignment_forward`; issue 15, "assignment, not
     /// first come"): then each colour of several cables is assigned again as a whole. Each
     /// cable in a conflict or under `OK_CONFIDENCE` proposes its curve and FWP's from its
-    /// start; of the combinations in which no two curves conflict, the surest in sum answers.
+    /// start (BWP's, for an FWP request, which has no first-come pass); of the combinations
+    /// in which no two curves conflict, the surest in sum answers.
     /// First come by confidence fails where the surest curve is the wrong one: it takes a
     /// neighbour's stripe, and the neighbour, told to avoid it, has nowhere left to go.
     Global,

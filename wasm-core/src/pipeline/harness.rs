@@ -1,7 +1,8 @@
 //! The harness-level pass, once per photo after every cable is estimated: two cables
 //! cannot run on the same pixels except where they cross. With `line_assignment` (BWP)
-//! claims on one curve by cables of one colour are resolved by confidence; then every pair
-//! still sharing a stretch is flagged (`CableResult.shares_curve_with` in the contract).
+//! claims on one curve by cables of one colour are resolved by confidence, surest first, and
+//! with `assignment_global` (BWP and FWP) each colour is then assigned as a whole; then every
+//! pair still sharing a stretch is flagged (`CableResult.shares_curve_with` in the contract).
 
 use super::*;
 use std::cmp::Ordering;
@@ -209,8 +210,8 @@ struct Proposal {
 }
 
 /// `assignment_global`: the cables of `group` (one colour) whose curves still conflict, or
-/// whose confidence (as if unflagged) is under `OK_CONFIDENCE`, propose their curve and, for a
-/// BWP curve, FWP's from their start; the combination of proposals in which no two curves of
+/// whose confidence (as if unflagged) is under `OK_CONFIDENCE`, propose their curve and the
+/// other propagation's (FWP's from their start for BWP, BWP's for FWP), each with its critique; the combination of proposals in which no two curves of
 /// the group conflict and whose confidences sum highest answers (the most cables right that the
 /// engine can expect). Nothing changes when no combination is free of conflicts. Cables of a
 /// colour of their own are left alone: asked the same way, FWP's answer gained 0 and lost 2
@@ -237,19 +238,19 @@ fn assign_group_globally(
     }
     // Per cable of the group, its proposals; the current one first.
     let mut proposals: Vec<Vec<Proposal>> = Vec::new();
-    // The other propagation: FWP from the start for a BWP curve, BWP for an FWP one.
-    let other = |a: Algorithm| EngineSettings {
-        algorithm: if a == Algorithm::Bwp { Algorithm::Fwp } else { Algorithm::Bwp },
+    // The other propagation: FWP from the start for a BWP request, BWP for an FWP one.
+    let other = EngineSettings {
+        algorithm: if s.algorithm == Algorithm::Bwp { Algorithm::Fwp } else { Algorithm::Bwp },
         ..s.clone()
     };
     for (i, &k) in group.iter().enumerate() {
         let current = cables[k].estimate.as_ref().unwrap();
         let mut own = vec![Proposal { estimate: None, curve: curves[i].clone(), confidence: sure(current, k) }];
         if reconsidered[i] && current.algorithm == s.algorithm {
-            let forward = estimate_cable_observed(frame, &cables[k].request, &other(s.algorithm), cache, &mut |_| {});
-            if forward.status != Status::Failed {
-                let (curve, confidence) = (points(&forward), sure(&forward, k));
-                own.push(Proposal { estimate: Some(forward), curve, confidence });
+            let answer = estimate_cable_observed(frame, &cables[k].request, &other, cache, &mut |_| {});
+            if answer.status != Status::Failed {
+                let (curve, confidence) = (points(&answer), sure(&answer, k));
+                own.push(Proposal { estimate: Some(answer), curve, confidence });
             }
         }
         proposals.push(own);
