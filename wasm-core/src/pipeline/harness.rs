@@ -133,6 +133,7 @@ fn assign_lines_by_confidence(
 ) {
     let n = cables.len();
     let estimated = |c: &HarnessCable| c.estimate.as_ref().is_some_and(|e| e.status != Status::Failed);
+    let mut other_answers = OtherAnswers::default();
     let mut grouped = vec![false; n];
     for first in 0..n {
         if grouped[first] || !estimated(&cables[first]) {
@@ -150,15 +151,14 @@ fn assign_lines_by_confidence(
             continue;
         }
         if s.algorithm == Algorithm::Fwp {
-            assign_group_globally(frame, s, cache, cables, &group, conflict, estimated_again);
+            let changed = assign_group_globally(frame, s, cache, cables, &group, conflict, &mut other_answers);
+            note_again(estimated_again, changed);
             continue;
         }
-        // As if unflagged and alone: the curves are what is being decided.
-        let sure = |k: usize, cables: &[HarnessCable]| {
-            let e = cables[k].estimate.as_ref().unwrap();
-            confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false, 0.0))
-        };
-        let mut order: Vec<(f64, usize)> = group.iter().map(|&k| (sure(k, cables), k)).collect();
+        let mut order: Vec<(f64, usize)> = group
+            .iter()
+            .map(|&k| (confidence_alone(cables[k].estimate.as_ref().unwrap(), &cables[k].request, frame, s), k))
+            .collect();
         // Most sure first; ties in request order.
         order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let mut taken: Vec<Vec<Point>> = Vec::new();
@@ -186,8 +186,7 @@ fn assign_lines_by_confidence(
                 continue;
             }
             // `assignment_forward`: FWP from the known start, with its own critique.
-            let fwp = EngineSettings { algorithm: Algorithm::Fwp, ..s.clone() };
-            let forward = estimate_cable_observed(frame, &cables[k].request, &fwp, cache, &mut |_| {});
+            let forward = other_answers.of(k, &cables[k].request, frame, s, cache);
             let followed = points(&forward);
             if forward.status != Status::Failed && !taken.iter().any(|t| conflict(&followed, t)) {
                 cables[k].estimate = Some(forward);
@@ -197,8 +196,40 @@ fn assign_lines_by_confidence(
             }
         }
         if s.pipeline.second_opinions.line_assignment == LineAssignment::Global {
-            assign_group_globally(frame, s, cache, cables, &group, conflict, estimated_again);
+            let changed = assign_group_globally(frame, s, cache, cables, &group, conflict, &mut other_answers);
+            note_again(estimated_again, changed);
         }
+    }
+}
+
+/// A cable's confidence as if unflagged and alone: what the assignment weighs, the curves
+/// being what it decides.
+fn confidence_alone(e: &CableEstimate, request: &CableRequest, frame: &Frame, s: &EngineSettings) -> f64 {
+    confidence(e, &Evidence::of(e, request, frame, s, false, 0.0))
+}
+
+/// The other propagation's estimate of each cable from its own request, with its critique (FWP
+/// from the start for a BWP request, BWP for an FWP one), once per pass: `assignment_forward`
+/// and `assignment_global` ask for the same one.
+#[derive(Default)]
+struct OtherAnswers(HashMap<usize, CableEstimate>);
+
+impl OtherAnswers {
+    fn of(
+        &mut self,
+        k: usize,
+        request: &CableRequest,
+        frame: &Frame,
+        s: &EngineSettings,
+        cache: &mut Cache,
+    ) -> CableEstimate {
+        self.0
+            .entry(k)
+            .or_insert_with(|| {
+                let algorithm = if s.algorithm == Algorithm::Bwp { Algorithm::Fwp } else { Algorithm::Bwp };
+                estimate_cable_observed(frame, request, &EngineSettings { algorithm, ..s.clone() }, cache, &mut |_| {})
+            })
+            .clone()
     }
 }
 
@@ -211,11 +242,11 @@ struct Proposal {
 
 /// `assignment_global`: the cables of `group` (one colour) whose curves still conflict, or
 /// whose confidence (as if unflagged) is under `OK_CONFIDENCE`, propose their curve and the
-/// other propagation's (FWP's from their start for BWP, BWP's for FWP), each with its critique; the combination of proposals in which no two curves of
-/// the group conflict and whose confidences sum highest answers (the most cables right that the
-/// engine can expect). Nothing changes when no combination is free of conflicts. Cables of a
-/// colour of their own are left alone: asked the same way, FWP's answer gained 0 and lost 2
-/// cables on the development scenes.
+/// other propagation's (`OtherAnswers`); the combination of proposals in which no two curves
+/// of the group conflict and whose confidences sum highest answers (the most cables right that
+/// the engine can expect); returns the cables whose estimate it replaced. Nothing changes when
+/// no combination is free of conflicts. Cables of a colour of their own are left alone: asked
+/// the same way, FWP's answer gained 0 and lost 2 cables on the development scenes.
 fn assign_group_globally(
     frame: &Frame,
     s: &EngineSettings,
@@ -223,31 +254,23 @@ fn assign_group_globally(
     cables: &mut [HarnessCable],
     group: &[usize],
     conflict: &dyn Fn(&[Point], &[Point]) -> bool,
-    estimated_again: &mut Vec<String>,
-) {
+    other_answers: &mut OtherAnswers,
+) -> Vec<String> {
     let curves: Vec<Vec<Point>> = group.iter().map(|&k| points(cables[k].estimate.as_ref().unwrap())).collect();
-    let sure = |e: &CableEstimate, k: usize| confidence(e, &Evidence::of(e, &cables[k].request, frame, s, false, 0.0));
+    let sure = |e: &CableEstimate, k: usize| confidence_alone(e, &cables[k].request, frame, s);
+    let current: Vec<f64> = group.iter().map(|&k| sure(cables[k].estimate.as_ref().unwrap(), k)).collect();
     let reconsidered: Vec<bool> = (0..group.len())
-        .map(|i| {
-            (0..group.len()).any(|j| j != i && conflict(&curves[i], &curves[j]))
-                || sure(cables[group[i]].estimate.as_ref().unwrap(), group[i]) < OK_CONFIDENCE
-        })
+        .map(|i| current[i] < OK_CONFIDENCE || (0..group.len()).any(|j| j != i && conflict(&curves[i], &curves[j])))
         .collect();
     if !reconsidered.contains(&true) {
-        return;
+        return Vec::new();
     }
     // Per cable of the group, its proposals; the current one first.
     let mut proposals: Vec<Vec<Proposal>> = Vec::new();
-    // The other propagation: FWP from the start for a BWP request, BWP for an FWP one.
-    let other = EngineSettings {
-        algorithm: if s.algorithm == Algorithm::Bwp { Algorithm::Fwp } else { Algorithm::Bwp },
-        ..s.clone()
-    };
     for (i, &k) in group.iter().enumerate() {
-        let current = cables[k].estimate.as_ref().unwrap();
-        let mut own = vec![Proposal { estimate: None, curve: curves[i].clone(), confidence: sure(current, k) }];
-        if reconsidered[i] && current.algorithm == s.algorithm {
-            let answer = estimate_cable_observed(frame, &cables[k].request, &other, cache, &mut |_| {});
+        let mut own = vec![Proposal { estimate: None, curve: curves[i].clone(), confidence: current[i] }];
+        if reconsidered[i] && cables[k].estimate.as_ref().unwrap().algorithm == s.algorithm {
+            let answer = other_answers.of(k, &cables[k].request, frame, s, cache);
             if answer.status != Status::Failed {
                 let (curve, confidence) = (points(&answer), sure(&answer, k));
                 own.push(Proposal { estimate: Some(answer), curve, confidence });
@@ -268,13 +291,22 @@ fn assign_group_globally(
         }
     }
     let scores: Vec<Vec<f64>> = proposals.iter().map(|o| o.iter().map(|p| p.confidence).collect()).collect();
-    let Some(choice) = best_free_combination(&scores, &|x, y| conflicting.contains(&(x, y))) else { return };
+    let Some(choice) = best_free_combination(&scores, &|x, y| conflicting.contains(&(x, y))) else { return Vec::new() };
+    let mut changed = Vec::new();
     for ((&k, options), o) in group.iter().zip(proposals).zip(choice) {
         if let Some(Proposal { estimate: Some(e), .. }) = options.into_iter().nth(o) {
             cables[k].estimate = Some(e);
-            if !estimated_again.contains(&cables[k].request.id) {
-                estimated_again.push(cables[k].request.id.clone());
-            }
+            changed.push(cables[k].request.id.clone());
+        }
+    }
+    changed
+}
+
+/// Adds the cables `changed` to the pass's `estimated_again`, each once.
+fn note_again(estimated_again: &mut Vec<String>, changed: Vec<String>) {
+    for id in changed {
+        if !estimated_again.contains(&id) {
+            estimated_again.push(id);
         }
     }
 }
