@@ -51,7 +51,7 @@ impl PipelineOptions {
                 mixed_pixels: true,
             },
             propagation: PropagationOptions {
-                candidates: Candidates::RunsAndRibbons,
+                candidates: Candidates::RibbonLanes,
                 connectivity: Connectivity::PreferAndFollowBends,
                 wider_turns: true,
                 direction: TravelDirection::Smoothed,
@@ -204,6 +204,13 @@ pub enum Candidates {
     /// are one wide run in the mask; with all its pixels the closest to the direction point,
     /// often a seam between two cables, is followed.
     RunsAndRibbons,
+    /// `ribbon_lanes` (ours, builds on `ribbon_axes`): as `RunsAndRibbons`, and a propagation
+    /// inside a ribbon keeps its lane: while the ribbon's width changes by less than
+    /// `LANE_MAX_WIDTH_CHANGE` cables from step to step, the point at the same place across
+    /// it is taken, not the candidate closest to the direction point. Cables lying side by
+    /// side cannot change places without crossing, and where two cross the run narrows to
+    /// about one cable, which ends the lane.
+    RibbonLanes,
 }
 
 /// `run_candidates`: the widest run, in diameters, taken as one cable (our choice).
@@ -216,6 +223,17 @@ pub const RIBBON_MIN_AXIS_COS: f64 = 0.2588;
 /// `ribbon_axes`: a ribbon is measured beyond the window over at most this many cables (our
 /// choice; wider bundles are not in our sets).
 pub const RIBBON_MAX_CABLES: f64 = 8.0;
+
+/// `ribbon_lanes`: a run longer than this many cables' runs is a ribbon (as `RUN_MAX_D`).
+pub const RIBBON_MIN_CABLES: f64 = RUN_MAX_D;
+
+/// `ribbon_lanes`: a ribbon whose width changes by more than this many cables between two
+/// steps has gained or lost a cable, and the lanes are taken again (our choice).
+pub const LANE_MAX_WIDTH_CHANGE: f64 = 0.6;
+
+/// `ribbon_lanes`: gaps down a column up to this many cables' runs are seams inside one
+/// ribbon (our choice).
+pub const LANE_MAX_GAP: f64 = 0.5;
 
 /// Candidates connected to the current point through segmented pixels inside the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -482,6 +500,7 @@ refinements!(
     MixedPixels,
     RunCandidates,
     RibbonAxes,
+    RibbonLanes,
     ConnectedCandidates,
     ConnectedTurns,
     WiderTurns,
@@ -527,7 +546,10 @@ impl Refinement {
             Self::DeepShadows if seg.shading == Shading::RaysDeeperRivals => seg.shading = Shading::Rays,
             Self::MixedPixels => seg.mixed_pixels = false,
             Self::RunCandidates => prop.candidates = Candidates::Pixels,
-            Self::RibbonAxes if prop.candidates == Candidates::RunsAndRibbons => prop.candidates = Candidates::Runs,
+            Self::RibbonAxes if matches!(prop.candidates, Candidates::RunsAndRibbons | Candidates::RibbonLanes) => {
+                prop.candidates = Candidates::Runs
+            }
+            Self::RibbonLanes if prop.candidates == Candidates::RibbonLanes => prop.candidates = Candidates::RunsAndRibbons,
             Self::ConnectedCandidates => prop.connectivity = Connectivity::Off,
             Self::ConnectedTurns if prop.connectivity == Connectivity::PreferAndFollowBends => {
                 prop.connectivity = Connectivity::Prefer
@@ -563,6 +585,7 @@ impl Refinement {
             | Self::ConnectedTurns
             | Self::LocalFitSpan
             | Self::RibbonAxes
+            | Self::RibbonLanes
             | Self::AssignmentForward
             | Self::AssignmentGlobal => {}
         }

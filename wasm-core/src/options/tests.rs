@@ -22,7 +22,10 @@ fn each_change_switches_off_alone_except_the_levels_built_on_it() {
             Refinement::ShadingRays => vec![Refinement::ShadingRays, Refinement::DeepShadows],
             Refinement::ConnectedCandidates => vec![Refinement::ConnectedCandidates, Refinement::ConnectedTurns],
             Refinement::LocalFit => vec![Refinement::LocalFit, Refinement::LocalFitSpan],
-            Refinement::RunCandidates => vec![Refinement::RunCandidates, Refinement::RibbonAxes],
+            Refinement::RunCandidates => {
+                vec![Refinement::RunCandidates, Refinement::RibbonAxes, Refinement::RibbonLanes]
+            }
+            Refinement::RibbonAxes => vec![Refinement::RibbonAxes, Refinement::RibbonLanes],
             Refinement::LineAssignment => {
                 vec![Refinement::LineAssignment, Refinement::AssignmentForward, Refinement::AssignmentGlobal]
             }

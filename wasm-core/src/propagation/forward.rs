@@ -7,7 +7,7 @@ use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
 use crate::options::{
     Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RIBBON_MAX_CABLES,
-    RIBBON_MIN_AXIS_COS, RUN_MAX_D,
+    LANE_MAX_GAP, LANE_MAX_WIDTH_CHANGE, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
 };
 use serde::Serialize;
 
@@ -178,6 +178,45 @@ fn column_candidates(mask: &Mask, x: i64, (y0, y1): (i64, i64), rule: RunRule, o
             out.push(Point::new(x as f64, (a + b) as f64 / 2.0));
         }
     });
+}
+
+/// `ribbon_lanes`: where a point lies across the run of column `x` through it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Lane {
+    /// The run's low end (smaller y) and its length (px).
+    lo: f64,
+    len: f64,
+    /// The point's place across the run, 0 at its low end and 1 at its high end.
+    place: f64,
+}
+
+impl Lane {
+    /// The point at `place` across this run.
+    fn at(&self, place: f64) -> f64 {
+        self.lo + place * self.len - 0.5
+    }
+}
+
+/// The lane of `(x, y)` in its column's run, measured over at most `RIBBON_MAX_CABLES`
+/// cables each way; `one` is one cable's run length down the column. None off the mask.
+fn lane_at(mask: &Mask, x: i64, y: f64, one: f64) -> Option<Lane> {
+    let yi = round_i64(y);
+    if !mask.get(x, yi) {
+        return None;
+    }
+    let reach = (RIBBON_MAX_CABLES * one).ceil() as i64;
+    // Seams between touching cables may open into gaps of a few pixels: bridged.
+    let gap = (LANE_MAX_GAP * one).floor().max(1.0) as i64;
+    let on_within = |y: i64, step: i64| (1..=gap).find(|&k| mask.get(x, y + step * k));
+    let (mut lo, mut hi) = (yi, yi);
+    while let Some(k) = on_within(lo, -1).filter(|k| yi - lo + k <= reach) {
+        lo -= k;
+    }
+    while let Some(k) = on_within(hi, 1).filter(|k| hi + k - yi <= reach) {
+        hi += k;
+    }
+    let len = (hi - lo + 1) as f64;
+    Some(Lane { lo: lo as f64, len, place: ((y + 0.5 - lo as f64) / len).clamp(0.0, 1.0) })
 }
 
 /// Candidates on the window border: the far edge, and the side edges over the second
@@ -399,6 +438,9 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
     let cos_max_turn = max_turn.cos();
     let max_bend = MAX_BEND_DEG.to_radians();
     let cos_max_bend = max_bend.cos();
+    let lanes = cfg.options.candidates == Candidates::RibbonLanes;
+    // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones).
+    let mut lane = if lanes { lane_at(mask, round_i64(start.x), start.y, cfg.cable_width) } else { None };
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -426,7 +468,7 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
         // Without the run refinement every run is split into its pixels (the paper's candidates).
         let max_run = if cfg.options.candidates == Candidates::Pixels { 0.0 } else { RUN_MAX_D * cfg.cable_width };
         // A cable travelling along d crosses a column of the window over D / |d.x| pixels.
-        let ribbon = (cfg.options.candidates == Candidates::RunsAndRibbons)
+        let ribbon = matches!(cfg.options.candidates, Candidates::RunsAndRibbons | Candidates::RibbonLanes)
             .then(|| cfg.cable_width / d.0.abs().max(RIBBON_MIN_AXIS_COS));
         let rule = RunRule { max_run, ribbon };
         border_candidates(mask, pi, step_depth, step_hh, dir, rule, &mut cands);
@@ -488,6 +530,22 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
                 best
             }
         };
+        if let (true, false, Some(one)) = (lanes, invented, ribbon) {
+            let mut here = lane_at(mask, round_i64(next.x), next.y, one);
+            if let (Some(held), Some(l)) = (lane, here.as_mut()) {
+                // Inside a ribbon whose width changed by less than a cable since the last step
+                // (no cable joined or left it), the same place across it.
+                let ribbon_both = held.len > RIBBON_MIN_CABLES * one && l.len > RIBBON_MIN_CABLES * one;
+                if ribbon_both && (l.len - held.len).abs() < LANE_MAX_WIDTH_CHANGE * one {
+                    let y = l.at(held.place);
+                    if (y - p.y).abs() <= step_hh as f64 {
+                        next = Point::new(next.x, y);
+                        l.place = held.place;
+                    }
+                }
+            }
+            lane = here;
+        }
         if !first_step && !invented && sharp_turn((next.x - p.x, next.y - p.y), d, max_turn, cos_max_turn) {
             // Beyond the paper (`connected_turns`): a tight bend, where the cable
             // visibly turns (the candidate is connected to the current point), is followed.

@@ -33,7 +33,7 @@ export type Connectivity = "off" | "prefer" | "prefer_and_follow_bends";
 
 export type TravelDirection = "two_points" | "smoothed";
 
-export type Candidates = "pixels" | "runs" | "runs_and_ribbons";
+export type Candidates = "pixels" | "runs" | "runs_and_ribbons" | "ribbon_lanes";
 
 export type LineAssignment = "off" | "again" | "again_then_forward" | "global";
 
@@ -144,7 +144,7 @@ supported_ok: boolean, };
 
 export type PipelineOptions = { preprocessing: PreprocessingOptions, segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "assignment_forward" | "assignment_global" | "supported_verdict";
+export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "ribbon_lanes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "assignment_forward" | "assignment_global" | "supported_verdict";
 
 export type Params = { 
 /**
@@ -189,7 +189,7 @@ export const BEST_PIPELINE: PipelineOptions = {
     "mixed_pixels": true
   },
   "propagation": {
-    "candidates": "runs_and_ribbons",
+    "candidates": "ribbon_lanes",
     "connectivity": "prefer_and_follow_bends",
     "wider_turns": true,
     "direction": "smoothed"
@@ -263,7 +263,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'assignment_forward', 'assignment_global', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'ribbon_lanes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'assignment_forward', 'assignment_global', 'supported_verdict'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {
