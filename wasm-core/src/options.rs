@@ -231,10 +231,6 @@ pub const RIBBON_MIN_CABLES: f64 = RUN_MAX_D;
 /// steps has gained or lost a cable, and the lanes are taken again (our choice).
 pub const LANE_MAX_WIDTH_CHANGE: f64 = 0.6;
 
-/// `ribbon_lanes`: gaps down a column up to this many cables' runs are seams inside one
-/// ribbon (our choice).
-pub const LANE_MAX_GAP: f64 = 0.5;
-
 /// Candidates connected to the current point through segmented pixels inside the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(test, derive(TS))]

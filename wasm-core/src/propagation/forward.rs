@@ -7,7 +7,7 @@ use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
 use crate::options::{
     Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RIBBON_MAX_CABLES,
-    LANE_MAX_GAP, LANE_MAX_WIDTH_CHANGE, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
+    LANE_MAX_WIDTH_CHANGE, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
 };
 use serde::Serialize;
 
@@ -205,15 +205,12 @@ fn lane_at(mask: &Mask, x: i64, y: f64, one: f64) -> Option<Lane> {
         return None;
     }
     let reach = (RIBBON_MAX_CABLES * one).ceil() as i64;
-    // Seams between touching cables may open into gaps of a few pixels: bridged.
-    let gap = (LANE_MAX_GAP * one).floor().max(1.0) as i64;
-    let on_within = |y: i64, step: i64| (1..=gap).find(|&k| mask.get(x, y + step * k));
     let (mut lo, mut hi) = (yi, yi);
-    while let Some(k) = on_within(lo, -1).filter(|k| yi - lo + k <= reach) {
-        lo -= k;
+    while yi - lo < reach && mask.get(x, lo - 1) {
+        lo -= 1;
     }
-    while let Some(k) = on_within(hi, 1).filter(|k| hi + k - yi <= reach) {
-        hi += k;
+    while hi - yi < reach && mask.get(x, hi + 1) {
+        hi += 1;
     }
     let len = (hi - lo + 1) as f64;
     Some(Lane { lo: lo as f64, len, place: ((y + 0.5 - lo as f64) / len).clamp(0.0, 1.0) })

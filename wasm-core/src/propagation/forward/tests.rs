@@ -266,3 +266,26 @@ fn ribbon_axes_keep_each_of_three_touching_cables_of_one_colour_on_its_own_axis(
     let worst = [-4.0, 4.0].map(|o| run(Candidates::Runs, o)).into_iter().fold(0.0, f64::max);
     assert!(worst > 2.5, "without ribbon axes: {worst}");
 }
+
+#[test]
+fn ribbon_lanes_keep_each_cable_of_a_ribbon_in_its_place_through_tight_bends() {
+    // The ribbon of the test above bending twice as tightly (radius 14 D at the turns).
+    let middle = |x: f64| 60.0 + 16.0 * (x / 30.0).cos();
+    let mut m = Mask::new(300, 120);
+    for offset in [-4.0, 0.0, 4.0] {
+        draw(&mut m, 0, 300, 4.0, |x| middle(x) + offset);
+    }
+    let run = |candidates: Candidates, offset: f64| {
+        let mut c = cfg(300);
+        c.options.candidates = candidates;
+        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
+        max_err(&r.points, |x| middle(x) + offset)
+    };
+    for offset in [-4.0, 0.0, 4.0] {
+        let err = run(Candidates::RibbonLanes, offset);
+        assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
+    }
+    // Axes alone: the direction of travel lags the bend and the outer cables change places.
+    let worst = [-4.0, 0.0, 4.0].map(|o| run(Candidates::RunsAndRibbons, o)).into_iter().fold(0.0, f64::max);
+    assert!(worst > 2.5, "without ribbon lanes: {worst}");
+}
