@@ -183,11 +183,15 @@ fn column_candidates(mask: &Mask, x: i64, (y0, y1): (i64, i64), rule: RunRule, o
 /// `ribbon_lanes`: where a point lies across the run of column `x` through it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Lane {
-    /// The run's low end (smaller y) and its length (px).
+    /// The column run's low end (smaller y) and its length (px).
     lo: f64,
     len: f64,
     /// The point's place across the run, 0 at its low end and 1 at its high end.
     place: f64,
+    /// The band's width across its own direction (px), whatever its slope: a straight band
+    /// w wide at angle θ runs w / cos θ down a column and w / sin θ along a row, so
+    /// 1 / w² = 1 / column² + 1 / row².
+    width: f64,
 }
 
 impl Lane {
@@ -197,23 +201,30 @@ impl Lane {
     }
 }
 
-/// The lane of `(x, y)` in its column's run, measured over at most `RIBBON_MAX_CABLES`
-/// cables each way; `one` is one cable's run length down the column. None off the mask.
-fn lane_at(mask: &Mask, x: i64, y: f64, one: f64) -> Option<Lane> {
+/// The segmented run through `(x, y)` along `(sx, sy)`: pixels on each side, at most `reach`.
+fn run_through(mask: &Mask, (x, y): (i64, i64), (sx, sy): (i64, i64), reach: i64) -> (i64, i64) {
+    let side = |s: i64| (1..=reach).take_while(|&k| mask.get(x + s * sx * k, y + s * sy * k)).count() as i64;
+    (side(-1), side(1))
+}
+
+/// The lane of `(x, y)`, for cables `d` px wide; None off the mask or in a run wider than
+/// `RIBBON_MAX_CABLES` cables down the column at the steepest slope travel allows (a blob of
+/// background, not a ribbon).
+fn lane_at(mask: &Mask, x: i64, y: f64, d: f64) -> Option<Lane> {
     let yi = round_i64(y);
     if !mask.get(x, yi) {
         return None;
     }
-    let reach = (RIBBON_MAX_CABLES * one).ceil() as i64;
-    let (mut lo, mut hi) = (yi, yi);
-    while yi - lo < reach && mask.get(x, lo - 1) {
-        lo -= 1;
+    let reach = (RIBBON_MAX_CABLES * d / RIBBON_MIN_AXIS_COS).ceil() as i64;
+    let (up, down) = run_through(mask, (x, yi), (0, 1), reach);
+    if up >= reach || down >= reach {
+        return None;
     }
-    while hi - yi < reach && mask.get(x, hi + 1) {
-        hi += 1;
-    }
-    let len = (hi - lo + 1) as f64;
-    Some(Lane { lo: lo as f64, len, place: ((y + 0.5 - lo as f64) / len).clamp(0.0, 1.0) })
+    let (left, right) = run_through(mask, (x, yi), (1, 0), reach);
+    let len = (up + down + 1) as f64;
+    let row = (left + right + 1) as f64;
+    let lo = (yi - up) as f64;
+    Some(Lane { lo, len, place: ((y + 0.5 - lo) / len).clamp(0.0, 1.0), width: 1.0 / (1.0 / (len * len) + 1.0 / (row * row)).sqrt() })
 }
 
 /// Candidates on the window border: the far edge, and the side edges over the second
@@ -436,8 +447,9 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
     let max_bend = MAX_BEND_DEG.to_radians();
     let cos_max_bend = max_bend.cos();
     let lanes = cfg.options.candidates == Candidates::RibbonLanes;
-    // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones).
-    let mut lane = if lanes { lane_at(mask, round_i64(start.x), start.y, cfg.cable_width) } else { None };
+    // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones;
+    // none before the first step, which searches a window twice as deep).
+    let mut lane: Option<Lane> = None;
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -527,13 +539,14 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
                 best
             }
         };
-        if let (true, false, Some(one)) = (lanes, invented, ribbon) {
-            let mut here = lane_at(mask, round_i64(next.x), next.y, one);
+        if lanes && !invented {
+            let d = cfg.cable_width;
+            let mut here = lane_at(mask, round_i64(next.x), next.y, d);
             if let (Some(held), Some(l)) = (lane, here.as_mut()) {
                 // Inside a ribbon whose width changed by less than a cable since the last step
                 // (no cable joined or left it), the same place across it.
-                let ribbon_both = held.len > RIBBON_MIN_CABLES * one && l.len > RIBBON_MIN_CABLES * one;
-                if ribbon_both && (l.len - held.len).abs() < LANE_MAX_WIDTH_CHANGE * one {
+                let ribbon_both = held.width > RIBBON_MIN_CABLES * d && l.width > RIBBON_MIN_CABLES * d;
+                if ribbon_both && (l.width - held.width).abs() < LANE_MAX_WIDTH_CHANGE * d {
                     let y = l.at(held.place);
                     if (y - p.y).abs() <= step_hh as f64 {
                         next = Point::new(next.x, y);
