@@ -224,8 +224,9 @@ pub const RIBBON_MIN_AXIS_COS: f64 = 0.2588;
 /// choice; wider bundles are not in our sets).
 pub const RIBBON_MAX_CABLES: f64 = 8.0;
 
-/// `ribbon_lanes`: a run longer than this many cables' runs is a ribbon (as `RUN_MAX_D`).
-pub const RIBBON_MIN_CABLES: f64 = RUN_MAX_D;
+/// `ribbon_lanes`: a band at least this many cables across is a ribbon (two cables side by
+/// side; a single cable with a blob of background beside it measured 1.8 in `wh1_multicolor`).
+pub const RIBBON_MIN_CABLES: f64 = 2.0;
 
 /// `ribbon_lanes`: a ribbon whose width changes by more than this many cables between two
 /// steps has gained or lost a cable, and the lanes are taken again (our choice).

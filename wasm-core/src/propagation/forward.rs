@@ -447,9 +447,8 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
     let max_bend = MAX_BEND_DEG.to_radians();
     let cos_max_bend = max_bend.cos();
     let lanes = cfg.options.candidates == Candidates::RibbonLanes;
-    // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones;
-    // none before the first step, which searches a window twice as deep).
-    let mut lane: Option<Lane> = None;
+    // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones).
+    let mut lane = if lanes { lane_at(mask, round_i64(start.x), start.y, cfg.cable_width) } else { None };
 
     loop {
         let p = *out.points.last().expect("start point");
