@@ -122,6 +122,21 @@ describe('assignment_global', () => {
   });
 });
 
+describe('ribbon_lanes', () => {
+  it('two touching cables of one colour each keep their own place across the ribbon', async () => {
+    // Development scene wide3 adjacent-104: c4 and c5 run touching, one colour, as one wide
+    // band in the mask. Without lanes each propagation takes the axis closest to its direction
+    // point and slips onto its neighbour's; with them it keeps its fraction across the band.
+    const sc = await mechanismScene(wideScene('adjacent', 104, 3));
+    const before = bwpC(sc, { ribbon_lanes: false });
+    expect(isCorrect(before, 'c4') || isCorrect(before, 'c5')).toBe(false);
+    const after = bwpC(sc, {});
+    expect(isCorrect(after, 'c4')).toBe(true);
+    expect(isCorrect(after, 'c5')).toBe(true);
+    expect(before.score.cables.filter((c) => c.correct && !isCorrect(after, c.id))).toEqual([]);
+  });
+});
+
 describe('shares_curve_with', () => {
   it('two cables of one colour on one curve are flagged with each other, and not once separated', async () => {
     // The scene of the test above: without `line_assignment` c2 and c6 come out on one curve.

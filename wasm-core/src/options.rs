@@ -546,7 +546,9 @@ impl Refinement {
             Self::RibbonAxes if matches!(prop.candidates, Candidates::RunsAndRibbons | Candidates::RibbonLanes) => {
                 prop.candidates = Candidates::Runs
             }
-            Self::RibbonLanes if prop.candidates == Candidates::RibbonLanes => prop.candidates = Candidates::RunsAndRibbons,
+            Self::RibbonLanes if prop.candidates == Candidates::RibbonLanes => {
+                prop.candidates = Candidates::RunsAndRibbons
+            }
             Self::ConnectedCandidates => prop.connectivity = Connectivity::Off,
             Self::ConnectedTurns if prop.connectivity == Connectivity::PreferAndFollowBends => {
                 prop.connectivity = Connectivity::Prefer

@@ -6,8 +6,8 @@
 use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
 use crate::options::{
-    Candidates, Connectivity, PropagationOptions, TravelDirection, MAX_BEND_DEG, RIBBON_MAX_CABLES,
-    LANE_MAX_WIDTH_CHANGE, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
+    Candidates, Connectivity, PropagationOptions, TravelDirection, LANE_MAX_WIDTH_CHANGE, MAX_BEND_DEG,
+    RIBBON_MAX_CABLES, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
 };
 use serde::Serialize;
 
@@ -224,7 +224,12 @@ fn lane_at(mask: &Mask, x: i64, y: f64, d: f64) -> Option<Lane> {
     let len = (up + down + 1) as f64;
     let row = (left + right + 1) as f64;
     let lo = (yi - up) as f64;
-    Some(Lane { lo, len, place: ((y + 0.5 - lo) / len).clamp(0.0, 1.0), width: 1.0 / (1.0 / (len * len) + 1.0 / (row * row)).sqrt() })
+    Some(Lane {
+        lo,
+        len,
+        place: ((y + 0.5 - lo) / len).clamp(0.0, 1.0),
+        width: 1.0 / (1.0 / (len * len) + 1.0 / (row * row)).sqrt(),
+    })
 }
 
 /// Candidates on the window border: the far edge, and the side edges over the second
