@@ -232,6 +232,10 @@ pub const RIBBON_MIN_CABLES: f64 = 2.0;
 /// steps has gained or lost a cable, and the lanes are taken again (our choice).
 pub const LANE_MAX_WIDTH_CHANGE: f64 = 0.6;
 
+/// `ribbon_lanes`: inside a ribbon, gaps across it up to this many cables are open seams
+/// (our choice).
+pub const LANE_SEAM_GAP: f64 = 0.5;
+
 /// Candidates connected to the current point through segmented pixels inside the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(test, derive(TS))]

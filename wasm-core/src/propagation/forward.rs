@@ -6,7 +6,7 @@
 use crate::geometry::{angle_diff, round_i64, Point};
 use crate::mask::Mask;
 use crate::options::{
-    Candidates, Connectivity, PropagationOptions, TravelDirection, LANE_MAX_WIDTH_CHANGE, MAX_BEND_DEG,
+    Candidates, Connectivity, PropagationOptions, TravelDirection, LANE_MAX_WIDTH_CHANGE, LANE_SEAM_GAP, MAX_BEND_DEG,
     RIBBON_MAX_CABLES, RIBBON_MIN_AXIS_COS, RIBBON_MIN_CABLES, RUN_MAX_D,
 };
 use serde::Serialize;
@@ -201,26 +201,37 @@ impl Lane {
     }
 }
 
-/// The segmented run through `(x, y)` along `(sx, sy)`: pixels on each side, at most `reach`.
-fn run_through(mask: &Mask, (x, y): (i64, i64), (sx, sy): (i64, i64), reach: i64) -> (i64, i64) {
-    let side = |s: i64| (1..=reach).take_while(|&k| mask.get(x + s * sx * k, y + s * sy * k)).count() as i64;
+/// The segmented run through `(x, y)` along `(sx, sy)`, across gaps of up to `gap` pixels:
+/// how far it reaches on each side, at most `reach`.
+fn run_through(mask: &Mask, (x, y): (i64, i64), (sx, sy): (i64, i64), reach: i64, gap: i64) -> (i64, i64) {
+    let side = |s: i64| {
+        let (mut end, mut k) = (0, 1);
+        while k <= reach && k - end <= gap + 1 {
+            if mask.get(x + s * sx * k, y + s * sy * k) {
+                end = k;
+            }
+            k += 1;
+        }
+        end
+    };
     (side(-1), side(1))
 }
 
-/// The lane of `(x, y)`, for cables `d` px wide; None off the mask or in a run wider than
+/// The lane of `(x, y)`, for cables `d` px wide, the band measured across gaps of up to `gap`
+/// pixels; None off the mask or in a run wider than
 /// `RIBBON_MAX_CABLES` cables down the column at the steepest slope travel allows (a blob of
 /// background, not a ribbon).
-fn lane_at(mask: &Mask, x: i64, y: f64, d: f64) -> Option<Lane> {
+fn lane_at(mask: &Mask, x: i64, y: f64, d: f64, gap: i64) -> Option<Lane> {
     let yi = round_i64(y);
     if !mask.get(x, yi) {
         return None;
     }
     let reach = (RIBBON_MAX_CABLES * d / RIBBON_MIN_AXIS_COS).ceil() as i64;
-    let (up, down) = run_through(mask, (x, yi), (0, 1), reach);
+    let (up, down) = run_through(mask, (x, yi), (0, 1), reach, gap);
     if up >= reach || down >= reach {
         return None;
     }
-    let (left, right) = run_through(mask, (x, yi), (1, 0), reach);
+    let (left, right) = run_through(mask, (x, yi), (1, 0), reach, gap);
     let len = (up + down + 1) as f64;
     let row = (left + right + 1) as f64;
     let lo = (yi - up) as f64;
@@ -453,7 +464,7 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
     let cos_max_bend = max_bend.cos();
     let lanes = cfg.options.candidates == Candidates::RibbonLanes;
     // `ribbon_lanes`: the lane of the last point taken from the mask (held over invented ones).
-    let mut lane = if lanes { lane_at(mask, round_i64(start.x), start.y, cfg.cable_width) } else { None };
+    let mut lane = if lanes { lane_at(mask, round_i64(start.x), start.y, cfg.cable_width, 0) } else { None };
 
     loop {
         let p = *out.points.last().expect("start point");
@@ -545,12 +556,16 @@ pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) ->
         };
         if lanes && !invented {
             let d = cfg.cable_width;
-            let mut here = lane_at(mask, round_i64(next.x), next.y, d);
-            if let (Some(held), Some(l)) = (lane, here.as_mut()) {
+            let is_ribbon = |l: &Lane| l.width > RIBBON_MIN_CABLES * d;
+            let held_ribbon = lane.filter(is_ribbon);
+            // Inside a ribbon its seams may open: gaps that narrow are bridged there, and only
+            // there (elsewhere they part cables of one colour that merely run close).
+            let gap = if held_ribbon.is_some() { (LANE_SEAM_GAP * d).round() as i64 } else { 0 };
+            let mut here = lane_at(mask, round_i64(next.x), next.y, d, gap);
+            if let (Some(held), Some(l)) = (held_ribbon, here.as_mut().filter(|l| is_ribbon(l))) {
                 // Inside a ribbon whose width changed by less than a cable since the last step
                 // (no cable joined or left it), the same place across it.
-                let ribbon_both = held.width > RIBBON_MIN_CABLES * d && l.width > RIBBON_MIN_CABLES * d;
-                if ribbon_both && (l.width - held.width).abs() < LANE_MAX_WIDTH_CHANGE * d {
+                if (l.width - held.width).abs() < LANE_MAX_WIDTH_CHANGE * d {
                     let y = l.at(held.place);
                     if (y - p.y).abs() <= step_hh as f64 {
                         next = Point::new(next.x, y);

@@ -289,3 +289,27 @@ fn ribbon_lanes_keep_each_cable_of_a_ribbon_in_its_place_through_tight_bends() {
     let worst = [-4.0, 0.0, 4.0].map(|o| run(Candidates::RunsAndRibbons, o)).into_iter().fold(0.0, f64::max);
     assert!(worst > 2.5, "without ribbon lanes: {worst}");
 }
+
+#[test]
+fn ribbon_lanes_are_held_where_the_seams_of_a_ribbon_open() {
+    // The tight ribbon above, its two seams opened into 1 px gaps over 3 D at each turn
+    // (x = 84–96 and 178–190: there each cable is a run of its own). The lane is held over
+    // those columns and taken up again where the ribbon closes.
+    let middle = |x: f64| 60.0 + 16.0 * (x / 30.0).cos();
+    let mut m = Mask::new(300, 120);
+    draw(&mut m, 0, 300, 12.0, middle);
+    for x in (84..=96).chain(178..=190) {
+        for seam in [-2.0, 2.0] {
+            let y = round_i64(middle(x as f64) + seam);
+            let i = m.idx(x as usize, y as usize);
+            m.data[i] = false;
+        }
+    }
+    for offset in [-4.0, 0.0, 4.0] {
+        let mut c = cfg(300);
+        c.options.candidates = Candidates::RibbonLanes;
+        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
+        let err = max_err(&r.points, |x| middle(x) + offset);
+        assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
+    }
+}
