@@ -242,28 +242,31 @@ fn locate_start_snaps_to_the_nearest_segmented_pixel() {
     assert!(locate_start(&m, Point::new(8.0, 45.0), 8.0).is_none());
 }
 
+/// How far from its own axis a propagation with `candidates` from `offset` across a ribbon
+/// whose middle is `middle` strays (the worst point, px).
+fn off_axis(m: &Mask, middle: impl Fn(f64) -> f64, candidates: Candidates, offset: f64) -> f64 {
+    let mut c = cfg(m.width);
+    c.options.candidates = candidates;
+    let r = propagate(m, Point::new(2.0, middle(2.0) + offset), &c);
+    max_err(&r.points, |x| middle(x) + offset)
+}
+
 #[test]
 fn ribbon_axes_keep_each_of_three_touching_cables_of_one_colour_on_its_own_axis() {
     // Three 4 px cables side by side with no seam between them: one 12 px ribbon in the
     // mask, leaving the connector straight and bending down and up (radius 32 D at the
     // turns). A cable's candidates in a column are the three axes, so a propagation from any
     // of them stays on it. (Where the radius is under about 25 D, the direction of travel,
-    // which lags the bend, still jumps to the stripe outside it: not handled.)
+    // which lags the bend, jumps to the stripe outside it: `ribbon_lanes`, below.)
     let middle = |x: f64| 60.0 + 16.0 * (x / 45.0).cos();
     let mut m = Mask::new(300, 120);
     draw(&mut m, 0, 300, 12.0, middle);
-    let run = |candidates: Candidates, offset: f64| {
-        let mut c = cfg(300);
-        c.options.candidates = candidates;
-        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
-        max_err(&r.points, |x| middle(x) + offset)
-    };
     for offset in [-4.0, 0.0, 4.0] {
-        let err = run(Candidates::RunsAndRibbons, offset);
+        let err = off_axis(&m, middle, Candidates::RunsAndRibbons, offset);
         assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
     }
     // With a run's every pixel as candidates, the outer cables slide across the ribbon.
-    let worst = [-4.0, 4.0].map(|o| run(Candidates::Runs, o)).into_iter().fold(0.0, f64::max);
+    let worst = [-4.0, 4.0].map(|o| off_axis(&m, middle, Candidates::Runs, o)).into_iter().fold(0.0, f64::max);
     assert!(worst > 2.5, "without ribbon axes: {worst}");
 }
 
@@ -272,29 +275,22 @@ fn ribbon_lanes_keep_each_cable_of_a_ribbon_in_its_place_through_tight_bends() {
     // The ribbon of the test above bending twice as tightly (radius 14 D at the turns).
     let middle = |x: f64| 60.0 + 16.0 * (x / 30.0).cos();
     let mut m = Mask::new(300, 120);
+    draw(&mut m, 0, 300, 12.0, middle);
     for offset in [-4.0, 0.0, 4.0] {
-        draw(&mut m, 0, 300, 4.0, |x| middle(x) + offset);
-    }
-    let run = |candidates: Candidates, offset: f64| {
-        let mut c = cfg(300);
-        c.options.candidates = candidates;
-        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
-        max_err(&r.points, |x| middle(x) + offset)
-    };
-    for offset in [-4.0, 0.0, 4.0] {
-        let err = run(Candidates::RibbonLanes, offset);
+        let err = off_axis(&m, middle, Candidates::RibbonLanes, offset);
         assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
     }
     // Axes alone: the direction of travel lags the bend and the outer cables change places.
-    let worst = [-4.0, 0.0, 4.0].map(|o| run(Candidates::RunsAndRibbons, o)).into_iter().fold(0.0, f64::max);
+    let worst =
+        [-4.0, 0.0, 4.0].map(|o| off_axis(&m, middle, Candidates::RunsAndRibbons, o)).into_iter().fold(0.0, f64::max);
     assert!(worst > 2.5, "without ribbon lanes: {worst}");
 }
 
 #[test]
-fn ribbon_lanes_are_held_where_the_seams_of_a_ribbon_open() {
+fn ribbon_lanes_go_on_where_the_seams_of_a_ribbon_open() {
     // The tight ribbon above, its two seams opened into 1 px gaps over 3 D at each turn
-    // (x = 84–96 and 178–190: there each cable is a run of its own). The lane is held over
-    // those columns and taken up again where the ribbon closes.
+    // (x = 84–96 and 178–190: there each cable is a run of its own). Inside the ribbon the
+    // band is measured across such gaps, so each cable keeps its place through them.
     let middle = |x: f64| 60.0 + 16.0 * (x / 30.0).cos();
     let mut m = Mask::new(300, 120);
     draw(&mut m, 0, 300, 12.0, middle);
@@ -306,10 +302,7 @@ fn ribbon_lanes_are_held_where_the_seams_of_a_ribbon_open() {
         }
     }
     for offset in [-4.0, 0.0, 4.0] {
-        let mut c = cfg(300);
-        c.options.candidates = Candidates::RibbonLanes;
-        let r = propagate(&m, Point::new(2.0, middle(2.0) + offset), &c);
-        let err = max_err(&r.points, |x| middle(x) + offset);
+        let err = off_axis(&m, middle, Candidates::RibbonLanes, offset);
         assert!(err <= 2.0, "offset {offset}: {err} px off its axis");
     }
 }
