@@ -207,7 +207,8 @@ pub enum Candidates {
     /// `ribbon_lanes` (ours, builds on `ribbon_axes`): as `RunsAndRibbons`, and a propagation
     /// inside a ribbon keeps its lane: while the ribbon's width changes by less than
     /// `LANE_MAX_WIDTH_CHANGE` cables from step to step, the point at the same place across
-    /// it is taken, not the candidate closest to the direction point. Cables lying side by
+    /// it is taken, not the candidate closest to the direction point; seams that open inside
+    /// it for a few columns (gaps up to `LANE_SEAM_GAP`) are bridged. Cables lying side by
     /// side cannot change places without crossing, and where two cross the run narrows to
     /// about one cable, which ends the lane.
     RibbonLanes,
@@ -224,7 +225,7 @@ pub const RIBBON_MIN_AXIS_COS: f64 = 0.2588;
 /// choice; wider bundles are not in our sets).
 pub const RIBBON_MAX_CABLES: f64 = 8.0;
 
-/// `ribbon_lanes`: a band at least this many cables across is a ribbon (two cables side by
+/// `ribbon_lanes`: a band more than this many cables across is a ribbon (two cables side by
 /// side; a single cable with a blob of background beside it measured 1.8 in `wh1_multicolor`).
 pub const RIBBON_MIN_CABLES: f64 = 2.0;
 

@@ -218,9 +218,8 @@ fn run_through(mask: &Mask, (x, y): (i64, i64), (sx, sy): (i64, i64), reach: i64
 }
 
 /// The lane of `(x, y)`, for cables `d` px wide, the band measured across gaps of up to `gap`
-/// pixels; None off the mask or in a run wider than
-/// `RIBBON_MAX_CABLES` cables down the column at the steepest slope travel allows (a blob of
-/// background, not a ribbon).
+/// pixels. None off the mask, or in a run longer than `RIBBON_MAX_CABLES` cables down the
+/// column at the steepest slope travel allows (a blob of background, not a ribbon).
 fn lane_at(mask: &Mask, x: i64, y: f64, d: f64, gap: i64) -> Option<Lane> {
     let yi = round_i64(y);
     if !mask.get(x, yi) {
