@@ -1,6 +1,6 @@
 // Fingerprints of every polyline the engine returns, per configuration, so a refactor can
 // show that results are unchanged, polyline for polyline:
-//   npm run bench:fingerprint -- [--per-group N --first K --out bench-out] [--save FILE | --compare FILE]
+//   npm run bench:fingerprint -- [--set classic|wide|wide2|wide3 --per-group N --first K --out bench-out] [--save FILE | --compare FILE]
 // Defaults: scenes 0–19 of each group (80 scenes) and the shared real photos when present;
 // the full pipeline and the paper's method, FWP-C and BWP-C, at 4 px/D. `--save` writes
 // the fingerprints; `--compare` reads a saved file and lists every cable that changed.
@@ -14,14 +14,15 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 
-const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, out: { type: 'string' }, save: { type: 'string' }, compare: { type: 'string' } } });
+const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, out: { type: 'string' }, save: { type: 'string' }, compare: { type: 'string' }, set: { type: 'string' } } });
 const perGroup = Number(values['per-group'] ?? 20);
 const first = Number(values.first ?? 0);
 const outDir = values.out ?? join(import.meta.dirname, '..', '..', 'bench-out');
 
 const deps = await loadEngine();
 const scenes: LoadedScene[] = [];
-for (const s of benchmarkSet(perGroup, first)) scenes.push(await loadScene(deps, join(outDir, 'scenes'), s));
+const set = (values.set ?? 'classic') as Parameters<typeof benchmarkSet>[2];
+for (const s of benchmarkSet(perGroup, first, set)) scenes.push(await loadScene(deps, join(outDir, 'scenes'), s));
 scenes.push(...loadRealPhotos(deps));
 
 const configs: { name: string; algorithm: Algorithm; pipeline: typeof BEST_PIPELINE }[] = [];

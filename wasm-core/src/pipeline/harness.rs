@@ -150,54 +150,69 @@ fn assign_lines_by_confidence(
         if group.len() < 2 {
             continue;
         }
-        if s.algorithm == Algorithm::Fwp {
-            let changed = assign_group_globally(frame, s, cache, cables, &group, conflict, &mut other_answers);
-            note_again(estimated_again, changed);
-            continue;
-        }
-        let mut order: Vec<(f64, usize)> = group
-            .iter()
-            .map(|&k| (confidence_alone(cables[k].estimate.as_ref().unwrap(), &cables[k].request, frame, s), k))
-            .collect();
-        // Most sure first; ties in request order.
-        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        let mut taken: Vec<Vec<Point>> = Vec::new();
-        for (_, k) in order {
-            let own = points(cables[k].estimate.as_ref().unwrap());
-            if !taken.iter().any(|t| conflict(&own, t)) {
-                taken.push(own);
-                continue;
-            }
-            let avoid = taken.iter().map(|t| t.iter().map(|p| [p.x, p.y]).collect()).collect();
-            let request = CableRequest { avoid, ..cables[k].request.clone() };
-            let again = estimate_cable_observed(frame, &request, s, cache, &mut |_| {});
-            estimated_again.push(cables[k].request.id.clone());
-            let new = points(&again);
-            if again.status != Status::Failed && !taken.iter().any(|t| conflict(&new, t)) {
-                cables[k].estimate = Some(again);
-                taken.push(new);
-                continue;
-            }
-            if !matches!(
-                s.pipeline.second_opinions.line_assignment,
-                LineAssignment::AgainThenForward | LineAssignment::Global
-            ) {
-                taken.push(own);
-                continue;
-            }
-            // `assignment_forward`: FWP from the known start, with its own critique.
-            let forward = other_answers.of(k, &cables[k].request, frame, s, cache);
-            let followed = points(&forward);
-            if forward.status != Status::Failed && !taken.iter().any(|t| conflict(&followed, t)) {
-                cables[k].estimate = Some(forward);
-                taken.push(followed);
-            } else {
-                taken.push(own);
-            }
+        // First come by confidence: only BWP's line choice can be told which curves to avoid.
+        if s.algorithm == Algorithm::Bwp {
+            assign_first_come(frame, s, cache, cables, &group, conflict, &mut other_answers, estimated_again);
         }
         if s.pipeline.second_opinions.line_assignment == LineAssignment::Global {
             let changed = assign_group_globally(frame, s, cache, cables, &group, conflict, &mut other_answers);
             note_again(estimated_again, changed);
+        }
+    }
+}
+
+/// `line_assignment`'s first-come pass over one colour's `group` (BWP): surest first, a cable
+/// whose curve conflicts with one taken is estimated again with the taken curves to avoid,
+/// then (`assignment_forward`) offered FWP's curve from its start.
+#[allow(clippy::too_many_arguments)]
+fn assign_first_come(
+    frame: &Frame,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    cables: &mut [HarnessCable],
+    group: &[usize],
+    conflict: &dyn Fn(&[Point], &[Point]) -> bool,
+    other_answers: &mut OtherAnswers,
+    estimated_again: &mut Vec<String>,
+) {
+    let mut order: Vec<(f64, usize)> = group
+        .iter()
+        .map(|&k| (confidence_alone(cables[k].estimate.as_ref().unwrap(), &cables[k].request, frame, s), k))
+        .collect();
+    // Most sure first; ties in request order.
+    order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut taken: Vec<Vec<Point>> = Vec::new();
+    for (_, k) in order {
+        let own = points(cables[k].estimate.as_ref().unwrap());
+        if !taken.iter().any(|t| conflict(&own, t)) {
+            taken.push(own);
+            continue;
+        }
+        let avoid = taken.iter().map(|t| t.iter().map(|p| [p.x, p.y]).collect()).collect();
+        let request = CableRequest { avoid, ..cables[k].request.clone() };
+        let again = estimate_cable_observed(frame, &request, s, cache, &mut |_| {});
+        estimated_again.push(cables[k].request.id.clone());
+        let new = points(&again);
+        if again.status != Status::Failed && !taken.iter().any(|t| conflict(&new, t)) {
+            cables[k].estimate = Some(again);
+            taken.push(new);
+            continue;
+        }
+        if !matches!(
+            s.pipeline.second_opinions.line_assignment,
+            LineAssignment::AgainThenForward | LineAssignment::Global
+        ) {
+            taken.push(own);
+            continue;
+        }
+        // `assignment_forward`: FWP from the known start, with its own critique.
+        let forward = other_answers.of(k, &cables[k].request, frame, s, cache);
+        let followed = points(&forward);
+        if forward.status != Status::Failed && !taken.iter().any(|t| conflict(&followed, t)) {
+            cables[k].estimate = Some(forward);
+            taken.push(followed);
+        } else {
+            taken.push(own);
         }
     }
 }

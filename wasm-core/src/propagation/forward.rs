@@ -230,16 +230,18 @@ fn lane_at(mask: &Mask, x: i64, y: f64, d: f64, gap: i64) -> Option<Lane> {
     if up >= reach || down >= reach {
         return None;
     }
-    let (left, right) = run_through(mask, (x, yi), (1, 0), reach, gap);
     let len = (up + down + 1) as f64;
-    let row = (left + right + 1) as f64;
     let lo = (yi - up) as f64;
-    Some(Lane {
-        lo,
-        len,
-        place: ((y + 0.5 - lo) / len).clamp(0.0, 1.0),
-        width: 1.0 / (1.0 / (len * len) + 1.0 / (row * row)).sqrt(),
-    })
+    // The width is under the column run, so a column run no ribbon long needs no row (most
+    // steps: a single cable); it stands in as the width, which is then only compared with that.
+    let width = if len <= RIBBON_MIN_CABLES * d {
+        len
+    } else {
+        let (left, right) = run_through(mask, (x, yi), (1, 0), reach, gap);
+        let row = (left + right + 1) as f64;
+        1.0 / (1.0 / (len * len) + 1.0 / (row * row)).sqrt()
+    };
+    Some(Lane { lo, len, place: ((y + 0.5 - lo) / len).clamp(0.0, 1.0), width })
 }
 
 /// Candidates on the window border: the far edge, and the side edges over the second
