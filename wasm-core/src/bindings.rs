@@ -205,6 +205,16 @@ pub fn synthesize(config_json: &str) -> Result<SyntheticScene, JsError> {
     Ok(SyntheticScene { scene })
 }
 
+/// Renders a synthetic free-cable photo (issue 16) from a JSON config, as [`synthesize`].
+#[cfg(feature = "synthetic")]
+#[wasm_bindgen]
+pub fn synthesize_free(config_json: &str) -> Result<SyntheticScene, JsError> {
+    let cfg: crate::synthetic::FreeSceneConfig =
+        serde_json::from_str(config_json).map_err(|e| err(format!("free scene config: {e}")))?;
+    let scene = crate::synthetic::render_free(&cfg).map_err(err)?;
+    Ok(SyntheticScene { scene })
+}
+
 #[cfg(feature = "synthetic")]
 #[wasm_bindgen]
 pub struct SyntheticScene {

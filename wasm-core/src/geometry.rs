@@ -48,6 +48,17 @@ pub fn angle_diff(a: f64, b: f64) -> f64 {
     d.min(std::f64::consts::TAU - d)
 }
 
+/// The turn from angle `from` to angle `to`, in radians, in (−π, π] (positive is
+/// counter-clockwise in x-right, y-down pixels, i.e. turning towards +y from +x).
+pub fn signed_angle_diff(to: f64, from: f64) -> f64 {
+    let d = (to - from).rem_euclid(std::f64::consts::TAU);
+    if d > std::f64::consts::PI {
+        d - std::f64::consts::TAU
+    } else {
+        d
+    }
+}
+
 /// Squared distance from `p` to the segment from `a` to `b`.
 pub fn segment_dist2(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);

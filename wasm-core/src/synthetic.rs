@@ -7,10 +7,14 @@ use crate::geometry::Point;
 use serde_json::json;
 
 mod config;
+mod free;
 mod hazards;
+mod layers;
 mod paint;
 pub use config::*;
+pub use free::*;
 use hazards::*;
+use layers::*;
 pub use paint::Rng;
 use paint::*;
 
@@ -199,83 +203,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         }
     }
     let r_px = d_mm * ppm / 2.0;
-    // Per pixel: top layer colour, its coverage and z; the composite beneath; shadow.
-    let mut top: Vec<Option<([f64; 3], f64, f64)>> = vec![None; w * h];
-    let mut under = bg.clone();
-    let mut shadow = vec![0.0f64; w * h];
-    let mut stamp =
-        |pts: &[Point], color: [f64; 3], z_of: &dyn Fn(f64) -> f64, drift_phase: f64, r_px: f64, shadows: bool| {
-            let mut best: std::collections::HashMap<usize, (f64, f64)> = std::collections::HashMap::new();
-            let step_px = 0.3;
-            let mut s_px = 0.0;
-            let mut last: Option<Point> = None;
-            for seg in pts.windows(2) {
-                let (a, b) = (seg[0], seg[1]);
-                let len = a.dist(b);
-                let k = (len / step_px).ceil().max(1.0) as usize;
-                let (tx, ty) = ((b.x - a.x) / len.max(1e-9), (b.y - a.y) / len.max(1e-9));
-                for j in 0..k {
-                    let t = j as f64 / k as f64;
-                    let p = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
-                    if let Some(l) = last {
-                        s_px += p.dist(l);
-                    }
-                    last = Some(p);
-                    let reach = r_px * 1.8 + 2.0;
-                    let (x0, x1) =
-                        ((p.x - reach).floor().max(0.0) as usize, ((p.x + reach).ceil() as usize).min(w - 1));
-                    let (y0, y1) =
-                        ((p.y - reach).floor().max(0.0) as usize, ((p.y + reach).ceil() as usize).min(h - 1));
-                    if p.x + reach < 0.0 || p.y + reach < 0.0 || x0 >= w || y0 >= h {
-                        continue;
-                    }
-                    for y in y0..=y1 {
-                        for x in x0..=x1 {
-                            let (dx, dy) = (x as f64 - p.x, y as f64 - p.y);
-                            let along = dx * tx + dy * ty;
-                            if along.abs() > step_px {
-                                continue;
-                            }
-                            let signed = dx * ty - dy * tx;
-                            let i = y * w + x;
-                            if signed.abs() <= r_px + 1.0 {
-                                let e = best.entry(i).or_insert((f64::INFINITY, s_px));
-                                if signed.abs() < e.0.abs() {
-                                    *e = (signed, s_px);
-                                }
-                            }
-                            if shadows {
-                                let sd = ((dx - cfg.shadow_offset_r[0] * r_px).powi(2)
-                                    + (dy - cfg.shadow_offset_r[1] * r_px).powi(2))
-                                .sqrt();
-                                let st = smoothstep(r_px * 1.7, r_px * 0.5, sd);
-                                if st > shadow[i] {
-                                    shadow[i] = st;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            for (i, (signed, s)) in best {
-                let alpha = (r_px - signed.abs() + 0.5).clamp(0.0, 1.0);
-                if alpha <= 0.0 {
-                    continue;
-                }
-                let drift = 1.0 + 0.06 * (s / (9.0 * ppm) + drift_phase).sin();
-                let c = cylinder_shade(color, (signed / r_px).clamp(-1.0, 1.0), drift);
-                let z = z_of(s);
-                match top[i] {
-                    None => top[i] = Some((c, alpha, z)),
-                    Some((tc, ta, tz)) if z > tz => {
-                        under[i] = std::array::from_fn(|k| under[i][k] * (1.0 - ta) + tc[k] * ta);
-                        top[i] = Some((c, alpha, z));
-                    }
-                    Some(_) => under[i] = std::array::from_fn(|k| under[i][k] * (1.0 - alpha) + c[k] * alpha),
-                }
-            }
-        };
-
+    let mut layers = Layers::new(bg.clone(), w, h, ppm, cfg.shadow_offset_r);
     // Clutter: strokes of the harness's own colours lying on the background, under the cables.
     for _ in 0..cfg.clutter {
         let c = paths[(rng.next_u64() % paths.len() as u64) as usize].color;
@@ -291,7 +219,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
                 p
             })
             .collect();
-        stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, r_px, true);
+        layers.stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, r_px, true);
     }
     let mut truth_cables = Vec::new();
     let mut spec_cables = Vec::new();
@@ -311,7 +239,14 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         .collect();
     for (i, p) in paths.iter().enumerate() {
         let (ph, fr) = (p.z_phase, p.z_freq);
-        stamp(&img_paths[i], p.color, &move |s: f64| rank[i] + 1.5 * (s * fr / ppm + ph).sin(), ph, radius[i], true);
+        layers.stamp(
+            &img_paths[i],
+            p.color,
+            &move |s: f64| rank[i] + 1.5 * (s * fr / ppm + ph).sin(),
+            ph,
+            radius[i],
+            true,
+        );
     }
     // Connector: a light plastic block behind the edge, with a dark slot per cable.
     let mut connector = vec![None; w * h];
@@ -350,12 +285,12 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             } else if let Some(Cover::Opaque(c)) = occluder[i] {
                 c
             } else {
-                let ub = if top[i].is_none() {
-                    bg[i].map(|v| v * (1.0 - cfg.shadow_strength * shadow[i]))
+                let ub = if layers.top[i].is_none() {
+                    bg[i].map(|v| v * (1.0 - cfg.shadow_strength * layers.shadow[i]))
                 } else {
-                    under[i]
+                    layers.under[i]
                 };
-                let seen: [f64; 3] = match top[i] {
+                let seen: [f64; 3] = match layers.top[i] {
                     Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
                     None => ub,
                 };

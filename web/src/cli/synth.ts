@@ -1,5 +1,6 @@
 // Synthetic harness photos with exact ground truth, rendered by the WASM core.
-//   npm run synth -- --out DIR [--seed N] [--config '{"background":"marbled",...}'] [--name NAME] [--jpeg Q]
+//   npm run synth -- --out DIR [--seed N] [--config '{"background":"marbled",...}'] [--name NAME] [--jpeg Q] [--free]
+// --free renders loose cables with no connector (a free-cable spec, issue 16).
 // Writes NAME.png (or .jpg), NAME.harness.json and NAME.truth.json per the contract.
 
 import { mkdirSync, writeFileSync } from 'node:fs';
@@ -14,16 +15,26 @@ export interface SceneFiles {
   truth: string;
 }
 
+interface RenderedScene {
+  width: number;
+  height: number;
+  rgb(): Uint8Array;
+  description_json(): string;
+  free(): void;
+}
+
 interface SynthCore {
-  synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
+  synthesize(json: string): RenderedScene;
+  synthesize_free(json: string): RenderedScene;
   encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array;
   encode_jpeg(w: number, h: number, rgb: Uint8Array, q: number): Uint8Array;
 }
 
-/** Renders one scene into `dir`; `jpeg` gives a JPEG of that quality instead of a PNG. */
-export async function writeScene(dir: string, name: string, config: Record<string, unknown>, jpeg?: number): Promise<SceneFiles> {
+/** Renders one scene into `dir`; `jpeg` gives a JPEG of that quality instead of a PNG;
+ *  `kind` 'free' a free-cable scene (no connector). */
+export async function writeScene(dir: string, name: string, config: Record<string, unknown>, jpeg?: number, kind: 'harness' | 'free' = 'harness'): Promise<SceneFiles> {
   const core = (await loadCore()) as unknown as SynthCore;
-  const scene = core.synthesize(JSON.stringify(config));
+  const scene = kind === 'free' ? core.synthesize_free(JSON.stringify(config)) : core.synthesize(JSON.stringify(config));
   const rgb = scene.rgb();
   const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
   const file = jpeg ? `${name}.jpg` : `${name}.png`;
@@ -42,7 +53,7 @@ export async function writeScene(dir: string, name: string, config: Record<strin
 async function main(argv: string[]): Promise<number> {
   const { values } = parseArgs({
     args: argv,
-    options: { out: { type: 'string' }, seed: { type: 'string' }, config: { type: 'string' }, name: { type: 'string' }, jpeg: { type: 'string' } },
+    options: { out: { type: 'string' }, seed: { type: 'string' }, config: { type: 'string' }, name: { type: 'string' }, jpeg: { type: 'string' }, free: { type: 'boolean' } },
   });
   if (!values.out) {
     console.error('error: --out DIR is required');
@@ -58,9 +69,9 @@ async function main(argv: string[]): Promise<number> {
     }
   }
   const seed = Number(values.seed ?? config.seed ?? 1);
-  const name = values.name ?? `synthetic-${seed}`;
+  const name = values.name ?? `${values.free ? 'free' : 'synthetic'}-${seed}`;
   try {
-    const f = await writeScene(values.out, name, { ...config, seed }, values.jpeg ? Number(values.jpeg) : undefined);
+    const f = await writeScene(values.out, name, { ...config, seed }, values.jpeg ? Number(values.jpeg) : undefined, values.free ? 'free' : 'harness');
     console.log(`${f.image}, ${f.harness}, ${f.truth}`);
     return 0;
   } catch (e) {
