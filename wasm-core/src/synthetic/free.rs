@@ -216,7 +216,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     if !(cfg.length_share.0 > 0.0 && cfg.length_share.0 <= cfg.length_share.1 && cfg.length_share.1 <= 10.0) {
         return Err("length_share must be 0 < low ≤ high ≤ 10".into());
     }
-    if !(cfg.mm_per_px > 0.0) {
+    if cfg.mm_per_px.is_nan() || cfg.mm_per_px <= 0.0 {
         return Err("mm_per_px must be positive".into());
     }
     let mut rng = Rng::new(cfg.seed ^ 0xF4EE_CAB1);
