@@ -170,6 +170,14 @@ impl Engine {
     /// photo: `{ "estimated_again": [id], "estimates": { id: estimate }, "shared": [[id, [{ id, length_d }]]] }`,
     /// `estimates` holding the current estimate of each cable estimated again or whose
     /// status the verdict changed.
+    /// Estimates one free cable (issue 16; `pipeline::free`): no connector, the cable
+    /// followed from its own start along its tangent.
+    pub fn estimate_free_cable(&mut self, cable_json: &str) -> Result<String, JsError> {
+        let cable = crate::requests::parse_free_cable_request(cable_json, &self.frame).map_err(err)?;
+        let est = crate::pipeline::estimate_free_cable(&self.frame, &cable, &self.settings, &mut self.cache);
+        serde_json::to_string(&est).map_err(err)
+    }
+
     pub fn finish_harness(&mut self) -> Result<String, JsError> {
         let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness);
         let estimates: serde_json::Map<String, serde_json::Value> = self

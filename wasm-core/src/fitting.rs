@@ -5,6 +5,8 @@ use crate::geometry::Point;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+pub mod parametric;
+
 pub const MAX_ORDER: usize = 8; // Section 3.1: "maximum possible order ... eight"
 const TRAIN_SHARE: f64 = 0.7; // Section 3.1: 70 % training, 30 % testing
 

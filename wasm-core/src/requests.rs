@@ -89,6 +89,27 @@ pub fn check_request_on_frame(c: &CableRequest, frame: &Frame) -> Result<(), Str
     Ok(())
 }
 
+/// A free cable's request (issue 16), checked as [`parse_cable_request`] and on `frame`: a
+/// finite start on the frame, a start direction of unit length, a positive length.
+pub fn parse_free_cable_request(json: &str, frame: &Frame) -> Result<crate::pipeline::FreeCableRequest, String> {
+    let c: crate::pipeline::FreeCableRequest =
+        serde_json::from_str(json).map_err(|e| format!("free cable request: {e}"))?;
+    let [x, y] = c.start;
+    let (w, h) = (frame.width as f64, frame.height as f64);
+    if !(x.is_finite() && y.is_finite() && x >= -1.0 && y >= -1.0 && x <= w && y <= h) {
+        return Err(format!("cable {}: start ({x}, {y}) is off the {w}×{h} working frame", c.id));
+    }
+    if let Some([dx, dy]) = c.start_dir {
+        if !(dx.is_finite() && dy.is_finite() && (dx.hypot(dy) - 1.0).abs() < 1e-3) {
+            return Err(format!("cable {}: start_dir must be a unit vector", c.id));
+        }
+    }
+    if c.length_px.is_some_and(|l| !(l.is_finite() && l > 0.0)) {
+        return Err(format!("cable {}: length must be positive and finite", c.id));
+    }
+    Ok(c)
+}
+
 /// `options` with the changes named in `names` (a JSON list) switched off.
 pub fn pipeline_without(options: &str, names: &str) -> Result<String, String> {
     let o: PipelineOptions = serde_json::from_str(options).map_err(|e| format!("pipeline options: {e}"))?;

@@ -140,7 +140,13 @@ fn free_path(rng: &mut Rng, cfg: &FreeSceneConfig, d: f64, length: f64, from_bor
     for (count, full) in [(draws(rng, cfg.loops), true), (draws(rng, cfg.u_turns), false)] {
         for _ in 0..count {
             let radius = rng.range(MIN_TURN_RADIUS_D, 2.5 * MIN_TURN_RADIUS_D) * d;
-            let angle = if full { std::f64::consts::TAU } else { std::f64::consts::PI } * rng.range(0.95, 1.1);
+            // A loop turns a full turn and a little more, so that it crosses itself at
+            // 17–70° (an α); a U-turn half a turn, give or take.
+            let angle = if full {
+                std::f64::consts::TAU + rng.range(0.3, 1.2)
+            } else {
+                std::f64::consts::PI * rng.range(0.9, 1.1)
+            };
             let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
             turns.push(Turn { at: rng.range(0.15, 0.85) * length, angle: sign * angle, arc: angle * radius });
         }

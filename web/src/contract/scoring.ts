@@ -107,13 +107,15 @@ export function percentile(values: number[], q: number): number {
   return v[Math.min(v.length - 1, Math.floor(q * (v.length - 1)))]!;
 }
 
-/** Scores every truth cable not skipped; `dPx` is the cable diameter in pixels (τ = D). */
-export function scoreResult(result: ResultFile, truth: TruthFile, dPx: number): ImageScore {
+/** Scores every truth cable not skipped; `dPx` is the cable diameter in pixels (τ = D), or
+ *  a cable's own from `ownDiameters` (a spec's `diameter_px`). */
+export function scoreResult(result: ResultFile, truth: TruthFile, dPxAll: number, ownDiameters: Record<string, number> = {}): ImageScore {
   const byId = new Map(result.cables.map((c) => [c.id, c]));
   const cables: CableScore[] = [];
   for (const t of truth.cables) {
     if (t.skip) continue;
     const est = byId.get(t.id);
+    const dPx = ownDiameters[t.id] ?? dPxAll;
     const poly = est?.polyline ?? [];
     const cov = within(t.polyline, poly, dPx);
     const prec = within(poly, t.polyline, dPx);

@@ -40,6 +40,43 @@ export interface HarnessSpec {
   exit_side?: 'right' | 'left';
 }
 
+/** One cable of a free-cable spec (contract, "Free cables"): no connector, the cable given
+ *  by one of its ends. */
+export interface FreeCableSpec {
+  id: string;
+  label?: string;
+  color_rgb: Rgb;
+  /** A point on one end of the cable (its visible tip, or where it enters the photo). */
+  start_px: Vec2;
+  /** Unit vector of the direction the cable leaves `start_px`; without it the engine finds it. */
+  start_dir?: Vec2;
+  /** `start_px` is where the cable enters the photo, not its tip. */
+  start_on_border?: boolean;
+  /** This cable's own diameter, px, where diameters differ. */
+  diameter_px?: number;
+  length_mm?: number;
+}
+
+/** A spec without a connector (contract, "Free cables"). */
+export interface FreeSpec {
+  version: 1;
+  image?: string;
+  /** The smallest cable diameter D, px (or `cable_diameter_mm` with `mm_per_px`). */
+  cable_diameter_px?: number;
+  cable_diameter_mm?: number;
+  mm_per_px?: number;
+  cables: FreeCableSpec[];
+  exclude?: string[];
+}
+
+/** Either kind of spec the engine takes. */
+export type AnySpec = HarnessSpec | FreeSpec;
+
+/** A spec with no connector is a free-cable spec. */
+export function isFreeSpec(spec: AnySpec): spec is FreeSpec {
+  return !('connector' in spec) || (spec as { connector?: unknown }).connector === undefined;
+}
+
 export type CableStatus = 'ok' | 'uncertain' | 'failed';
 
 export interface CableResult {
@@ -138,6 +175,8 @@ export interface ResultFile {
   frame?: WorkingFrameInfo;
   timings_ms?: Record<string, number>;
   notices?: string[];
+  /** The spec was a free-cable spec (no connector): every curve is followed from its start. */
+  free_cables?: boolean;
 }
 
 export interface TruthCable {

@@ -1,7 +1,7 @@
 // Validation of contract files: every failure names the field and why, so a person
 // can fix the file. Unknown extra fields are kept (the contract may grow).
 
-import type { CableSpec, HarnessSpec, ResultFile, TruthFile, Vec2 } from './types.ts';
+import type { AnySpec, CableSpec, FreeCableSpec, FreeSpec, HarnessSpec, ResultFile, TruthFile, Vec2 } from './types.ts';
 
 export class ContractError extends Error {
   constructor(
@@ -58,13 +58,7 @@ function cable(x: unknown, i: number): CableSpec {
   const f = `cables[${i}]`;
   if (!isObj(x)) throw new ContractError(f, `must be an object, got ${describe(x)}`);
   const id = str(x.id, `${f}.id`);
-  const c = x.color_rgb;
-  if (!Array.isArray(c) || c.length !== 3) throw new ContractError(`${f}.color_rgb`, `must be [r, g, b], got ${describe(c)}`);
-  c.forEach((v, k) => {
-    if (typeof v !== 'number' || !Number.isInteger(v) || v < 0 || v > 255)
-      throw new ContractError(`${f}.color_rgb[${k}]`, `must be an integer 0–255, got ${describe(v)}`);
-  });
-  const out: CableSpec = { ...x, id, color_rgb: [c[0], c[1], c[2]] as CableSpec['color_rgb'] };
+  const out: CableSpec = { ...x, id, color_rgb: rgb(x.color_rgb, `${f}.color_rgb`) };
   if (x.label !== undefined && typeof x.label !== 'string') throw new ContractError(`${f}.label`, `must be a string, got ${describe(x.label)}`);
   if (x.length_mm !== undefined) out.length_mm = num(x.length_mm, `${f}.length_mm`, { positive: true });
   if (x.start_px !== undefined) out.start_px = vec2(x.start_px, `${f}.start_px`);
@@ -82,8 +76,8 @@ export function validateHarnessSpec(x: unknown): HarnessSpec {
   if (!isObj(x)) throw new ContractError('spec', `must be a JSON object, got ${describe(x)}`);
   version(x.version);
   const con = x.connector;
-  if (con === undefined && (x.cable_diameter_px !== undefined || (Array.isArray(x.cables) && x.cables.some((c) => isObj(c) && c.start_dir !== undefined))))
-    throw new ContractError('connector', 'missing: this is a free-cable spec (no connector), which this version cannot estimate yet; describe the harness by its connector corners');
+  if (con === undefined)
+    throw new ContractError('connector', 'missing: a harness spec gives its connector corners (a spec without a connector is a free-cable spec: give every cable a start_px and cable_diameter_px)');
   if (!isObj(con)) throw new ContractError('connector', `must be an object, got ${describe(con)}`);
   const first = vec2(con.first_corner, 'connector.first_corner');
   const second = vec2(con.second_corner, 'connector.second_corner');
@@ -119,6 +113,97 @@ export function validateHarnessSpec(x: unknown): HarnessSpec {
   const out: HarnessSpec = { ...x, version: 1, connector: { ...con, first_corner: first, second_corner: second, width_mm: width }, cable_diameter_mm: d, cables } as HarnessSpec;
   if (exclude) out.exclude = exclude;
   return out;
+}
+
+/** The largest cable diameter a free-cable spec may give, px: a working frame at the lowest
+ *  px/D keeps a cable of this width in a few hundred pixels' photo. */
+export const MAX_DIAMETER_PX = 500;
+
+/** Colour as [r, g, b] integers 0–255 (`field` names it). */
+function rgb(c: unknown, field: string): [number, number, number] {
+  if (!Array.isArray(c) || c.length !== 3) throw new ContractError(field, `must be [r, g, b], got ${describe(c)}`);
+  c.forEach((v, k) => {
+    if (typeof v !== 'number' || !Number.isInteger(v) || v < 0 || v > 255)
+      throw new ContractError(`${field}[${k}]`, `must be an integer 0–255, got ${describe(v)}`);
+  });
+  return [c[0], c[1], c[2]];
+}
+
+function freeCable(x: unknown, i: number): FreeCableSpec {
+  const f = `cables[${i}]`;
+  if (!isObj(x)) throw new ContractError(f, `must be an object, got ${describe(x)}`);
+  const id = str(x.id, `${f}.id`);
+  const out: FreeCableSpec = { ...x, id, color_rgb: rgb(x.color_rgb, `${f}.color_rgb`), start_px: [0, 0] };
+  if (x.start_px === undefined) throw new ContractError(`${f}.start_px`, 'missing: a free cable is given by a point on one of its ends');
+  out.start_px = vec2(x.start_px, `${f}.start_px`);
+  if (x.label !== undefined && typeof x.label !== 'string') throw new ContractError(`${f}.label`, `must be a string, got ${describe(x.label)}`);
+  if (x.start_dir !== undefined) {
+    const u = vec2(x.start_dir, `${f}.start_dir`);
+    const n = Math.hypot(u[0], u[1]);
+    if (Math.abs(n - 1) > 0.01) throw new ContractError(`${f}.start_dir`, `must be a unit vector (length 1), got length ${+n.toPrecision(3)}`);
+    out.start_dir = [u[0] / n, u[1] / n];
+  }
+  if (x.start_on_border !== undefined && typeof x.start_on_border !== 'boolean')
+    throw new ContractError(`${f}.start_on_border`, `must be true or false, got ${describe(x.start_on_border)}`);
+  if (x.diameter_px !== undefined) out.diameter_px = num(x.diameter_px, `${f}.diameter_px`, { positive: true, max: MAX_DIAMETER_PX });
+  if (x.length_mm !== undefined) out.length_mm = num(x.length_mm, `${f}.length_mm`, { positive: true });
+  for (const field of ['connector', 'offset_mm', 'via_px'] as const)
+    if (x[field] !== undefined) throw new ContractError(`${f}.${field}`, 'is a harness field; a free cable is given by start_px (and start_dir)');
+  return out;
+}
+
+/** Checks a parsed free-cable spec (contract, "Free cables"); throws ContractError naming
+ *  the first bad field. */
+export function validateFreeSpec(x: unknown): FreeSpec {
+  if (!isObj(x)) throw new ContractError('spec', `must be a JSON object, got ${describe(x)}`);
+  version(x.version);
+  if (x.connector !== undefined) throw new ContractError('connector', 'a free-cable spec has no connector (this is a harness spec)');
+  const out: FreeSpec = { ...x, version: 1, cables: [] } as FreeSpec;
+  if (x.cable_diameter_px !== undefined) out.cable_diameter_px = num(x.cable_diameter_px, 'cable_diameter_px', { positive: true, max: MAX_DIAMETER_PX });
+  if (x.mm_per_px !== undefined) out.mm_per_px = num(x.mm_per_px, 'mm_per_px', { positive: true });
+  if (x.cable_diameter_mm !== undefined) out.cable_diameter_mm = num(x.cable_diameter_mm, 'cable_diameter_mm', { positive: true });
+  if (out.cable_diameter_px === undefined) {
+    if (out.cable_diameter_mm === undefined) throw new ContractError('cable_diameter_px', 'missing: give the smallest cable diameter in pixels (or cable_diameter_mm with mm_per_px)');
+    if (out.mm_per_px === undefined) throw new ContractError('mm_per_px', `missing: cable_diameter_mm (${out.cable_diameter_mm} mm) needs mm_per_px to become pixels`);
+    out.cable_diameter_px = out.cable_diameter_mm / out.mm_per_px;
+    if (out.cable_diameter_px > MAX_DIAMETER_PX)
+      throw new ContractError('cable_diameter_mm', `${out.cable_diameter_mm} mm at ${out.mm_per_px} mm/px is ${out.cable_diameter_px.toFixed(0)} px, more than ${MAX_DIAMETER_PX} px`);
+  }
+  if (!Array.isArray(x.cables) || x.cables.length === 0) throw new ContractError('cables', 'must list at least one cable');
+  out.cables = x.cables.map(freeCable);
+  const seen = new Set<string>();
+  out.cables.forEach((c, i) => {
+    if (seen.has(c.id)) throw new ContractError(`cables[${i}].id`, `"${c.id}" is used twice`);
+    seen.add(c.id);
+    if (c.length_mm !== undefined && out.mm_per_px === undefined)
+      throw new ContractError(`cables[${i}].length_mm`, 'needs mm_per_px to become pixels (or leave length_mm out: the cable is followed to its end)');
+    if (c.diameter_px !== undefined && c.diameter_px < out.cable_diameter_px! * (1 - 1e-9))
+      throw new ContractError(`cables[${i}].diameter_px`, `${c.diameter_px} px is under cable_diameter_px (${out.cable_diameter_px} px), which is the smallest diameter`);
+  });
+  if (x.exclude !== undefined) {
+    if (!Array.isArray(x.exclude)) throw new ContractError('exclude', `must be a list of cable ids, got ${describe(x.exclude)}`);
+    out.exclude = x.exclude.map((e, i) => {
+      const id = str(e, `exclude[${i}]`);
+      if (!seen.has(id)) throw new ContractError(`exclude[${i}]`, `"${id}" is not a cable id`);
+      return id;
+    });
+  }
+  if (x.image !== undefined && typeof x.image !== 'string') throw new ContractError('image', `must be a file name, got ${describe(x.image)}`);
+  return out;
+}
+
+/** Checks either kind of spec: one without a connector is a free-cable spec. */
+export function validateSpec(x: unknown): AnySpec {
+  return isObj(x) && x.connector === undefined ? validateFreeSpec(x) : validateHarnessSpec(x);
+}
+
+/** A free-cable spec's image-dependent checks: the starts on the photo. */
+export function checkFreeSpecAgainstImage(spec: FreeSpec, width: number, height: number): void {
+  spec.cables.forEach((c, i) => {
+    const p = c.start_px;
+    if (!(p[0] >= 0 && p[1] >= 0 && p[0] <= width - 1 && p[1] <= height - 1))
+      throw new ContractError(`cables[${i}].start_px`, `(${p[0]}, ${p[1]}) is outside the ${width}×${height} photo`);
+  });
 }
 
 /** Image-dependent checks: the clicks must lie on the photo. */

@@ -3,7 +3,8 @@
 // working frame, runs the per-image opencv.js work once, then calls the Rust core
 // cable by cable and maps every output back to original pixels.
 
-import type { CableResult, FittedModel, HarnessSpec, IterationSummary, ResultFile, SharedStretch, Vec2 } from '../contract/types.ts';
+import { isFreeSpec, type AnySpec, type CableResult, type FittedModel, type HarnessSpec, type IterationSummary, type ResultFile, type SharedStretch, type Vec2 } from '../contract/types.ts';
+import { estimateFreeCables } from './free.ts';
 import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame, type OpenCv } from './cvops.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
@@ -27,6 +28,8 @@ export interface CoreModule {
 
 export interface CoreEngine {
   estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
+  /** One free cable (`pipeline::free`, issue 16). */
+  estimate_free_cable(cable: string): string;
   /** The harness-level pass over every cable estimated so far (`pipeline::harness`). */
   finish_harness(): string;
   free(): void;
@@ -257,6 +260,12 @@ export const SHARED_STRETCH_D = 5;
 export function sharesCurveText(list: SharedStretch[]): string {
   const others = list.map((s) => `${s.id} for ${s.length_d.toFixed(1)} D`).join(', ');
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
+}
+
+/** Estimates either kind of spec: a harness (`estimateHarness`) or free cables
+ *  (`estimateFreeCables`, a spec with no connector). */
+export function estimateSpec(deps: EngineDeps, photo: Photo, spec: AnySpec, options: EstimateOptions): EstimateOutput {
+  return isFreeSpec(spec) ? estimateFreeCables(deps, photo, spec, options) : estimateHarness(deps, photo, spec, options);
 }
 
 /** Estimates every cable of `spec` not excluded. Bad input throws one readable error. */

@@ -1,0 +1,265 @@
+//! Free cables (issue 16; the contract's "Free cables"): each cable followed from its own
+//! start by propagation along its tangent (`propagation::tangent`), its curve smoothed as
+//! x(s), y(s) (`fitting::parametric`), with the self-critique of Section 3.4 where Table 3's
+//! conditions carry over to a cable with no connector:
+//! - P2 (segmentation too restrictive: no mask at the start, or more than mp_max invented
+//!   windows) and P3 (an occlusion: the cable lost before the spec's `length_mm`, few
+//!   misses) are Table 3's; without `length_mm` a cable lost in the open has reached its
+//!   visible end, which is success.
+//! - P1 (too permissive) keeps Table 3's rule, with the line likelihood measured across the
+//!   curve's own normal instead of along image columns (`line_likelihood_across`).
+//!
+//! Actions are Table 3's, in its order; the returned iteration is the first the critique
+//! accepts, else the one whose curve found the most cable (`best_iteration`).
+
+use super::*;
+use crate::fitting::parametric::smooth_by_arc_length;
+use crate::propagation::tangent::{start_direction, track, TangentConfig, Track, TrackEnd};
+
+/// A free cable to estimate, in the working frame.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeCableRequest {
+    pub id: String,
+    pub color: [u8; 3],
+    /// One end of the cable (`start_px`).
+    pub start: [f64; 2],
+    /// `start_dir`, a unit vector; None: the engine finds it.
+    #[serde(default)]
+    pub start_dir: Option<[f64; 2]>,
+    /// `start_on_border`: the start is where the cable enters the photo.
+    #[serde(default)]
+    pub start_on_border: bool,
+    /// `length_mm` in working px.
+    #[serde(default)]
+    pub length_px: Option<f64>,
+    /// Seed for the cross-validation's folds.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// How far from `start` the segmented pixel taken as the start may lie: the click is on the
+/// cable's end, within a diameter (Section 3.2's correction of misalignments).
+pub const FREE_START_RADIUS_D: f64 = 1.0;
+/// Weight of an invented point in the curve's fit (it is a guess across a gap).
+pub const INVENTED_WEIGHT: f64 = 0.3;
+/// Longest tracking without `length_mm`, in photo perimeters (a loop of one colour must end).
+pub const MAX_TRACK_PERIMETERS: f64 = 3.0;
+
+/// Section 3.4's line likelihood, made parametric: the segmented pixels within D/2 of the
+/// curve across its own normal over those within D, sampled every pixel along it.
+pub fn line_likelihood_across(mask: &Mask, curve: &[Point], d: f64) -> f64 {
+    let (mut inner, mut outer) = (0usize, 0usize);
+    for w in curve.windows(2) {
+        let l = w[0].dist(w[1]);
+        if l < 1e-9 {
+            continue;
+        }
+        let n = Point::new(-(w[1].y - w[0].y) / l, (w[1].x - w[0].x) / l);
+        for k in 0..l.ceil() as usize {
+            let t = k as f64 / l.ceil();
+            let c = Point::new(w[0].x + t * (w[1].x - w[0].x), w[0].y + t * (w[1].y - w[0].y));
+            let steps = d.ceil() as i64;
+            for o in -steps..=steps {
+                if mask.get((c.x + o as f64 * n.x).round() as i64, (c.y + o as f64 * n.y).round() as i64) {
+                    outer += 1;
+                    if (o as f64).abs() <= d / 2.0 {
+                        inner += 1;
+                    }
+                }
+            }
+        }
+    }
+    if outer == 0 {
+        0.0
+    } else {
+        inner as f64 / outer as f64
+    }
+}
+
+/// The distinct segmented pixels within D/2 of the curve (Table 3's cp).
+fn captured(mask: &Mask, curve: &[Point], d: f64) -> usize {
+    let mut seen = std::collections::HashSet::new();
+    let r = (d / 2.0).ceil() as i64;
+    for p in curve {
+        let (cx, cy) = (p.x.round() as i64, p.y.round() as i64);
+        for y in cy - r..=cy + r {
+            for x in cx - r..=cx + r {
+                if mask.get(x, y) && ((x - cx).pow(2) + (y - cy).pow(2)) as f64 <= (d / 2.0).powi(2) {
+                    seen.insert((x, y));
+                }
+            }
+        }
+    }
+    seen.len()
+}
+
+/// One iteration: the mask for `params`, the start and its direction, the tracking.
+fn follow(
+    frame: &Frame,
+    cable: &FreeCableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    params: &Params,
+) -> (Rc<Mask>, Option<Track>) {
+    let mask = cache.mask(frame, cable.color, params, s);
+    let d = s.px_per_d;
+    let given = Point::new(cable.start[0], cable.start[1]);
+    let Some(start) = locate_start(&mask, given, FREE_START_RADIUS_D * d) else { return (mask, None) };
+    // Inwards from the nearest side, for a start on the border.
+    let inward = cable.start_on_border.then(|| {
+        let (w, h) = ((frame.width - 1) as f64, (frame.height - 1) as f64);
+        let sides = [
+            (given.x, Point::new(1.0, 0.0)),
+            (w - given.x, Point::new(-1.0, 0.0)),
+            (given.y, Point::new(0.0, 1.0)),
+            (h - given.y, Point::new(0.0, -1.0)),
+        ];
+        sides.iter().min_by(|a, b| a.0.total_cmp(&b.0)).expect("four sides").1
+    });
+    let dir = match cable.start_dir {
+        Some([x, y]) => Some(Point::new(x, y)),
+        None => start_direction(&mask, start, d, inward),
+    };
+    let Some(dir) = dir else { return (mask, None) };
+    let perimeter = 2.0 * (frame.width + frame.height) as f64;
+    let cfg = TangentConfig {
+        d,
+        depth: params.ws_depth,
+        half_height: params.ws_half_height,
+        mpc_max: params.mpc_max,
+        max_len: cable.length_px.unwrap_or(MAX_TRACK_PERIMETERS * perimeter),
+    };
+    // The clicked start stays the curve's first point when the mask's pixel is close to it.
+    let mut t = track(&mask, start, dir, &cfg);
+    if let Some(first) = t.points.first_mut() {
+        if first.dist(given) <= FREE_START_RADIUS_D * d {
+            *first = given;
+        }
+    }
+    (mask, Some(t))
+}
+
+/// Estimates one free cable with the self-critique (Section 3.4) as the module comment says.
+pub fn estimate_free_cable(
+    frame: &Frame,
+    cable: &FreeCableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+) -> CableEstimate {
+    let d = s.px_per_d;
+    let n_same = cables_of_color(cable.color, &s.all_colors);
+    let mut params = s.initial.unwrap_or_else(|| Params::initial(d));
+    let mut critic = Critic::default();
+    let mut iterations: Vec<IterationRecord> = Vec::new();
+    let mut results: Vec<(Vec<Point>, Vec<Point>, f64)> = Vec::new();
+    let max_iterations = if s.critique { critique::MAX_ITERATIONS } else { 1 };
+    let mut chosen = None;
+    for k in 0..max_iterations {
+        let (mask, tracked) = follow(frame, cable, s, cache, &params);
+        let (curve, skeleton, found, obs) = match &tracked {
+            Some(t) => {
+                let weights: Vec<f64> = t.invented.iter().map(|&m| if m { INVENTED_WEIGHT } else { 1.0 }).collect();
+                let (curve, _) = smooth_by_arc_length(&t.points, &weights, d, d / 2.0, cable.seed);
+                let real: f64 = t
+                    .points
+                    .windows(2)
+                    .zip(t.invented.windows(2))
+                    .filter(|(_, m)| !m[1])
+                    .map(|(w, _)| w[0].dist(w[1]))
+                    .sum();
+                let reached_length = cable.length_px.is_some_and(|l| polyline_length(&t.points) >= 0.95 * l);
+                // Success: it reached the border or `length_mm`, or with no length given,
+                // ended at its visible end (all it can know).
+                let success = match t.end {
+                    TrackEnd::Border | TrackEnd::Length => true,
+                    TrackEnd::Lost => cable.length_px.is_none() || reached_length,
+                    TrackEnd::Retraced => false,
+                };
+                let obs = Observation {
+                    algorithm: Algorithm::Fwp,
+                    success,
+                    captured: captured(&mask, &curve, d),
+                    segmented: mask.count(),
+                    n_same_color: n_same,
+                    line_likelihood: line_likelihood_across(&mask, &curve, d),
+                    init_ok: true,
+                    mp: t.misses,
+                };
+                (curve, t.points.clone(), real, obs)
+            }
+            None => {
+                let obs = Observation {
+                    algorithm: Algorithm::Fwp,
+                    success: false,
+                    captured: 0,
+                    segmented: mask.count(),
+                    n_same_color: n_same,
+                    line_likelihood: 0.0,
+                    init_ok: false,
+                    mp: 0,
+                };
+                (Vec::new(), Vec::new(), 0.0, obs)
+            }
+        };
+        let problem = critique::detect(&obs, &params);
+        let last = k + 1 == max_iterations;
+        let action =
+            (s.critique && problem.is_some() && !last).then(|| critic.next_action(problem.expect("a problem")));
+        iterations.push(IterationRecord {
+            params,
+            success: obs.success,
+            init_ok: obs.init_ok,
+            mp: obs.mp,
+            mpc: tracked.as_ref().map_or(0, |t| t.invented.iter().rev().take_while(|&&m| m).count() as u32),
+            captured: obs.captured,
+            segmented: obs.segmented,
+            line_likelihood: obs.line_likelihood,
+            start_error: None,
+            problem,
+            action,
+            reverted: false,
+            debug: None,
+        });
+        results.push((curve, skeleton, found));
+        if problem.is_none() && !results[k].0.is_empty() {
+            chosen = Some(k);
+            break;
+        }
+        match action {
+            Some(a) => params = critique::apply(a, &params, d),
+            None => break,
+        }
+    }
+    // `best_iteration`: none accepted, the one whose curve found the most cable.
+    let accepted = chosen.is_some();
+    let chosen = chosen.or_else(|| {
+        results
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| !r.0.is_empty())
+            .max_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
+            .map(|(k, _)| k)
+    });
+    let problems: Vec<Problem> = iterations.iter().filter_map(|i| i.problem).collect();
+    let (polyline, skeleton, status) = match chosen {
+        Some(k) => {
+            let (c, sk, _) = &results[k];
+            (to_arr(c), to_arr(sk), if accepted { Status::Ok } else { Status::Uncertain })
+        }
+        None => (Vec::new(), Vec::new(), Status::Failed),
+    };
+    CableEstimate {
+        id: cable.id.clone(),
+        status,
+        polyline,
+        skeleton,
+        model: None,
+        iterations,
+        chosen_iteration: chosen,
+        problems,
+        algorithm: Algorithm::Fwp,
+        unsupported_share: None,
+        agreement: None,
+    }
+}

@@ -1,0 +1,478 @@
+//! Propagation along the cable's own tangent (issue 16; beyond the paper): FWP's windows
+//! (Section 3.2), each a cross-section of the segmented mask ahead of the last point, but
+//! oriented by the cable's current direction and bent by its current curvature instead of
+//! the image's x axis, so the curve can turn through any angle, loop and come back on
+//! itself. At a crossing the branch that continues the curve best (its direction and its
+//! curvature) is taken, as mBEST pairs branches by the least bending; where the mask has a
+//! gap (another cable lying over this one) the curve is carried on, as Algorithm 2's
+//! invented windows are, until `mpc_max` misses in a row end it.
+//!
+//! Steps:
+//! 1. The start direction: given, or the direction from the start along which the mask
+//!    runs farthest ([`start_direction`]).
+//! 2. Each step: a window `depth` ahead along the predicted chord (the tangent turned by
+//!    half the curvature's turn over the step), `half_height` either side across it; the
+//!    runs of segmented pixels across it are the candidates (one at a run's middle, or,
+//!    for a run wider than one cable, the point of it closest to the prediction).
+//! 3. The candidate closest to the prediction is the next point; with none, windows turned
+//!    by ±`TURN_SEARCH` are tried, then the point is invented on the prediction.
+//! 4. The curve ends at the photo's border, at `max_len`, after `mpc_max` invented points
+//!    in a row (dropped again, then the tip found along the last direction), or where it
+//!    starts to run back along itself.
+
+use crate::geometry::{signed_angle_diff, Point};
+use crate::mask::Mask;
+
+/// What one tracking needs, in working pixels.
+#[derive(Debug, Clone, Copy)]
+pub struct TangentConfig {
+    /// One cable diameter.
+    pub d: f64,
+    /// How far ahead each window lies (the paper's window depth, Section 3.2).
+    pub depth: f64,
+    /// How far the window reaches either side of the prediction (the window's half-height).
+    pub half_height: f64,
+    /// Invented points in a row that end the cable (Section 3.2, mpc_max).
+    pub mpc_max: u32,
+    /// Arc length at which to stop (the spec's `length_mm`), or the tracking's own limit.
+    pub max_len: f64,
+}
+
+/// Why a tracking ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackEnd {
+    /// It left the photo.
+    Border,
+    /// It reached `max_len`.
+    Length,
+    /// `mpc_max` windows in a row found nothing: the cable's visible end.
+    Lost,
+    /// It began to run back along its own path.
+    Retraced,
+}
+
+/// A tracked cable: its points from the start, which of them were invented, and why it ended.
+#[derive(Debug, Clone)]
+pub struct Track {
+    pub points: Vec<Point>,
+    pub invented: Vec<bool>,
+    pub end: TrackEnd,
+    /// Invented points kept (bridging gaps), over the whole run.
+    pub misses: u32,
+}
+
+/// Tightest turn searched for when the window ahead finds nothing: about the turn of a
+/// loop of radius 3 D over one step of 2 D, the tightest the cables make (our choice).
+pub const TURN_SEARCH: [f64; 2] = [0.45, 0.9];
+/// A run across the window wider than this many diameters is more than one cable (two
+/// crossing, or a loop over itself): its point nearest the prediction is taken, not its middle.
+pub const WIDE_RUN_D: f64 = 1.5;
+/// The largest curvature carried into the prediction, per diameter (a loop of radius 2.5 D,
+/// a little tighter than cables bend).
+pub const MAX_CURVATURE_PER_D: f64 = 0.4;
+/// A run across the window narrower than this many diameters is noise, not a cable (a cable
+/// seen across is about one diameter wide; where another lies over it, at least a third).
+pub const NARROWEST_RUN_D: f64 = 1.0 / 3.0;
+/// Windows looked ahead past a candidate at a junction to measure its bending.
+pub const PEEK_STEPS: usize = 2;
+/// At a junction, branches bending more than this (rad², about two turns of 50°) are not the
+/// cable's continuation: it ends there, under another cable of its colour.
+pub const MAX_JUNCTION_BENDING: f64 = 1.5;
+/// Steps in a row on its own earlier path (within D/2, away from the last 4 D) after which
+/// a tracking is running back along itself.
+pub const RETRACE_STEPS: usize = 3;
+
+/// Whether the mask is set at `p` or a pixel either side across `n` (a cross-section line
+/// sampled this way does not slip between the pixels of a thin diagonal run).
+fn on(mask: &Mask, p: Point) -> bool {
+    mask.get(p.x.round() as i64, p.y.round() as i64)
+}
+
+fn unit(a: f64) -> Point {
+    Point::new(a.cos(), a.sin())
+}
+
+/// The runs of segmented pixels across a window centred at `c`, across direction `n`,
+/// sampled every half pixel over ±`hh` (and on the two lines a pixel before and after it, so
+/// a run is not missed between rows): (first offset, last offset).
+fn cross_runs(mask: &Mask, c: Point, along: Point, n: Point, hh: f64) -> Vec<(f64, f64)> {
+    let mut runs = Vec::new();
+    let mut open: Option<(f64, f64)> = None;
+    let steps = (2.0 * hh / 0.5).round() as i64;
+    for k in 0..=steps {
+        let o = -hh + k as f64 * 0.5;
+        let hit = [-1.0, 0.0, 1.0]
+            .iter()
+            .any(|&a| on(mask, Point::new(c.x + o * n.x + a * along.x, c.y + o * n.y + a * along.y)));
+        match (hit, open) {
+            (true, None) => open = Some((o, o)),
+            (true, Some((a, _))) => open = Some((a, o)),
+            (false, Some(r)) => {
+                runs.push(r);
+                open = None;
+            }
+            (false, None) => {}
+        }
+    }
+    if let Some(r) = open {
+        runs.push(r);
+    }
+    runs
+}
+
+/// The candidate offset of each run at least `NARROWEST_RUN_D` wide (and, in a turned
+/// window, at most `WIDE_RUN_D`): its middle, or for a run wider than one cable the offset in
+/// it (half a diameter inside its ends) closest to `predicted`.
+fn candidates(runs: &[(f64, f64)], predicted: f64, d: f64, turned: bool) -> Vec<f64> {
+    runs.iter()
+        .filter(|&&(a, b)| b - a + 0.5 >= NARROWEST_RUN_D * d && !(turned && b - a > WIDE_RUN_D * d))
+        .map(|&(a, b)| {
+            if b - a <= WIDE_RUN_D * d {
+                (a + b) / 2.0
+            } else {
+                let (lo, hi) = (a + d / 2.0, b - d / 2.0);
+                predicted.clamp(lo.min(hi), hi.max(lo))
+            }
+        })
+        .collect()
+}
+
+/// Step 1: the direction, from `start`, along which the mask runs farthest without a break
+/// (within a quarter diameter across, over at most 3 D), tried every 5°; of the directions
+/// that run at least 90 % as far, the middle of the arc around the best. With `inward`,
+/// only directions within 78° of it. None when the mask is empty around the start.
+pub fn start_direction(mask: &Mask, start: Point, d: f64, inward: Option<Point>) -> Option<Point> {
+    const N: usize = 72;
+    let steps = (3.0 * d / 0.5) as usize;
+    let reach: Vec<usize> = (0..N)
+        .map(|k| {
+            let u = unit(k as f64 * std::f64::consts::TAU / N as f64);
+            if inward.is_some_and(|i| u.x * i.x + u.y * i.y < 0.2) {
+                return 0;
+            }
+            let n = Point::new(-u.y, u.x);
+            (1..=steps)
+                .take_while(|&j| {
+                    let r = j as f64 * 0.5;
+                    [-0.25, 0.0, 0.25].iter().any(|&o| {
+                        on(mask, Point::new(start.x + r * u.x + o * d * n.x, start.y + r * u.y + o * d * n.y))
+                    })
+                })
+                .count()
+        })
+        .collect();
+    let (best, &most) = reach.iter().enumerate().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))?;
+    if most == 0 {
+        return None;
+    }
+    let good = |k: usize| reach[k % N] * 10 >= most * 9;
+    let (mut lo, mut hi) = (0usize, 0usize);
+    while lo + 1 < N && good(best + N - lo - 1) {
+        lo += 1;
+    }
+    while hi + 1 < N && good(best + hi + 1) {
+        hi += 1;
+    }
+    let middle = best as f64 + (hi as f64 - lo as f64) / 2.0;
+    Some(unit(middle * std::f64::consts::TAU / N as f64))
+}
+
+/// The direction the curve arrives in at its last point: the chord from the point about
+/// `back` px of arc before it (the tangent `heading` at the start).
+fn incoming_direction(points: &[Point], heading: f64, back: f64) -> f64 {
+    let p = *points.last().expect("a point");
+    let mut acc = 0.0;
+    for i in (0..points.len().saturating_sub(1)).rev() {
+        acc += points[i].dist(points[i + 1]);
+        if acc >= back || i == 0 {
+            return (p.y - points[i].y).atan2(p.x - points[i].x);
+        }
+    }
+    heading
+}
+
+/// The bending energy (squared turns, rad²) of going from `p` to candidate `q`, arriving in
+/// direction `incoming`, and on for `PEEK_STEPS` windows past `q` (straight-ahead windows, the
+/// nearest candidate each): mBEST's criterion for pairing branches at a crossing. A
+/// candidate with nothing past it is a dead end, a right angle's bending.
+fn bending(mask: &Mask, p: Point, q: Point, incoming: f64, cfg: &TangentConfig) -> f64 {
+    let first = (q.y - p.y).atan2(q.x - p.x);
+    let mut at = q;
+    let mut heading = first;
+    let mut went = 0;
+    for _ in 0..PEEK_STEPS {
+        let (u, n) = (unit(heading), unit(heading + std::f64::consts::FRAC_PI_2));
+        let c = Point::new(at.x + cfg.depth * u.x, at.y + cfg.depth * u.y);
+        let runs = cross_runs(mask, c, u, n, cfg.half_height);
+        let Some(o) = candidates(&runs, 0.0, cfg.d, false).into_iter().min_by(|x, y| x.abs().total_cmp(&y.abs()))
+        else {
+            break;
+        };
+        let next = Point::new(c.x + o * n.x, c.y + o * n.y);
+        heading = (next.y - at.y).atan2(next.x - at.x);
+        at = next;
+        went += 1;
+    }
+    let turn_in = signed_angle_diff(first, incoming);
+    let turn_on =
+        if went == 0 { std::f64::consts::FRAC_PI_2 } else { signed_angle_diff((at.y - q.y).atan2(at.x - q.x), first) };
+    turn_in * turn_in + turn_on * turn_on
+}
+
+/// Steps 2–4: follows the cable from `start` in direction `dir` (unit) over `mask`.
+pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Track {
+    let (w, h) = (mask.width as f64, mask.height as f64);
+    let inside = |p: Point| p.x >= 0.0 && p.y >= 0.0 && p.x <= w - 1.0 && p.y <= h - 1.0;
+    let mut points = vec![start];
+    let mut invented = vec![false];
+    let mut heading = dir.y.atan2(dir.x);
+    let mut curvature = 0.0f64;
+    let mut length = 0.0;
+    let mut in_a_row = 0u32;
+    let mut on_itself = 0usize;
+    let kmax = MAX_CURVATURE_PER_D / cfg.d;
+    // Earlier points by grid cell (one diameter), to see the curve run back along itself.
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, f64)>> = std::collections::HashMap::new();
+    let cell = |p: Point| ((p.x / cfg.d).floor() as i64, (p.y / cfg.d).floor() as i64);
+    let end = loop {
+        let p = *points.last().expect("a start");
+        // Step 2: the chord ahead turns by half the curvature's turn over it.
+        let chord = heading + curvature * cfg.depth / 2.0;
+        let mut found: Option<(f64, Point)> = None;
+        let mut ends_here = false;
+        // Step 3: the window on the prediction first, then turned ones, the side the
+        // curvature turns to first.
+        let side = if curvature >= 0.0 { 1.0 } else { -1.0 };
+        for turn in [0.0, side * TURN_SEARCH[0], -side * TURN_SEARCH[0], side * TURN_SEARCH[1], -side * TURN_SEARCH[1]]
+        {
+            let a = chord + turn;
+            let (u, n) = (unit(a), unit(a + std::f64::consts::FRAC_PI_2));
+            let c = Point::new(p.x + cfg.depth * u.x, p.y + cfg.depth * u.y);
+            let runs = cross_runs(mask, c, u, n, cfg.half_height);
+            let offsets = candidates(&runs, 0.0, cfg.d, turn != 0.0);
+            let junction = turn == 0.0 && (offsets.len() > 1 || runs.iter().any(|&(a, b)| b - a > WIDE_RUN_D * cfg.d));
+            if junction {
+                // A crossing or a branch: the candidate whose continuation bends least.
+                let incoming = incoming_direction(&points, heading, 2.0 * cfg.depth);
+                let mut options = offsets.clone();
+                for &(lo, hi) in runs.iter().filter(|&&(a, b)| b - a > WIDE_RUN_D * cfg.d) {
+                    options.extend([lo + cfg.d / 2.0, hi - cfg.d / 2.0]);
+                }
+                let best = options
+                    .iter()
+                    .map(|&o| {
+                        let q = Point::new(c.x + o * n.x, c.y + o * n.y);
+                        (bending(mask, p, q, incoming, cfg), q)
+                    })
+                    .min_by(|x, y| x.0.total_cmp(&y.0));
+                match best {
+                    Some((e, q)) if e <= MAX_JUNCTION_BENDING => found = Some((a, q)),
+                    // Every branch turns sharply: the cable ends here (its end under another cable).
+                    Some(_) => ends_here = true,
+                    None => {}
+                }
+                break;
+            }
+            let best = offsets.into_iter().min_by(|x, y| x.abs().total_cmp(&y.abs()));
+            if let Some(o) = best {
+                found = Some((a, Point::new(c.x + o * n.x, c.y + o * n.y)));
+                break;
+            }
+        }
+        if ends_here {
+            break TrackEnd::Lost;
+        }
+        let (q, made_up) = match found {
+            Some((_, q)) => (q, false),
+            None => {
+                // Invented on the prediction, straightening: a gap is bridged straight on.
+                curvature *= 0.5;
+                (Point::new(p.x + cfg.depth * chord.cos(), p.y + cfg.depth * chord.sin()), true)
+            }
+        };
+        in_a_row = if made_up { in_a_row + 1 } else { 0 };
+        if in_a_row > cfg.mpc_max {
+            break TrackEnd::Lost;
+        }
+        let step = p.dist(q);
+        if step < 1e-6 {
+            break TrackEnd::Lost;
+        }
+        // Step 4: the border.
+        if !inside(q) {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..30 {
+                let t = (lo + hi) / 2.0;
+                if inside(Point::new(p.x + t * (q.x - p.x), p.y + t * (q.y - p.y))) {
+                    lo = t;
+                } else {
+                    hi = t;
+                }
+            }
+            if lo > 1e-3 {
+                points.push(Point::new(p.x + lo * (q.x - p.x), p.y + lo * (q.y - p.y)));
+                invented.push(made_up);
+            }
+            break TrackEnd::Border;
+        }
+        if length + step >= cfg.max_len {
+            let t = ((cfg.max_len - length) / step).clamp(0.0, 1.0);
+            points.push(Point::new(p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)));
+            invented.push(made_up);
+            break TrackEnd::Length;
+        }
+        // Running back along itself: on an earlier point (not of the last 4 D) for
+        // `RETRACE_STEPS` steps in a row.
+        let (cx, cy) = cell(q);
+        let near_earlier = (cx - 1..=cx + 1).flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y))).any(|k| {
+            grid.get(&k).is_some_and(|v| {
+                v.iter().any(|&(i, arc)| length - arc > 4.0 * cfg.d && points[i].dist(q) < cfg.d / 2.0)
+            })
+        });
+        on_itself = if near_earlier && !made_up { on_itself + 1 } else { 0 };
+        if on_itself >= RETRACE_STEPS {
+            let keep = points.len() - (RETRACE_STEPS - 1);
+            points.truncate(keep);
+            invented.truncate(keep);
+            break TrackEnd::Retraced;
+        }
+        // The new chord's turn from the last one measures the curvature.
+        let new_chord = (q.y - p.y).atan2(q.x - p.x);
+        if !made_up {
+            let measured = (signed_angle_diff(new_chord, heading) * 2.0 / step).clamp(-kmax, kmax);
+            curvature = (0.5 * curvature + 0.5 * measured).clamp(-kmax, kmax);
+            // The tangent at q: the chord turned by half the step's turn.
+            heading = new_chord + curvature * step / 2.0;
+        } else {
+            heading = new_chord + curvature * step / 2.0;
+        }
+        let index = points.len() - 1;
+        grid.entry(cell(p)).or_default().push((index, length));
+        length += step;
+        points.push(q);
+        invented.push(made_up);
+    };
+    // A cable that reached the border on invented points ended before it (the border is not
+    // evidence); as a lost one, its invented points at its end go, and its tip is sought
+    // along the last real direction (the mask may run on for up to a window past the last
+    // point found).
+    let mut end = if end == TrackEnd::Border && invented.last() == Some(&true) { TrackEnd::Lost } else { end };
+    if end == TrackEnd::Lost {
+        while points.len() > 1 && *invented.last().expect("points") {
+            points.pop();
+            invented.pop();
+        }
+        if points.len() >= 2 {
+            let (a, b) = (points[points.len() - 2], points[points.len() - 1]);
+            let l = a.dist(b).max(1e-9);
+            let u = Point::new((b.x - a.x) / l, (b.y - a.y) / l);
+            let mut tip = b;
+            let mut r = 0.5;
+            while r <= cfg.depth + cfg.half_height {
+                let q = Point::new(b.x + r * u.x, b.y + r * u.y);
+                if !inside(q) || !on(mask, q) {
+                    break;
+                }
+                tip = q;
+                r += 0.5;
+            }
+            if tip.dist(b) >= 1.0 {
+                points.push(tip);
+                invented.push(false);
+            }
+        }
+        // A tip on the border: the cable leaves the photo there.
+        let last = *points.last().expect("points");
+        if last.x.min(last.y).min(w - 1.0 - last.x).min(h - 1.0 - last.y) < 1.5 {
+            end = TrackEnd::Border;
+        }
+    }
+    let misses = invented.iter().filter(|&&m| m).count() as u32;
+    Track { points, invented, end, misses }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mask of a tube of diameter `d` along `pts`.
+    fn tube(w: usize, h: usize, pts: &[Point], d: f64) -> Mask {
+        let mut m = Mask::new(w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let p = Point::new(x as f64, y as f64);
+                let near = pts.windows(2).any(|s| crate::geometry::segment_dist2(p, s[0], s[1]) <= (d / 2.0).powi(2));
+                m.set(x, y, near);
+            }
+        }
+        m
+    }
+
+    fn config(d: f64) -> TangentConfig {
+        TangentConfig { d, depth: 2.0 * d, half_height: 1.5 * d, mpc_max: 5, max_len: 1e6 }
+    }
+
+    /// The largest distance from any of `points` to the polyline `truth`.
+    fn worst(points: &[Point], truth: &[Point]) -> f64 {
+        points
+            .iter()
+            .map(|&p| {
+                truth.windows(2).map(|s| crate::geometry::segment_dist2(p, s[0], s[1])).fold(f64::MAX, f64::min).sqrt()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// A loop: in from the left along y = 60, once round a prolate trochoid (radius 4 D,
+    /// crossing itself near its bottom), out to the right.
+    fn looped(d: f64) -> Vec<Point> {
+        let (r, a, y0) = (4.0 * d, 1.2 * d, 60.0);
+        let mut pts: Vec<Point> = (0..40).map(|i| Point::new(i as f64, y0)).collect();
+        pts.extend((0..=200).map(|k| {
+            let f = k as f64 / 200.0 * std::f64::consts::TAU;
+            Point::new(40.0 + a * f + r * f.sin(), y0 - r + r * f.cos())
+        }));
+        let last = *pts.last().unwrap();
+        pts.extend((1..=90).map(|i| Point::new(last.x + i as f64, y0)));
+        pts
+    }
+
+    #[test]
+    fn follows_a_loop_through_its_own_crossing_to_the_border() {
+        let d = 4.0;
+        let path = looped(d);
+        let mask = tube(150, 80, &path, d);
+        let t = track(&mask, path[0], Point::new(1.0, 0.0), &config(d));
+        assert_eq!(t.end, TrackEnd::Border, "{:?} {:?}", t.end, t.points);
+        assert!(worst(&t.points, &path) < d / 2.0, "off the tube by {}: {:?}", worst(&t.points, &path), t.points);
+        // It went round: some point lies near the loop's far side (its top).
+        assert!(t.points.iter().any(|p| p.y < 60.0 - 6.0 * d), "never went round the loop: {:?}", t.points);
+    }
+
+    #[test]
+    fn bridges_a_gap_where_another_cable_lies_over_it_and_stops_at_its_tip() {
+        let d = 4.0;
+        let path: Vec<Point> = (0..=100).map(|i| Point::new(10.0 + i as f64, 30.0)).collect();
+        let mut mask = tube(200, 60, &path, d);
+        // Another cable across it: a gap of 1.2 D.
+        for y in 0..60 {
+            for x in 50..55 {
+                mask.set(x, y, false);
+            }
+        }
+        let t = track(&mask, path[0], Point::new(1.0, 0.0), &config(d));
+        assert_eq!(t.end, TrackEnd::Lost, "{:?}", t.points);
+        let tip = *t.points.last().unwrap();
+        assert!((tip.x - 110.0).abs() <= d / 2.0 + 0.5 && (tip.y - 30.0).abs() < 1.0, "tip at {tip:?}");
+    }
+
+    #[test]
+    fn the_start_direction_is_where_the_mask_runs() {
+        let d = 4.0;
+        let path: Vec<Point> = (0..=60).map(|i| Point::new(30.0 - i as f64 * 0.3, 10.0 + i as f64)).collect();
+        let mask = tube(60, 80, &path, d);
+        let u = start_direction(&mask, path[0], d, None).unwrap();
+        let truth = (path[1].y - path[0].y).atan2(path[1].x - path[0].x);
+        assert!(crate::geometry::angle_diff(u.y.atan2(u.x), truth) < 0.15);
+    }
+}

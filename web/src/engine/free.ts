@@ -1,0 +1,147 @@
+// Free cables (issue 16; contract, "Free cables"): the driver's path for a spec with no
+// connector. The photo is only scaled to the working px/D (no rotation: a free cable has no
+// exit direction), the same per-image opencv.js work runs once, and the core follows each
+// cable from its own start along its tangent (`pipeline::free`). Same result shape as a
+// harness.
+
+import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
+import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
+import { prepareFrame } from './cvops.ts';
+import { CancelledError, checkOptions, chromaP99, errorMessage, GRAY_CHROMA, MAX_WORKING_PIXELS, MIN_CABLE_PX, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
+import { applyAffine, densify, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
+
+/** What the core returns for one free cable (`pipeline::CableEstimate`). */
+interface CoreFreeEstimate {
+  id: string;
+  status: CableResult['status'];
+  polyline: Vec2[];
+  /** The tracked points of the returned iteration. */
+  skeleton: Vec2[];
+  iterations: (NonNullable<CableResult['history']>[number])[];
+  problems: string[];
+}
+
+/** The working frame of a free-cable photo: the photo scaled so that D is `pxPerD` pixels. */
+export function planFreeFrame(spec: FreeSpec, width: number, height: number, pxPerD: number): FramePlan {
+  const dPx = spec.cable_diameter_px!;
+  const s = pxPerD / dPx;
+  const resized: Vec2 = [Math.max(2, Math.round(width * s)), Math.max(2, Math.round(height * s))];
+  const [sx, sy] = [resized[0] / width, resized[1] / height];
+  // Pixel centres, as cv.resize maps them (planFrame does the same).
+  const toWorking: FramePlan['toWorking'] = [sx, 0, 0.5 * sx - 0.5, 0, sy, 0.5 * sy - 0.5];
+  const pxPerMm = spec.mm_per_px ? pxPerD / (dPx * spec.mm_per_px) : pxPerD / dPx;
+  return { resized, rotation: [1, 0, 0, 0, 1, 0], toWorking, size: resized, xConnector: 0, axisAligned: true, pxPerD, pxPerMm, dPx };
+}
+
+/** Estimates every cable of a free-cable spec not excluded. Bad input throws one readable error. */
+export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpec, options: EstimateOptions): EstimateOutput {
+  const t0 = performance.now();
+  const { pxPerD } = options;
+  if (!(Number.isFinite(pxPerD) && pxPerD >= PX_PER_D_MIN && pxPerD <= PX_PER_D_MAX))
+    throw new ContractError('px_per_d', `must be between ${PX_PER_D_MIN} and ${PX_PER_D_MAX}, got ${pxPerD}`);
+  checkFreeSpecAgainstImage(spec, photo.width, photo.height);
+  checkOptions(options);
+  const pipeline = options.without?.length ? pipelineWithout(deps.core, options.without, options.pipeline) : (options.pipeline ?? BEST_PIPELINE);
+  const excluded = new Set(spec.exclude ?? []);
+  const targets = spec.cables.filter((c) => !excluded.has(c.id));
+  if (targets.length === 0) throw new ContractError('exclude', `excludes all ${spec.cables.length} cables: there is nothing to estimate`);
+  const plan = planFreeFrame(spec, photo.width, photo.height, pxPerD);
+  if (!(plan.dPx >= MIN_CABLE_PX))
+    throw new ContractError('cable_diameter_px', `${plan.dPx} px is under the ${MIN_CABLE_PX} px a cable needs to be followed`);
+  if (plan.size[0] * plan.size[1] > MAX_WORKING_PIXELS)
+    throw new ContractError('px_per_d', `${pxPerD} px/D with cables ${plan.dPx.toFixed(1)} px wide makes a ${plan.size[0]}×${plan.size[1]} working frame, over the ${MAX_WORKING_PIXELS / 1e6} megapixels allowed; lower px/D or check cable_diameter_px`);
+  const notices: string[] = [];
+  if (options.algorithm === 'bwp') notices.push('free cables are followed forward from their start (FWP along the cable\'s tangent); BWP needs a connector to propagate back to');
+  if (plan.dPx < pxPerD) notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
+  if (!spec.mm_per_px) notices.push('the spec gives no mm_per_px: mm_per_px is reported as 1 (lengths in pixels)');
+  if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
+  const chroma = chromaP99(photo.rgb);
+  const colourful = targets.some((c) => Math.max(...c.color_rgb) - Math.min(...c.color_rgb) > 2 * GRAY_CHROMA);
+  if (chroma < GRAY_CHROMA && colourful)
+    notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
+
+  const tPre = performance.now();
+  const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
+  const preprocessMs = performance.now() - tPre;
+  const settings = {
+    px_per_d: pxPerD,
+    px_per_mm: plan.pxPerMm,
+    algorithm: 'fwp',
+    critique: options.critique,
+    all_colors: spec.cables.map((c) => c.color_rgb),
+    debug: false,
+    initial: options.params ? { ...initialParams(pxPerD), ...options.params } : null,
+    pipeline,
+  };
+  const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, 0, JSON.stringify(settings));
+  const toOriginal = invertAffine(plan.toWorking);
+  const quantise = (v: number) => Math.round(v * 1024) / 1024;
+  const [sx, sy] = [plan.toWorking[0], plan.toWorking[4]];
+  const cables: CableResult[] = [];
+  const debugCables: NonNullable<EstimateOutput['debug']>['cables'] = [];
+  const tCables = performance.now();
+  try {
+    targets.forEach((c, k) => {
+      if (options.shouldCancel?.()) throw new CancelledError();
+      const dir = c.start_dir ? [c.start_dir[0] * sx, c.start_dir[1] * sy] : undefined;
+      const request = {
+        id: c.id,
+        color: c.color_rgb,
+        start: applyAffine(plan.toWorking, c.start_px).map(quantise),
+        start_dir: dir ? dir.map((v) => v / Math.hypot(dir[0]!, dir[1]!)) : null,
+        start_on_border: c.start_on_border === true,
+        length_px: c.length_mm !== undefined && spec.mm_per_px ? (c.length_mm / spec.mm_per_px) * sx : null,
+        seed: k + 1,
+      };
+      const tc = performance.now();
+      let result: CableResult;
+      try {
+        const est = JSON.parse(engine.estimate_free_cable(JSON.stringify(request))) as CoreFreeEstimate;
+        if (options.debug) debugCables.push({ id: c.id, iterations: [], skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))) });
+        const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+        result = {
+          id: c.id,
+          label: c.label,
+          status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
+          polyline: est.status === 'failed' ? [] : polyline.map(round3),
+          iterations: est.iterations.length,
+          problems: est.problems,
+          model: null,
+          elapsed_ms: 0,
+          history: est.iterations,
+          ...(est.status === 'failed' ? { error: 'no pixel of the cable\'s colour within one diameter of start_px' } : {}),
+        };
+      } catch (e) {
+        result = { id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: errorMessage(e) };
+      }
+      result.elapsed_ms = round3v(performance.now() - tc);
+      cables.push(result);
+      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: result.status, iterations: result.iterations });
+    });
+  } finally {
+    engine.free();
+  }
+  const result: ResultFile = {
+    version: 1,
+    image_size: [photo.width, photo.height],
+    mm_per_px: spec.mm_per_px ?? 1,
+    cables,
+    elapsed_ms: round3v(performance.now() - t0),
+    ...(spec.image ? { image: spec.image } : {}),
+    algorithm: 'fwp',
+    critique: options.critique,
+    px_per_d: pxPerD,
+    pipeline,
+    frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
+    timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(performance.now() - tCables) },
+    notices,
+    free_cables: true,
+  };
+  const out: EstimateOutput = { result, evidence: { names: [], cables: {} } };
+  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
+  return out;
+}
+
+const round3v = (v: number) => Math.round(v * 1000) / 1000;
+const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];
