@@ -6,7 +6,7 @@
 use crate::geometry::Point;
 
 /// Bandwidths tried, in diameters (Gaussian weights' standard deviation along the arc).
-pub const BANDWIDTHS_D: [f64; 5] = [1.0, 1.5, 2.0, 3.0, 4.5];
+pub const BANDWIDTHS_D: [f64; 6] = [0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
 /// Folds of the cross-validation (the paper's polynomial order uses k-fold too).
 pub const FOLDS: usize = 5;
 
@@ -23,9 +23,11 @@ pub fn arc_lengths(points: &[Point]) -> Vec<f64> {
     s
 }
 
-/// Local quadratic regression of `points` (weights `weight`) at arc length `at`, with
-/// Gaussian weights of deviation `h` over `s`; `skip` leaves points out (a held-out fold).
-fn local_quadratic(
+/// Local linear regression of `points` (weights `weight`) at arc length `at`, with Gaussian
+/// weights of deviation `h` over `s`; `skip` leaves points out (a held-out fold). Linear, not
+/// quadratic: with points a window's depth apart a quadratic rests on two or three points
+/// and can swing far between them. None with fewer than two points in reach.
+fn local_linear(
     points: &[Point],
     s: &[f64],
     weight: &[f64],
@@ -33,10 +35,50 @@ fn local_quadratic(
     h: f64,
     skip: &dyn Fn(usize) -> bool,
 ) -> Option<Point> {
-    // Weighted normal equations for [1, t, t²], t = (s − at) / h, both coordinates at once.
+    let (mut sw, mut st, mut stt, mut sx, mut sy, mut stx, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut n = 0;
+    for i in 0..points.len() {
+        if skip(i) {
+            continue;
+        }
+        let t = (s[i] - at) / h;
+        if t.abs() > 4.0 {
+            continue;
+        }
+        let w = weight[i] * (-0.5 * t * t).exp();
+        n += 1;
+        sw += w;
+        st += w * t;
+        stt += w * t * t;
+        sx += w * points[i].x;
+        sy += w * points[i].y;
+        stx += w * t * points[i].x;
+        sty += w * t * points[i].y;
+    }
+    let det = sw * stt - st * st;
+    if n < 2 || det <= 1e-9 * sw * sw {
+        return None;
+    }
+    // The intercept of the weighted line through (t, x) and (t, y).
+    let x = (stt * sx - st * stx) / det;
+    let y = (stt * sy - st * sty) / det;
+    (x.is_finite() && y.is_finite()).then(|| Point::new(x, y))
+}
+
+/// Local quadratic regression, as [`local_linear`] with a t² term: it keeps a bend's radius
+/// where the linear one cuts inside it. Where it rests on too few points (it lands farther
+/// than the bandwidth from the linear fit), the linear fit.
+fn local_fit(
+    points: &[Point],
+    s: &[f64],
+    weight: &[f64],
+    at: f64,
+    h: f64,
+    skip: &dyn Fn(usize) -> bool,
+) -> Option<Point> {
+    let linear = local_linear(points, s, weight, at, h, skip)?;
     let mut m = [[0.0f64; 3]; 3];
-    let mut bx = [0.0f64; 3];
-    let mut by = [0.0f64; 3];
+    let (mut bx, mut by) = ([0.0f64; 3], [0.0f64; 3]);
     for i in 0..points.len() {
         if skip(i) {
             continue;
@@ -55,11 +97,12 @@ fn local_quadratic(
             by[r] += w * b[r] * points[i].y;
         }
     }
-    let m = nalgebra::Matrix3::from_fn(|r, c| m[r][c]);
-    let lu = m.lu();
-    let x = lu.solve(&nalgebra::Vector3::from(bx))?;
-    let y = lu.solve(&nalgebra::Vector3::from(by))?;
-    (x[0].is_finite() && y[0].is_finite()).then(|| Point::new(x[0], y[0]))
+    let lu = nalgebra::Matrix3::from_fn(|r, c| m[r][c]).lu();
+    let quadratic = match (lu.solve(&nalgebra::Vector3::from(bx)), lu.solve(&nalgebra::Vector3::from(by))) {
+        (Some(x), Some(y)) if x[0].is_finite() && y[0].is_finite() => Point::new(x[0], y[0]),
+        _ => return Some(linear),
+    };
+    Some(if quadratic.dist(linear) <= h { quadratic } else { linear })
 }
 
 /// Held-out squared error of bandwidth `h`: each fold's points predicted from the others.
@@ -67,7 +110,7 @@ fn cv_error(points: &[Point], s: &[f64], weight: &[f64], h: f64, fold_of: &[usiz
     let mut err = 0.0;
     for (i, p) in points.iter().enumerate() {
         let f = fold_of[i];
-        match local_quadratic(points, s, weight, s[i], h, &|j| fold_of[j] == f) {
+        match local_fit(points, s, weight, s[i], h, &|j| fold_of[j] == f) {
             Some(q) => err += q.dist2(*p),
             None => return f64::INFINITY,
         }
@@ -75,8 +118,8 @@ fn cv_error(points: &[Point], s: &[f64], weight: &[f64], h: f64, fold_of: &[usiz
     err
 }
 
-/// A smoothed free-cable curve: points at most `step` apart along it, from the first point
-/// of `points` to its last, and the bandwidth chosen (px). `weight` per point (invented
+/// A smoothed free-cable curve: points at most `step` apart along it, from near the first
+/// point of `points` to near its last, and the bandwidth chosen (px). `weight` per point (invented
 /// points count less); `d` one diameter. Under 5 points, the points themselves, densified.
 pub fn smooth_by_arc_length(
     points: &[Point],
@@ -118,14 +161,49 @@ pub fn smooth_by_arc_length(
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(h, _)| h)
         .expect("bandwidths");
-    let n = (total / step).ceil().max(1.0) as usize;
-    let smooth: Option<Vec<Point>> =
-        (0..=n).map(|k| local_quadratic(points, &s, weight, total * k as f64 / n as f64, best, &|_| false)).collect();
-    match smooth {
-        // The smoothed curve is a little longer than the chords: gaps over `step` are filled.
-        Some(curve) => (densify(&curve), Some(best)),
+    // The points smoothed where they are, then a centripetal Catmull–Rom spline through them:
+    // it passes through every smoothed point and does not overshoot, so a tight loop keeps
+    // its radius (a smoother evaluated between points a window apart cuts corners).
+    let smoothed: Option<Vec<Point>> =
+        (0..points.len()).map(|i| local_fit(points, &s, weight, s[i], best, &|_| false)).collect();
+    match smoothed {
+        Some(knots) => (densify(&catmull_rom(&knots, step)), Some(best)),
         None => (densify(points), None),
     }
+}
+
+/// A centripetal Catmull–Rom spline through `knots` (the ends doubled), sampled so that
+/// consecutive points are about `step` apart.
+pub fn catmull_rom(knots: &[Point], step: f64) -> Vec<Point> {
+    if knots.len() < 3 {
+        return knots.to_vec();
+    }
+    let mut out = vec![knots[0]];
+    let n = knots.len();
+    for i in 0..n - 1 {
+        let p0 = knots[i.saturating_sub(1)];
+        let (p1, p2) = (knots[i], knots[i + 1]);
+        let p3 = knots[(i + 2).min(n - 1)];
+        // Knot spacing by the square root of the chord (centripetal, α = 1/2).
+        let dt = |a: Point, b: Point| a.dist(b).sqrt().max(1e-6);
+        let (t1, t2, t3) = (dt(p0, p1), dt(p1, p2), dt(p2, p3));
+        let (t0, t1, t2, t3) = (0.0, t1, t1 + t2, t1 + t2 + t3);
+        let k = (p1.dist(p2) / step).ceil().max(1.0) as usize;
+        for j in 1..=k {
+            let t = t1 + (t2 - t1) * j as f64 / k as f64;
+            let lerp = |a: Point, b: Point, ta: f64, tb: f64| {
+                let (u, v) = ((tb - t) / (tb - ta), (t - ta) / (tb - ta));
+                Point::new(u * a.x + v * b.x, u * a.y + v * b.y)
+            };
+            let a1 = lerp(p0, p1, t0, t1);
+            let a2 = lerp(p1, p2, t1, t2);
+            let a3 = lerp(p2, p3, t2, t3);
+            let b1 = lerp(a1, a2, t0, t2);
+            let b2 = lerp(a2, a3, t1, t3);
+            out.push(lerp(b1, b2, t1, t2));
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -147,9 +225,10 @@ mod tests {
         let (curve, h) = smooth_by_arc_length(&pts, &vec![1.0; pts.len()], 4.0, 2.0, 1);
         assert!(h.is_some());
         assert!(curve.windows(2).all(|w| w[0].dist(w[1]) <= 2.0 + 1e-9));
-        // Closer to the true circle than the noisy points are.
-        let worst = curve.iter().map(|p| ((p.x - 50.0).hypot(p.y - 50.0) - r).abs()).fold(0.0, f64::max);
-        assert!(worst < 0.7, "{worst}");
+        // Within a quarter diameter of the true circle everywhere, between the points too.
+        let devs: Vec<f64> = curve.iter().map(|p| ((p.x - 50.0).hypot(p.y - 50.0) - r)).collect();
+        let worst = devs.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(worst < 1.0, "{worst}");
     }
 
     #[test]

@@ -74,11 +74,11 @@ pub const MAX_CURVATURE_PER_D: f64 = 0.4;
 /// A run across the window narrower than this many diameters is noise, not a cable (a cable
 /// seen across is about one diameter wide; where another lies over it, at least a third).
 pub const NARROWEST_RUN_D: f64 = 1.0 / 3.0;
+/// How much the turn past a candidate counts against the turn into it in a junction's
+/// bending (the peek is less sure than the window).
+pub const TURN_ON_WEIGHT: f64 = 0.5;
 /// Windows looked ahead past a candidate at a junction to measure its bending.
 pub const PEEK_STEPS: usize = 2;
-/// At a junction, branches bending more than this (rad², about two turns of 50°) are not the
-/// cable's continuation: it ends there, under another cable of its colour.
-pub const MAX_JUNCTION_BENDING: f64 = 1.5;
 /// Steps in a row on its own earlier path (within D/2, away from the last 4 D) after which
 /// a tracking is running back along itself.
 pub const RETRACE_STEPS: usize = 3;
@@ -178,25 +178,12 @@ pub fn start_direction(mask: &Mask, start: Point, d: f64, inward: Option<Point>)
     Some(unit(middle * std::f64::consts::TAU / N as f64))
 }
 
-/// The direction the curve arrives in at its last point: the chord from the point about
-/// `back` px of arc before it (the tangent `heading` at the start).
-fn incoming_direction(points: &[Point], heading: f64, back: f64) -> f64 {
-    let p = *points.last().expect("a point");
-    let mut acc = 0.0;
-    for i in (0..points.len().saturating_sub(1)).rev() {
-        acc += points[i].dist(points[i + 1]);
-        if acc >= back || i == 0 {
-            return (p.y - points[i].y).atan2(p.x - points[i].x);
-        }
-    }
-    heading
-}
-
-/// The bending energy (squared turns, rad²) of going from `p` to candidate `q`, arriving in
-/// direction `incoming`, and on for `PEEK_STEPS` windows past `q` (straight-ahead windows, the
-/// nearest candidate each): mBEST's criterion for pairing branches at a crossing. A
-/// candidate with nothing past it is a dead end, a right angle's bending.
-fn bending(mask: &Mask, p: Point, q: Point, incoming: f64, cfg: &TangentConfig) -> f64 {
+/// The bending energy (squared turns, rad²) of going from `p` to candidate `q` when the
+/// prediction was `predicted` (the chord the curvature carries the curve along), and on for
+/// `PEEK_STEPS` windows past `q` (straight-ahead windows, the nearest candidate each) beyond
+/// the turn the curvature carries it through: mBEST's criterion for pairing branches at a
+/// crossing. A candidate with nothing past it is a dead end, a right angle's turn.
+fn bending(mask: &Mask, p: Point, q: Point, predicted: f64, curvature: f64, cfg: &TangentConfig) -> f64 {
     let first = (q.y - p.y).atan2(q.x - p.x);
     let mut at = q;
     let mut heading = first;
@@ -214,10 +201,46 @@ fn bending(mask: &Mask, p: Point, q: Point, incoming: f64, cfg: &TangentConfig) 
         at = next;
         went += 1;
     }
-    let turn_in = signed_angle_diff(first, incoming);
-    let turn_on =
-        if went == 0 { std::f64::consts::FRAC_PI_2 } else { signed_angle_diff((at.y - q.y).atan2(at.x - q.x), first) };
-    turn_in * turn_in + turn_on * turn_on
+    let turn_in = signed_angle_diff(first, predicted);
+    let turn_on = if went == 0 {
+        std::f64::consts::FRAC_PI_2
+    } else {
+        signed_angle_diff((at.y - q.y).atan2(at.x - q.x), first + curvature * at.dist(q) / 2.0)
+    };
+    turn_in * turn_in + TURN_ON_WEIGHT * turn_on * turn_on
+}
+
+/// The points a tracking has passed, by grid cell of one diameter, to tell whether a point
+/// lies on the curve's own earlier path.
+struct OwnPath {
+    d: f64,
+    cells: std::collections::HashMap<(i64, i64), Vec<(usize, f64)>>,
+}
+
+impl OwnPath {
+    fn new(d: f64) -> Self {
+        OwnPath { d, cells: std::collections::HashMap::new() }
+    }
+
+    fn cell(&self, p: Point) -> (i64, i64) {
+        ((p.x / self.d).floor() as i64, (p.y / self.d).floor() as i64)
+    }
+
+    /// Point `index` of the curve, at arc length `arc`.
+    fn add(&mut self, index: usize, p: Point, arc: f64) {
+        let k = self.cell(p);
+        self.cells.entry(k).or_default().push((index, arc));
+    }
+
+    /// Whether `q` lies within D/2 of a point passed more than 4 D of arc before `length`.
+    fn near(&self, points: &[Point], q: Point, length: f64) -> bool {
+        let (cx, cy) = self.cell(q);
+        (cx - 1..=cx + 1).flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y))).any(|k| {
+            self.cells.get(&k).is_some_and(|v| {
+                v.iter().any(|&(i, arc)| length - arc > 4.0 * self.d && points[i].dist(q) < self.d / 2.0)
+            })
+        })
+    }
 }
 
 /// Steps 2–4: follows the cable from `start` in direction `dir` (unit) over `mask`.
@@ -232,59 +255,56 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
     let mut in_a_row = 0u32;
     let mut on_itself = 0usize;
     let kmax = MAX_CURVATURE_PER_D / cfg.d;
-    // Earlier points by grid cell (one diameter), to see the curve run back along itself.
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, f64)>> = std::collections::HashMap::new();
-    let cell = |p: Point| ((p.x / cfg.d).floor() as i64, (p.y / cfg.d).floor() as i64);
+    let mut own = OwnPath::new(cfg.d);
     let end = loop {
         let p = *points.last().expect("a start");
         // Step 2: the chord ahead turns by half the curvature's turn over it.
         let chord = heading + curvature * cfg.depth / 2.0;
-        let mut found: Option<(f64, Point)> = None;
-        let mut ends_here = false;
-        // Step 3: the window on the prediction first, then turned ones, the side the
-        // curvature turns to first.
+        let mut found: Option<Point> = None;
+        // Step 3: the window on the prediction first, at the full depth and at half of it (a
+        // tight turn), then turned ones at half depth, the side the curvature turns to first.
         let side = if curvature >= 0.0 { 1.0 } else { -1.0 };
-        for turn in [0.0, side * TURN_SEARCH[0], -side * TURN_SEARCH[0], side * TURN_SEARCH[1], -side * TURN_SEARCH[1]]
-        {
-            let a = chord + turn;
+        let half = cfg.depth / 2.0;
+        let tries = [
+            (0.0, cfg.depth),
+            (0.0, half),
+            (side * TURN_SEARCH[0], half),
+            (-side * TURN_SEARCH[0], half),
+            (side * TURN_SEARCH[1], half),
+            (-side * TURN_SEARCH[1], half),
+        ];
+        for (turn, depth) in tries {
+            let a = heading + curvature * depth / 2.0 + turn;
             let (u, n) = (unit(a), unit(a + std::f64::consts::FRAC_PI_2));
-            let c = Point::new(p.x + cfg.depth * u.x, p.y + cfg.depth * u.y);
+            let c = Point::new(p.x + depth * u.x, p.y + depth * u.y);
             let runs = cross_runs(mask, c, u, n, cfg.half_height);
             let offsets = candidates(&runs, 0.0, cfg.d, turn != 0.0);
             let junction = turn == 0.0 && (offsets.len() > 1 || runs.iter().any(|&(a, b)| b - a > WIDE_RUN_D * cfg.d));
             if junction {
-                // A crossing or a branch: the candidate whose continuation bends least.
-                let incoming = incoming_direction(&points, heading, 2.0 * cfg.depth);
+                // A crossing or a branch: a branch not yet travelled before one on the curve's
+                // own path, then the one whose continuation bends least.
                 let mut options = offsets.clone();
                 for &(lo, hi) in runs.iter().filter(|&&(a, b)| b - a > WIDE_RUN_D * cfg.d) {
                     options.extend([lo + cfg.d / 2.0, hi - cfg.d / 2.0]);
                 }
-                let best = options
+                found = options
                     .iter()
                     .map(|&o| {
                         let q = Point::new(c.x + o * n.x, c.y + o * n.y);
-                        (bending(mask, p, q, incoming, cfg), q)
+                        let travelled = own.near(&points, q, length);
+                        ((travelled, bending(mask, p, q, a, curvature, cfg)), q)
                     })
-                    .min_by(|x, y| x.0.total_cmp(&y.0));
-                match best {
-                    Some((e, q)) if e <= MAX_JUNCTION_BENDING => found = Some((a, q)),
-                    // Every branch turns sharply: the cable ends here (its end under another cable).
-                    Some(_) => ends_here = true,
-                    None => {}
-                }
+                    .min_by(|x, y| x.0 .0.cmp(&y.0 .0).then(x.0 .1.total_cmp(&y.0 .1)))
+                    .map(|(_, q)| q);
                 break;
             }
-            let best = offsets.into_iter().min_by(|x, y| x.abs().total_cmp(&y.abs()));
-            if let Some(o) = best {
-                found = Some((a, Point::new(c.x + o * n.x, c.y + o * n.y)));
+            if let Some(o) = offsets.into_iter().min_by(|x, y| x.abs().total_cmp(&y.abs())) {
+                found = Some(Point::new(c.x + o * n.x, c.y + o * n.y));
                 break;
             }
-        }
-        if ends_here {
-            break TrackEnd::Lost;
         }
         let (q, made_up) = match found {
-            Some((_, q)) => (q, false),
+            Some(q) => (q, false),
             None => {
                 // Invented on the prediction, straightening: a gap is bridged straight on.
                 curvature *= 0.5;
@@ -324,12 +344,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
         }
         // Running back along itself: on an earlier point (not of the last 4 D) for
         // `RETRACE_STEPS` steps in a row.
-        let (cx, cy) = cell(q);
-        let near_earlier = (cx - 1..=cx + 1).flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y))).any(|k| {
-            grid.get(&k).is_some_and(|v| {
-                v.iter().any(|&(i, arc)| length - arc > 4.0 * cfg.d && points[i].dist(q) < cfg.d / 2.0)
-            })
-        });
+        let near_earlier = own.near(&points, q, length);
         on_itself = if near_earlier && !made_up { on_itself + 1 } else { 0 };
         if on_itself >= RETRACE_STEPS {
             let keep = points.len() - (RETRACE_STEPS - 1);
@@ -347,8 +362,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
         } else {
             heading = new_chord + curvature * step / 2.0;
         }
-        let index = points.len() - 1;
-        grid.entry(cell(p)).or_default().push((index, length));
+        own.add(points.len() - 1, p, length);
         length += step;
         points.push(q);
         invented.push(made_up);
