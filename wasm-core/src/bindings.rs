@@ -125,6 +125,8 @@ pub struct Engine {
     cache: Cache,
     /// Every cable estimated so far, in order, for the harness-level pass.
     harness: Vec<HarnessCable>,
+    /// Every free cable estimated so far, for `finish_free_cables`.
+    free: Vec<crate::pipeline::CableEstimate>,
 }
 
 #[wasm_bindgen]
@@ -142,7 +144,7 @@ impl Engine {
     ) -> Result<Engine, JsError> {
         let frame = crate::requests::frame_from_parts(width, height, rgb, edge_dist, valid, x_min).map_err(err)?;
         let settings = crate::requests::parse_settings(settings_json).map_err(err)?;
-        Ok(Engine { frame, settings, cache: Cache::default(), harness: Vec::new() })
+        Ok(Engine { frame, settings, cache: Cache::default(), harness: Vec::new(), free: Vec::new() })
     }
 
     /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
@@ -175,7 +177,22 @@ impl Engine {
     pub fn estimate_free_cable(&mut self, cable_json: &str) -> Result<String, JsError> {
         let cable = crate::requests::parse_free_cable_request(cable_json, &self.frame).map_err(err)?;
         let est = crate::pipeline::estimate_free_cable(&self.frame, &cable, &self.settings, &mut self.cache);
-        serde_json::to_string(&est).map_err(err)
+        let json = serde_json::to_string(&est).map_err(err)?;
+        self.free.push(est);
+        Ok(json)
+    }
+
+    /// The pass over every free cable estimated so far (`pipeline::trim_shared_tails`): the
+    /// estimates it changed, by id.
+    pub fn finish_free_cables(&mut self) -> Result<String, JsError> {
+        let cut = crate::pipeline::trim_shared_tails(&mut self.free, self.settings.px_per_d);
+        let changed: serde_json::Map<String, serde_json::Value> = self
+            .free
+            .iter()
+            .filter(|e| cut.contains(&e.id))
+            .map(|e| Ok((e.id.clone(), serde_json::to_value(e).map_err(err)?)))
+            .collect::<Result<_, JsError>>()?;
+        serde_json::to_string(&changed).map_err(err)
     }
 
     pub fn finish_harness(&mut self) -> Result<String, JsError> {

@@ -41,6 +41,10 @@ pub struct FreeCableRequest {
 /// How far from `start` the segmented pixel taken as the start may lie: the click is on the
 /// cable's end, within a diameter (Section 3.2's correction of misalignments).
 pub const FREE_START_RADIUS_D: f64 = 1.0;
+/// A free cable's windows lie this share of the paper's window depth ahead (one diameter
+/// instead of two): loose cables loop as tightly as two diameters, where a step of two turns
+/// by over 60° (our measurement on the development free scenes).
+pub const FREE_DEPTH_SHARE: f64 = 1.0;
 /// Weight of an invented point in the curve's fit (it is a guess across a gap).
 pub const INVENTED_WEIGHT: f64 = 0.3;
 /// Longest tracking without `length_mm`, in photo perimeters (a loop of one colour must end).
@@ -125,7 +129,7 @@ fn follow(
     let perimeter = 2.0 * (frame.width + frame.height) as f64;
     let cfg = TangentConfig {
         d,
-        depth: params.ws_depth,
+        depth: params.ws_depth * FREE_DEPTH_SHARE,
         half_height: params.ws_half_height,
         mpc_max: params.mpc_max,
         max_len: cable.length_px.unwrap_or(MAX_TRACK_PERIMETERS * perimeter),
@@ -219,7 +223,12 @@ pub fn estimate_free_cable(
             problem,
             action,
             reverted: false,
-            debug: None,
+            debug: s.debug.then(|| IterationDebug {
+                mask_runs: run_length(&mask),
+                windows: Vec::new(),
+                skeleton: tracked.as_ref().map(|t| to_arr(&t.points)).unwrap_or_default(),
+                lines: Vec::new(),
+            }),
         });
         results.push((curve, skeleton, found));
         if problem.is_none() && !results[k].0.is_empty() {
@@ -262,4 +271,54 @@ pub fn estimate_free_cable(
         unsupported_share: None,
         agreement: None,
     }
+}
+
+/// A free cable's tail running on another cable's curve for this long (diameters, within
+/// D/2) has run onto that cable (`trim_shared_tails`).
+pub const SHARED_TAIL_D: f64 = 5.0;
+
+/// The harness-level pass for free cables (ours): two cables cannot lie on one path except
+/// where they cross. A cable whose curve, from some point to its end, runs on another
+/// cable's curve for `SHARED_TAIL_D` or more, where the other's curve does not end, has run
+/// onto the other cable past its own end (its end hidden under it, or a crossing taken the
+/// wrong way): its curve is cut where the shared stretch begins. Returns the cables cut.
+pub fn trim_shared_tails(estimates: &mut [CableEstimate], d: f64) -> Vec<String> {
+    let curves: Vec<Vec<Point>> =
+        estimates.iter().map(|e| e.polyline.iter().map(|p| Point::new(p[0], p[1])).collect()).collect();
+    let tolerance = SHARED_TOLERANCE_D * d;
+    // For each cable, the first point of its tail that lies on another curve to the end.
+    let tail_on = |a: &[Point], b: &[Point]| -> Option<usize> {
+        if a.len() < 2 || b.len() < 2 {
+            return None;
+        }
+        let index = SegmentIndex::new(b);
+        let mut start = a.len();
+        while start > 0 && index.within(a[start - 1], tolerance) {
+            start -= 1;
+        }
+        (start < a.len() && polyline_length(&a[start..]) >= SHARED_TAIL_D * d).then_some(start)
+    };
+    let mut cut: Vec<Option<usize>> = vec![None; estimates.len()];
+    for i in 0..curves.len() {
+        for j in 0..curves.len() {
+            if i == j {
+                continue;
+            }
+            let Some(k) = tail_on(&curves[i], &curves[j]) else { continue };
+            // Both tails on each other (the cables meet end to end): neither is cut.
+            if tail_on(&curves[j], &curves[i]).is_some() {
+                continue;
+            }
+            cut[i] = Some(cut[i].map_or(k, |c| c.min(k)));
+        }
+    }
+    let mut changed = Vec::new();
+    for (e, c) in estimates.iter_mut().zip(cut) {
+        // Keep the point where the tail meets the other cable: the end lies under it.
+        if let Some(k) = c.filter(|&k| k >= 1) {
+            e.polyline.truncate(k + 1);
+            changed.push(e.id.clone());
+        }
+    }
+    changed
 }

@@ -30,6 +30,8 @@ export interface CoreEngine {
   estimate_cable(cable: string, progress?: { iteration(problem: string, action: string): void } | null): string;
   /** One free cable (`pipeline::free`, issue 16). */
   estimate_free_cable(cable: string): string;
+  /** The pass over the free cables estimated (`pipeline::trim_shared_tails`): changed estimates by id. */
+  finish_free_cables(): string;
   /** The harness-level pass over every cable estimated so far (`pipeline::harness`). */
   finish_harness(): string;
   free(): void;

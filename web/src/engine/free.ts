@@ -7,7 +7,7 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, chromaP99, errorMessage, GRAY_CHROMA, MAX_WORKING_PIXELS, MIN_CABLE_PX, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, type IterationDebug, chromaP99, errorMessage, GRAY_CHROMA, MAX_WORKING_PIXELS, MIN_CABLE_PX, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, densify, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
@@ -18,7 +18,7 @@ interface CoreFreeEstimate {
   polyline: Vec2[];
   /** The tracked points of the returned iteration. */
   skeleton: Vec2[];
-  iterations: (NonNullable<CableResult['history']>[number])[];
+  iterations: (NonNullable<CableResult['history']>[number] & { debug?: IterationDebug })[];
   problems: string[];
 }
 
@@ -70,7 +70,7 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     algorithm: 'fwp',
     critique: options.critique,
     all_colors: spec.cables.map((c) => c.color_rgb),
-    debug: false,
+    debug: options.debug === true,
     initial: options.params ? { ...initialParams(pxPerD), ...options.params } : null,
     pipeline,
   };
@@ -78,6 +78,9 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   const toOriginal = invertAffine(plan.toWorking);
   const quantise = (v: number) => Math.round(v * 1024) / 1024;
   const [sx, sy] = [plan.toWorking[0], plan.toWorking[4]];
+  const estimates = new Map<string, CoreFreeEstimate>();
+  const elapsed = new Map<string, number>();
+  const failures = new Map<string, string>();
   const cables: CableResult[] = [];
   const debugCables: NonNullable<EstimateOutput['debug']>['cables'] = [];
   const tCables = performance.now();
@@ -95,32 +98,39 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
         seed: k + 1,
       };
       const tc = performance.now();
-      let result: CableResult;
       try {
-        const est = JSON.parse(engine.estimate_free_cable(JSON.stringify(request))) as CoreFreeEstimate;
-        if (options.debug) debugCables.push({ id: c.id, iterations: [], skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))) });
-        const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
-        result = {
-          id: c.id,
-          label: c.label,
-          status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
-          polyline: est.status === 'failed' ? [] : polyline.map(round3),
-          iterations: est.iterations.length,
-          problems: est.problems,
-          model: null,
-          elapsed_ms: 0,
-          history: est.iterations,
-          ...(est.status === 'failed' ? { error: 'no pixel of the cable\'s colour within one diameter of start_px' } : {}),
-        };
+        estimates.set(c.id, JSON.parse(engine.estimate_free_cable(JSON.stringify(request))) as CoreFreeEstimate);
       } catch (e) {
-        result = { id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: errorMessage(e) };
+        failures.set(c.id, errorMessage(e));
       }
-      result.elapsed_ms = round3v(performance.now() - tc);
-      cables.push(result);
-      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: result.status, iterations: result.iterations });
+      elapsed.set(c.id, performance.now() - tc);
+      options.onProgress?.({ done: k + 1, total: targets.length, id: c.id, status: estimates.get(c.id)?.status ?? 'failed', iterations: estimates.get(c.id)?.iterations.length ?? 0 });
     });
+    // Two cables cannot lie on one path: tails run onto another cable are cut (`trim_shared_tails`).
+    for (const [id, est] of Object.entries(JSON.parse(engine.finish_free_cables()) as Record<string, CoreFreeEstimate>)) estimates.set(id, est);
   } finally {
     engine.free();
+  }
+  for (const c of targets) {
+    const est = estimates.get(c.id);
+    if (!est) {
+      cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: failures.get(c.id) ?? 'not estimated' });
+      continue;
+    }
+    if (options.debug) debugCables.push({ id: c.id, iterations: est.iterations.map((i) => i.debug!).filter(Boolean), skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))) });
+    const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+    cables.push({
+      id: c.id,
+      label: c.label,
+      status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
+      polyline: est.status === 'failed' ? [] : polyline.map(round3),
+      iterations: est.iterations.length,
+      problems: est.problems,
+      model: null,
+      elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
+      history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
+      ...(est.status === 'failed' ? { error: "no pixel of the cable's colour within one diameter of start_px" } : {}),
+    });
   }
   const result: ResultFile = {
     version: 1,
