@@ -8,6 +8,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { validateResult } from '../web/src/contract/validate.ts';
 import { runCli, writeMutatedSpec } from './helpers/cli.ts';
 import { renderScene } from './helpers/scenes.ts';
+import { loadCore } from '../web/src/engine/node.ts';
 
 let dir: string;
 let spec: Record<string, any>;
@@ -157,6 +158,28 @@ describe('batch', () => {
     expect(r.code).toBe(1);
     expect(existsSync(join(outDir, 'a.result.json'))).toBe(true);
     expect(existsSync(join(outDir, 'c.result.json'))).toBe(false);
+  });
+
+  it('takes free-cable specs beside harness specs, and refuses via points for them', async () => {
+    const b = mkdtempSync(join(tmpdir(), 'dlo-free-'));
+    const core = (await loadCore()) as unknown as { synthesize_free(j: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void }; encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array };
+    const scene = core.synthesize_free(JSON.stringify({ seed: 7, width: 720, height: 540, n_cables: 3, diameter_px: 10, loops: 1, u_turns: 0.5, from_border: 0 }));
+    const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: unknown };
+    writeFileSync(join(b, 'loose.png'), core.encode_png(scene.width, scene.height, scene.rgb()));
+    scene.free();
+    writeFileSync(join(b, 'loose.harness.json'), JSON.stringify({ ...desc.harness, image: 'loose.png' }));
+    writeFileSync(join(b, 'loose.truth.json'), JSON.stringify(desc.truth));
+    copyFileSync(join(dir, 'scene.png'), join(b, 'harness.png'));
+    writeFileSync(join(b, 'harness.harness.json'), JSON.stringify({ ...spec, image: 'harness.png' }));
+    const r = await run(['--batch', b, '--out-dir', join(b, 'out')]);
+    expect(r.code).toBe(0);
+    expect(r.out.find((l) => l.includes('loose:'))).toMatch(/3 cables: .*correct 3\/3/);
+    const res = validateResult(JSON.parse(readFileSync(join(b, 'out', 'loose.result.json'), 'utf8')));
+    expect(res.free_cables).toBe(true);
+    const via = await run(['--spec', join(b, 'loose.harness.json'), '--image', join(b, 'loose.png'), '--out', join(b, 'v.json'), '--via', 'c1:5,5']);
+    expect(via.code).toBe(2);
+    expect(via.err[0]).toMatch(/--via: via points are for harness cables/);
+    expect(existsSync(join(b, 'v.json'))).toBe(false);
   });
 
   it('refuses a folder without specs', async () => {

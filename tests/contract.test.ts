@@ -50,10 +50,7 @@ describe('harness spec validation', () => {
     ['via points not a list', (s: any) => (s.cables[1].via_px = [3, 4]), /cables\[1\]\.via_px\[0\]: must be \[x, y\], got 3/],
     ['a via point not finite', (s: any) => (s.cables[0].via_px = [[1, 2], [3, 'x']]), /cables\[0\]\.via_px\[1\]\[1\]: must be a finite number/],
     ['too many via points', (s: any) => (s.cables[0].via_px = Array.from({ length: 65 }, (_, i) => [i, i])), /cables\[0\]\.via_px: lists 65 points, more than the 64/],
-    ['a free-cable spec', (s: any) => {
-      delete s.connector;
-      s.cable_diameter_px = 9;
-    }, /connector: missing: this is a free-cable spec \(no connector\), which this version cannot estimate yet/],
+    ['no connector', (s: any) => delete s.connector, /connector: missing: a harness spec gives its connector corners \(a spec without a connector is a free-cable spec/],
   ])('names the field: %s', (_name, mutate, message) => {
     expect(failure(mutate as never).message).toMatch(message);
   });

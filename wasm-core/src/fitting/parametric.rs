@@ -215,7 +215,7 @@ mod tests {
         // Points every 8 px on a circle of radius 16 (a loop of 4 D at 4 px/D), ±0.7 px noise.
         let r = 16.0;
         let n = (std::f64::consts::TAU * r / 8.0) as usize;
-        let noise = |i: usize| if i % 2 == 0 { 0.7 } else { -0.7 };
+        let noise = |i: usize| if i.is_multiple_of(2) { 0.7 } else { -0.7 };
         let pts: Vec<Point> = (0..=n)
             .map(|i| {
                 let a = i as f64 / n as f64 * std::f64::consts::TAU;
@@ -226,7 +226,7 @@ mod tests {
         assert!(h.is_some());
         assert!(curve.windows(2).all(|w| w[0].dist(w[1]) <= 2.0 + 1e-9));
         // Within a quarter diameter of the true circle everywhere, between the points too.
-        let devs: Vec<f64> = curve.iter().map(|p| ((p.x - 50.0).hypot(p.y - 50.0) - r)).collect();
+        let devs: Vec<f64> = curve.iter().map(|p| (p.x - 50.0).hypot(p.y - 50.0) - r).collect();
         let worst = devs.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         assert!(worst < 1.0, "{worst}");
     }

@@ -45,6 +45,12 @@ pub const FREE_START_RADIUS_D: f64 = 1.0;
 /// instead of two): loose cables loop as tightly as two diameters, where a step of two turns
 /// by over 60° (our measurement on the development free scenes).
 pub const FREE_DEPTH_SHARE: f64 = 1.0;
+/// A free cable's initial mpc_max (the paper's is 5): a loose cable's tip is its end, and
+/// five windows of two diameters reach the next cable or piece of clutter past it, while the
+/// gap where another cable lies over it takes one or two (development free scenes 100–119:
+/// 234 of 384 cables right with 5, 245 with 3, 248 with 2, 250 with 1; the critique's A3.2
+/// still raises it).
+pub const FREE_MPC_MAX: u32 = 2;
 /// Weight of an invented point in the curve's fit (it is a guess across a gap).
 pub const INVENTED_WEIGHT: f64 = 0.3;
 /// Longest tracking without `length_mm`, in photo perimeters (a loop of one colour must end).
@@ -153,7 +159,7 @@ pub fn estimate_free_cable(
 ) -> CableEstimate {
     let d = s.px_per_d;
     let n_same = cables_of_color(cable.color, &s.all_colors);
-    let mut params = s.initial.unwrap_or_else(|| Params::initial(d));
+    let mut params = s.initial.unwrap_or(Params { mpc_max: FREE_MPC_MAX, ..Params::initial(d) });
     let mut critic = Critic::default();
     let mut iterations: Vec<IterationRecord> = Vec::new();
     let mut results: Vec<(Vec<Point>, Vec<Point>, f64)> = Vec::new();
@@ -305,8 +311,11 @@ pub fn trim_shared_tails(estimates: &mut [CableEstimate], d: f64) -> Vec<String>
                 continue;
             }
             let Some(k) = tail_on(&curves[i], &curves[j]) else { continue };
-            // Both tails on each other (the cables meet end to end): neither is cut.
-            if tail_on(&curves[j], &curves[i]).is_some() {
+            // Both tails on each other: the one that ran back along the other to its start is
+            // cut (both, when both did: each took the other's branch where they meet); cables
+            // that meet end to end are left as they are.
+            let back_to_start = curves[i].last().zip(curves[j].first()).is_some_and(|(e, s)| e.dist(*s) <= 2.0 * d);
+            if tail_on(&curves[j], &curves[i]).is_some() && !back_to_start {
                 continue;
             }
             cut[i] = Some(cut[i].map_or(k, |c| c.min(k)));
@@ -321,4 +330,59 @@ pub fn trim_shared_tails(estimates: &mut [CableEstimate], d: f64) -> Vec<String>
         }
     }
     changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn estimate(id: &str, pts: &[(f64, f64)]) -> CableEstimate {
+        CableEstimate {
+            id: id.into(),
+            status: Status::Ok,
+            polyline: pts.iter().map(|&(x, y)| [x, y]).collect(),
+            skeleton: Vec::new(),
+            model: None,
+            iterations: Vec::new(),
+            chosen_iteration: Some(0),
+            problems: Vec::new(),
+            algorithm: Algorithm::Fwp,
+            unsupported_share: None,
+            agreement: None,
+        }
+    }
+
+    fn line(from: (f64, f64), to: (f64, f64), n: usize) -> Vec<(f64, f64)> {
+        (0..=n)
+            .map(|k| k as f64 / n as f64)
+            .map(|t| (from.0 + t * (to.0 - from.0), from.1 + t * (to.1 - from.1)))
+            .collect()
+    }
+
+    #[test]
+    fn a_tail_run_onto_another_cable_is_cut_where_it_meets_it() {
+        let d = 4.0;
+        // Cable b runs along y = 50; cable a comes down x = 40 to b and then, past its own end
+        // (hidden under b), runs along b to the right for 15 D.
+        let b = line((0.0, 50.0), (200.0, 50.0), 100);
+        let mut a = line((40.0, 0.0), (40.0, 50.0), 25);
+        a.extend(line((40.0, 50.0), (100.0, 50.0), 30).into_iter().skip(1));
+        let mut all = vec![estimate("a", &a), estimate("b", &b)];
+        assert_eq!(trim_shared_tails(&mut all, d), vec!["a".to_string()]);
+        let end = all[0].polyline.last().unwrap();
+        assert!((end[0] - 40.0).abs() < 1e-9 && (end[1] - 50.0).abs() <= d / 2.0, "cut at {end:?}");
+        assert_eq!(all[1].polyline.len(), b.len(), "the other cable keeps its curve");
+    }
+
+    #[test]
+    fn crossing_cables_and_a_short_touch_are_left_alone() {
+        let d = 4.0;
+        let mut all = vec![
+            estimate("a", &line((0.0, 0.0), (100.0, 100.0), 50)),
+            estimate("b", &line((0.0, 100.0), (100.0, 0.0), 50)),
+            // Ends on b, but only the last 2 D lie on it.
+            estimate("c", &line((50.0, 120.0), (50.0, 58.0), 30)),
+        ];
+        assert!(trim_shared_tails(&mut all, d).is_empty());
+    }
 }

@@ -292,9 +292,6 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
                     .map(|&o| {
                         let q = Point::new(c.x + o * n.x, c.y + o * n.y);
                         let travelled = own.near(&points, q, length);
-                        if cfg!(test) && std::env::var_os("DLO_TRACE").is_some() {
-                            eprintln!("  JUNCTION o={o:.1} q=({:.0},{:.0}) travelled={travelled} bend={:.3}", q.x, q.y, bending(mask, p, q, a, curvature, cfg));
-                        }
                         ((travelled, bending(mask, p, q, a, curvature, cfg)), q)
                     })
                     .min_by(|x, y| x.0 .0.cmp(&y.0 .0).then(x.0 .1.total_cmp(&y.0 .1)))
@@ -305,9 +302,6 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
                 found = Some(Point::new(c.x + o * n.x, c.y + o * n.y));
                 break;
             }
-        }
-        if cfg!(test) && std::env::var_os("DLO_TRACE").is_some() {
-            eprintln!("TRACE p=({:.1},{:.1}) heading={:.2} curv={:.4} found={:?}", p.x, p.y, heading, curvature, found.map(|q| (q.x.round(), q.y.round())));
         }
         let (q, made_up) = match found {
             Some(q) => (q, false),
@@ -494,21 +488,5 @@ mod tests {
         let u = start_direction(&mask, path[0], d, None).unwrap();
         let truth = (path[1].y - path[0].y).atan2(path[1].x - path[0].x);
         assert!(crate::geometry::angle_diff(u.y.atan2(u.x), truth) < 0.15);
-    }
-
-    #[test]
-    #[ignore]
-    fn scratch_trace() {
-        let b = std::fs::read("/tmp/mask.bin").unwrap();
-        let w = u32::from_le_bytes(b[0..4].try_into().unwrap()) as usize;
-        let h = u32::from_le_bytes(b[4..8].try_into().unwrap()) as usize;
-        let mut m = Mask::new(w, h);
-        for i in 0..w * h { m.data[i] = b[8 + i] != 0; }
-        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string("/tmp/req.json").unwrap()).unwrap();
-        let st = Point::new(r["start"][0].as_f64().unwrap(), r["start"][1].as_f64().unwrap());
-        let start = crate::propagation::locate_start(&m, st, 4.0).unwrap();
-        let dir = match r["dir"].as_array() { Some(a) => Point::new(a[0].as_f64().unwrap(), a[1].as_f64().unwrap()), None => start_direction(&m, start, 4.0, None).unwrap() };
-        let t = track(&m, start, dir, &config(4.0));
-        eprintln!("end {:?} n {}", t.end, t.points.len());
     }
 }

@@ -8,10 +8,10 @@
 import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { basename, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
-import type { HarnessSpec, ResultFile, Vec2 } from '../contract/types.ts';
+import { isFreeSpec, type AnySpec, type HarnessSpec, type ResultFile, type Vec2 } from '../contract/types.ts';
 import { scoreResult, type ImageScore } from '../contract/scoring.ts';
-import { parseJson, validateHarnessSpec, validateTruth } from '../contract/validate.ts';
-import { checkOptions, PAPER_PIPELINE, REFINEMENTS, decodePhoto, errorMessage, estimateHarness, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
+import { parseJson, validateSpec, validateTruth } from '../contract/validate.ts';
+import { checkOptions, PAPER_PIPELINE, REFINEMENTS, decodePhoto, errorMessage, estimateSpec, sharesCurveText, type Algorithm, type EngineDeps, type EstimateOptions } from '../engine/driver.ts';
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { insertViaPoint, mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
@@ -47,9 +47,14 @@ function readBytes(path: string, what: string): Buffer {
 
 const readText = (path: string, what: string) => readBytes(path, what).toString('utf8');
 
-function readSpec(path: string): HarnessSpec {
-  const spec = validateHarnessSpec(parseJson(readText(path, 'spec'), basename(path)));
-  return spec;
+/** A harness spec, or a free-cable spec (no connector). */
+function readSpec(path: string): AnySpec {
+  return validateSpec(parseJson(readText(path, 'spec'), basename(path)));
+}
+
+/** The smallest cable diameter of either kind of spec, in the photo's pixels. */
+function diameterPx(spec: AnySpec): number {
+  return isFreeSpec(spec) ? spec.cable_diameter_px! : spec.cable_diameter_mm / mmPerPx(spec);
 }
 
 function options(values: Record<string, unknown>): EstimateOptions {
@@ -120,31 +125,34 @@ export function parseVia(values: string[]): [string, Vec2][] {
 }
 
 /** `spec` with each `via` point inserted into its cable's `via_px` where the cable passes it. */
-export function withVia(spec: HarnessSpec, via: [string, Vec2][]): HarnessSpec {
-  const out: HarnessSpec = structuredClone(spec);
+export function withVia<S extends AnySpec>(spec: S, via: [string, Vec2][]): S {
+  if (via.length === 0) return spec;
+  if (isFreeSpec(spec)) throw new UsageError('--via: via points are for harness cables; a free cable is followed from its start_px (this spec has no connector)');
+  const out: HarnessSpec = structuredClone(spec as HarnessSpec);
   for (const [id, p] of via) {
     const c = out.cables.find((k) => k.id === id);
     if (!c) throw new UsageError(`--via: "${id}" is not a cable of the spec (its ids: ${out.cables.map((k) => k.id).join(', ')})`);
     c.via_px = insertViaPoint(out, c.via_px ?? [], p);
   }
-  return out;
+  return out as S;
 }
 
 export function runOne(deps: EngineDeps, specPath: string, imagePath: string, opts: EstimateOptions, truthPath?: string, overlayPath?: string, via: [string, Vec2][] = []): RunOne {
   const spec = withVia(readSpec(specPath), via);
   const photo = decodePhoto(deps.core, new Uint8Array(readBytes(imagePath, 'image')));
-  const { result } = estimateHarness(deps, photo, spec, opts);
+  const { result } = estimateSpec(deps, photo, spec, opts);
   if (spec.image === undefined) result.image = basename(imagePath);
   let score: ImageScore | undefined;
   if (truthPath) {
     const truth = validateTruth(parseJson(readText(truthPath, 'truth'), basename(truthPath)));
-    score = scoreResult(result, truth, spec.cable_diameter_mm / mmPerPx(spec));
+    const own = isFreeSpec(spec) ? Object.fromEntries(spec.cables.filter((c) => c.diameter_px !== undefined).map((c) => [c.id, c.diameter_px!])) : {};
+    score = scoreResult(result, truth, diameterPx(spec), own);
   }
   if (overlayPath) {
     const rgb = new Uint8Array(photo.rgb);
-    const r = Math.max(1.5, spec.cable_diameter_mm / mmPerPx(spec) / 5);
+    const r = Math.max(1.5, diameterPx(spec) / 5);
     for (const c of result.cables) {
-      const col = spec.cables.find((s) => s.id === c.id)!.color_rgb;
+      const col = (spec.cables as { id: string; color_rgb: [number, number, number] }[]).find((s) => s.id === c.id)!.color_rgb;
       drawPolyline(rgb, photo.width, photo.height, c.polyline, contrasting(col), r + 1.5);
       drawPolyline(rgb, photo.width, photo.height, c.polyline, col, r);
     }

@@ -52,7 +52,6 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   if (plan.size[0] * plan.size[1] > MAX_WORKING_PIXELS)
     throw new ContractError('px_per_d', `${pxPerD} px/D with cables ${plan.dPx.toFixed(1)} px wide makes a ${plan.size[0]}×${plan.size[1]} working frame, over the ${MAX_WORKING_PIXELS / 1e6} megapixels allowed; lower px/D or check cable_diameter_px`);
   const notices: string[] = [];
-  if (options.algorithm === 'bwp') notices.push('free cables are followed forward from their start (FWP along the cable\'s tangent); BWP needs a connector to propagate back to');
   if (plan.dPx < pxPerD) notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
   if (!spec.mm_per_px) notices.push('the spec gives no mm_per_px: mm_per_px is reported as 1 (lengths in pixels)');
   if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
