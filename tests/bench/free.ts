@@ -44,7 +44,9 @@ for (const s of freeSet(perGroup, first)) {
       okCables++;
       if (k.correct) okRight++;
     }
-    records.push({ scene: s.name, id: k.id, correct: k.correct, status: k.status, coverage: k.coverage, precision: k.precision, ...t });
+    const c = result.cables.find((r) => r.id === k.id);
+    const last = c?.history?.at(-1);
+    records.push({ scene: s.name, id: k.id, correct: k.correct, status: k.status, coverage: k.coverage, precision: k.precision, unsupported_share: c?.unsupported_share, iterations: c?.iterations, mp: last?.mp, line_likelihood: last?.line_likelihood, junctions: (c as { junctions?: number } | undefined)?.junctions, ...t });
   }
   ms += result.timings_ms?.cables ?? 0;
   cables += result.cables.length;

@@ -51,6 +51,12 @@ pub const FREE_DEPTH_SHARE: f64 = 1.0;
 /// 234 of 384 cables right with 5, 245 with 3, 248 with 2, 250 with 1; the critique's A3.2
 /// still raises it).
 pub const FREE_MPC_MAX: u32 = 2;
+/// The verdict for free cables (`supported_ok`; ours): `ok` only for a curve at most this
+/// share off its own mask that chose its way at no more than `FREE_OK_JUNCTIONS` crossings or
+/// branches. On the development free scenes 100–119 the critique's acceptance alone was
+/// right 67.9 % of the time (352 cables ok); with these limits 89.5 % (124 of 384 ok).
+pub const FREE_OK_OFF_MASK: f64 = 0.05;
+pub const FREE_OK_JUNCTIONS: u32 = 1;
 /// Weight of an invented point in the curve's fit (it is a guess across a gap).
 pub const INVENTED_WEIGHT: f64 = 0.3;
 /// Longest tracking without `length_mm`, in photo perimeters (a loop of one colour must end).
@@ -162,7 +168,9 @@ pub fn estimate_free_cable(
     let mut params = s.initial.unwrap_or(Params { mpc_max: FREE_MPC_MAX, ..Params::initial(d) });
     let mut critic = Critic::default();
     let mut iterations: Vec<IterationRecord> = Vec::new();
-    let mut results: Vec<(Vec<Point>, Vec<Point>, f64)> = Vec::new();
+    // Per iteration: the curve, the tracked points, the cable found (px) and the share of the
+    // curve off its own mask.
+    let mut results: Vec<(Vec<Point>, Vec<Point>, f64, f64, u32)> = Vec::new();
     let max_iterations = if s.critique { critique::MAX_ITERATIONS } else { 1 };
     let mut chosen = None;
     for k in 0..max_iterations {
@@ -236,7 +244,8 @@ pub fn estimate_free_cable(
                 lines: Vec::new(),
             }),
         });
-        results.push((curve, skeleton, found));
+        let off_mask = if curve.is_empty() { 1.0 } else { critique::unsupported_share(&mask, &curve) };
+        results.push((curve, skeleton, found, off_mask, tracked.as_ref().map_or(0, |t| t.junctions)));
         if problem.is_none() && !results[k].0.is_empty() {
             chosen = Some(k);
             break;
@@ -257,12 +266,17 @@ pub fn estimate_free_cable(
             .map(|(k, _)| k)
     });
     let problems: Vec<Problem> = iterations.iter().filter_map(|i| i.problem).collect();
-    let (polyline, skeleton, status) = match chosen {
+    let (polyline, skeleton, status, off_mask, junctions) = match chosen {
         Some(k) => {
-            let (c, sk, _) = &results[k];
-            (to_arr(c), to_arr(sk), if accepted { Status::Ok } else { Status::Uncertain })
+            let (c, sk, _, off, junctions) = &results[k];
+            // `supported_ok` for free cables: a curve off its own mask, or one that chose its
+            // way at more than one crossing or branch, is not ok.
+            let supported =
+                !s.pipeline.verdict.supported_ok || (*off <= FREE_OK_OFF_MASK && *junctions <= FREE_OK_JUNCTIONS);
+            let status = if accepted && supported { Status::Ok } else { Status::Uncertain };
+            (to_arr(c), to_arr(sk), status, Some(*off), Some(*junctions))
         }
-        None => (Vec::new(), Vec::new(), Status::Failed),
+        None => (Vec::new(), Vec::new(), Status::Failed, None, None),
     };
     CableEstimate {
         id: cable.id.clone(),
@@ -274,8 +288,9 @@ pub fn estimate_free_cable(
         chosen_iteration: chosen,
         problems,
         algorithm: Algorithm::Fwp,
-        unsupported_share: None,
+        unsupported_share: off_mask.map(|v| (v * 1000.0).round() / 1000.0),
         agreement: None,
+        junctions,
     }
 }
 
@@ -349,6 +364,7 @@ mod tests {
             algorithm: Algorithm::Fwp,
             unsupported_share: None,
             agreement: None,
+            junctions: None,
         }
     }
 

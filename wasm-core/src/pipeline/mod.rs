@@ -142,6 +142,9 @@ pub struct CableEstimate {
     /// BWP with `forward_check`: how the curve and the other propagation's skeleton agree.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub agreement: Option<Agreement>,
+    /// Free cables: the crossings and branches the propagation chose a way through.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub junctions: Option<u32>,
 }
 
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
@@ -417,6 +420,7 @@ fn estimate_critiqued(
                 algorithm: s.algorithm,
                 unsupported_share: None,
                 agreement,
+                junctions: None,
             }
         }
         None => CableEstimate {
@@ -431,6 +435,7 @@ fn estimate_critiqued(
             algorithm: s.algorithm,
             unsupported_share: None,
             agreement: None,
+            junctions: None,
         },
     };
     Critiqued { estimate, accepted, forward_taken }

@@ -177,6 +177,7 @@ fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> Cabl
         algorithm: Algorithm::Bwp,
         unsupported_share: Some(share),
         agreement: None,
+        junctions: None,
     }
 }
 

@@ -290,6 +290,7 @@ pub(super) fn through_via_points(
         model: None,
         // The operator's points, not a propagation, decide the curve.
         agreement: None,
+        junctions: None,
         ..estimate
     }
 }

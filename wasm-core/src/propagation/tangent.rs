@@ -60,6 +60,8 @@ pub struct Track {
     pub end: TrackEnd,
     /// Invented points kept (bridging gaps), over the whole run.
     pub misses: u32,
+    /// Windows that held a crossing or a branch (more than one way on).
+    pub junctions: u32,
 }
 
 /// Tightest turn searched for when the window ahead finds nothing: about the turn of a
@@ -254,6 +256,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
     let mut length = 0.0;
     let mut in_a_row = 0u32;
     let mut on_itself = 0usize;
+    let mut junctions = 0u32;
     let kmax = MAX_CURVATURE_PER_D / cfg.d;
     let mut own = OwnPath::new(cfg.d);
     let end = loop {
@@ -281,6 +284,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
             let offsets = candidates(&runs, 0.0, cfg.d, turn != 0.0);
             let junction = turn == 0.0 && (offsets.len() > 1 || runs.iter().any(|&(a, b)| b - a > WIDE_RUN_D * cfg.d));
             if junction {
+                junctions += 1;
                 // A crossing or a branch: a branch not yet travelled before one on the curve's
                 // own path, then the one whose continuation bends least.
                 let mut options = offsets.clone();
@@ -403,7 +407,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
         }
     }
     let misses = invented.iter().filter(|&&m| m).count() as u32;
-    Track { points, invented, end, misses }
+    Track { points, invented, end, misses, junctions }
 }
 
 #[cfg(test)]

@@ -108,6 +108,8 @@ export interface CableResult {
   shares_curve_with?: SharedStretch[];
   /** The share of the curve (0–1) that does not run on the cable's own segmented pixels. */
   unsupported_share?: number;
+  /** Free cables: the crossings and branches the propagation chose a way through. */
+  junctions?: number;
 }
 
 /** Another cable of the same colour whose curve this one's runs along, and for how long. */

@@ -20,6 +20,8 @@ interface CoreFreeEstimate {
   skeleton: Vec2[];
   iterations: (NonNullable<CableResult['history']>[number] & { debug?: IterationDebug })[];
   problems: string[];
+  unsupported_share?: number;
+  junctions?: number;
 }
 
 /** The working frame of a free-cable photo: the photo scaled so that D is `pxPerD` pixels. */
@@ -128,6 +130,8 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
       model: null,
       elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
+      ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
+      ...(est.junctions !== undefined ? { junctions: est.junctions } : {}),
       ...(est.status === 'failed' ? { error: "no pixel of the cable's colour within one diameter of start_px" } : {}),
     });
   }
