@@ -156,6 +156,18 @@ fn follow(
     (mask, Some(t))
 }
 
+/// One critique iteration's outcome.
+struct FreeAttempt {
+    curve: Vec<Point>,
+    /// The tracked points.
+    skeleton: Vec<Point>,
+    /// Arc length found on the mask (not invented), px.
+    found: f64,
+    /// The share of the curve off its own mask.
+    off_mask: f64,
+    junctions: u32,
+}
+
 /// Estimates one free cable with the self-critique (Section 3.4) as the module comment says.
 pub fn estimate_free_cable(
     frame: &Frame,
@@ -168,9 +180,7 @@ pub fn estimate_free_cable(
     let mut params = s.initial.unwrap_or(Params { mpc_max: FREE_MPC_MAX, ..Params::initial(d) });
     let mut critic = Critic::default();
     let mut iterations: Vec<IterationRecord> = Vec::new();
-    // Per iteration: the curve, the tracked points, the cable found (px) and the share of the
-    // curve off its own mask.
-    let mut results: Vec<(Vec<Point>, Vec<Point>, f64, f64, u32)> = Vec::new();
+    let mut results: Vec<FreeAttempt> = Vec::new();
     let max_iterations = if s.critique { critique::MAX_ITERATIONS } else { 1 };
     let mut chosen = None;
     for k in 0..max_iterations {
@@ -245,8 +255,9 @@ pub fn estimate_free_cable(
             }),
         });
         let off_mask = if curve.is_empty() { 1.0 } else { critique::unsupported_share(&mask, &curve) };
-        results.push((curve, skeleton, found, off_mask, tracked.as_ref().map_or(0, |t| t.junctions)));
-        if problem.is_none() && !results[k].0.is_empty() {
+        let junctions = tracked.as_ref().map_or(0, |t| t.junctions);
+        results.push(FreeAttempt { curve, skeleton, found, off_mask, junctions });
+        if problem.is_none() && !results[k].curve.is_empty() {
             chosen = Some(k);
             break;
         }
@@ -261,8 +272,8 @@ pub fn estimate_free_cable(
         results
             .iter()
             .enumerate()
-            .filter(|(_, r)| !r.0.is_empty())
-            .max_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
+            .filter(|(_, r)| !r.curve.is_empty())
+            .max_by(|a, b| a.1.found.total_cmp(&b.1.found))
             .map(|(k, _)| k)
     });
     let problems: Vec<Problem> = iterations.iter().filter_map(|i| i.problem).collect();
