@@ -279,13 +279,13 @@ pub fn estimate_free_cable(
     let problems: Vec<Problem> = iterations.iter().filter_map(|i| i.problem).collect();
     let (polyline, skeleton, status, off_mask, junctions) = match chosen {
         Some(k) => {
-            let (c, sk, _, off, junctions) = &results[k];
+            let r = &results[k];
             // `supported_ok` for free cables: a curve off its own mask, or one that chose its
             // way at more than one crossing or branch, is not ok.
-            let supported =
-                !s.pipeline.verdict.supported_ok || (*off <= FREE_OK_OFF_MASK && *junctions <= FREE_OK_JUNCTIONS);
+            let supported = !s.pipeline.verdict.supported_ok
+                || (r.off_mask <= FREE_OK_OFF_MASK && r.junctions <= FREE_OK_JUNCTIONS);
             let status = if accepted && supported { Status::Ok } else { Status::Uncertain };
-            (to_arr(c), to_arr(sk), status, Some(*off), Some(*junctions))
+            (to_arr(&r.curve), to_arr(&r.skeleton), status, Some(r.off_mask), Some(r.junctions))
         }
         None => (Vec::new(), Vec::new(), Status::Failed, None, None),
     };
