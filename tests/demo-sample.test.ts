@@ -12,3 +12,10 @@ it('public/samples/demo.* is exactly what the generator renders from its recorde
   for (const f of ['demo.png', 'demo.harness.json', 'demo.truth.json'])
     expect(readFileSync(join(dir, f)).equals(readFileSync(join('public/samples', f))), f).toBe(true);
 });
+
+it('public/samples/free-demo.* (free cables, issue 16) is exactly what the generator renders from its recorded seed and config', async () => {
+  const dir = mkdtempSync(join(tmpdir(), 'dlo-free-demo-'));
+  await writeScene(dir, 'free-demo', { seed: 25, width: 1200, height: 800, n_cables: 5, diameter_px: 12, loops: 1, u_turns: 0.6, from_border: 0.2, background: 'homogeneous', repeated_colors: true }, undefined, 'free');
+  for (const f of ['free-demo.png', 'free-demo.harness.json', 'free-demo.truth.json'])
+    expect(readFileSync(join(dir, f)).equals(readFileSync(join('public/samples', f))), f).toBe(true);
+});
