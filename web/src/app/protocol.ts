@@ -1,6 +1,6 @@
 // Messages between the page and the engine worker.
 
-import type { HarnessSpec } from '../contract/types.ts';
+import type { AnySpec } from '../contract/types.ts';
 import type { EstimateOptions, EstimateOutput } from '../engine/driver.ts';
 
 export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'onIteration' | 'shouldCancel'>;
@@ -10,7 +10,8 @@ export type ToWorker =
   | { type: 'decode'; job: number; bytes: Uint8Array }
   /** A photo decoded before (by a worker since stopped): taken as it is, not decoded again. */
   | { type: 'adopt'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
-  | { type: 'estimate'; job: number; spec: HarnessSpec; options: WorkerOptions };
+  /** Either kind of spec: a harness, or free cables (no connector). */
+  | { type: 'estimate'; job: number; spec: AnySpec; options: WorkerOptions };
 
 export type FromWorker =
   | { type: 'ready' }

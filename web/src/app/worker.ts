@@ -4,7 +4,7 @@
 // page's thread. Cancelling terminates the worker; the page starts a fresh one.
 
 import { ContractError } from '../contract/validate.ts';
-import { decodePhoto, errorMessage, estimateHarness, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
+import { decodePhoto, errorMessage, estimateSpec, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
 import type { OpenCv } from '../engine/cvops.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
@@ -57,7 +57,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
     } else if (msg.type === 'estimate') {
       if (!photo) throw new Error('no photo is loaded');
       const total = msg.spec.cables.length - new Set(msg.spec.exclude ?? []).size;
-      const output = estimateHarness(engine, photo, msg.spec, {
+      const output = estimateSpec(engine, photo, msg.spec, {
         ...msg.options,
         onProgress: (p) => post({ type: 'progress', job: msg.job, ...p }),
         onIteration: (p) => post({ type: 'iteration', job: msg.job, total, ...p }),
