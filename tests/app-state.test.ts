@@ -18,10 +18,16 @@ import {
   setWidth,
   toSpec,
   updateCable,
+  addFreeCable,
+  setKind,
+  setDiameterPx,
+  setStartDirection,
+  restoredAnnotation,
+  addViaPoint,
 } from '../web/src/app/annotation.ts';
 import { resultCsv } from '../web/src/app/exports.ts';
 import { fitToView, imageToScreen, MAX_SCALE, medianColor, pan, pixelUnder, screenToImage, zoomAt, type Viewport } from '../web/src/app/viewport.ts';
-import type { HarnessSpec, ResultFile, Vec2 } from '../web/src/contract/types.ts';
+import type { FreeSpec, HarnessSpec, ResultFile, Vec2 } from '../web/src/contract/types.ts';
 import { startPoints } from '../web/src/engine/preprocess.ts';
 
 const annotated = () => {
@@ -113,7 +119,7 @@ describe('annotation state', () => {
     const h = annotated();
     h.apply(updateCable('c3', { excluded: true }));
     h.apply(flipExitSide);
-    const spec = toSpec(h.state);
+    const spec = toSpec(h.state) as HarnessSpec;
     expect(spec.exclude).toEqual(['c3']);
     expect(spec.exit_side).toBe('left');
     expect(toSpec(fromSpec(spec))).toEqual(spec);
@@ -129,6 +135,38 @@ describe('annotation state', () => {
     h.apply(addCable());
     h.apply(updateCable('c1', { excluded: true }));
     expect(() => toSpec(h.state)).toThrow(/at least one cable/);
+  });
+
+  it('free cables: a click adds a cable at its end, Shift-drag sets its direction, and the free-cable spec round-trips', () => {
+    const h = new AnnotationHistory();
+    h.apply(setKind('free'));
+    expect(() => toSpec(h.state)).toThrow(/click the end of at least one cable/);
+    h.apply(setDiameterPx(12));
+    h.apply(addFreeCable([100.5, 40.5], [181, 49, 53]));
+    h.apply(addFreeCable([300.5, 200.5], [48, 99, 157]));
+    h.apply(setStartDirection('c1', [100.5, 140.5]));
+    const spec = toSpec(h.state) as FreeSpec;
+    expect('connector' in spec).toBe(false);
+    expect(spec.cable_diameter_px).toBe(12);
+    expect(spec.cables.map((c) => [c.id, c.start_px, c.start_dir ?? null])).toEqual([['c1', [100.5, 40.5], [0, 1]], ['c2', [300.5, 200.5], null]]);
+    expect(displayedStarts(h.state)).toEqual(new Map([['c1', [100.5, 40.5]], ['c2', [300.5, 200.5]]]));
+    expect(toSpec(fromSpec(spec))).toEqual(spec);
+    // Via points are a harness's; a free cable takes none.
+    expect(addViaPoint('c1', [5, 5])(h.state)).toBe(h.state);
+    // Undo takes the direction back; a cable added without a start is named.
+    h.undo();
+    expect((toSpec(h.state) as FreeSpec).cables[0]!.start_dir).toBeUndefined();
+    h.apply(addCable());
+    expect(() => toSpec(h.state)).toThrow(/click where c3 starts/);
+  });
+
+  it('an annotation kept before free cables existed is restored as a harness', () => {
+    const old = { ...EMPTY_ANNOTATION, cables: [] } as Record<string, unknown>;
+    delete old.kind;
+    delete old.cable_diameter_px;
+    const a = restoredAnnotation(old as never);
+    expect(a.kind).toBe('harness');
+    expect(a.cable_diameter_px).toBeGreaterThan(0);
   });
 
   it('subscribers see every change', () => {

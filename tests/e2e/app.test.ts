@@ -8,7 +8,7 @@ import { join } from 'node:path';
 import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
 import { build } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { HarnessSpec, ResultFile, TruthFile, Vec2 } from '../../web/src/contract/types.ts';
+import type { FreeSpec, HarnessSpec, ResultFile, TruthFile, Vec2 } from '../../web/src/contract/types.ts';
 import { decodePhoto } from '../../web/src/engine/driver.ts';
 import { loadCore } from '../../web/src/engine/node.ts';
 import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
@@ -22,6 +22,8 @@ const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
 const SHOTS = 'tests/artifacts/screens';
 const DEMO_PNG = 'public/samples/demo.png';
 const demoSpec = JSON.parse(readFileSync('public/samples/demo.harness.json', 'utf8')) as HarnessSpec;
+const FREE_PNG = 'public/samples/free-demo.png';
+const freeSpec = JSON.parse(readFileSync('public/samples/free-demo.harness.json', 'utf8')) as FreeSpec;
 
 let server: RunningServer;
 let browser: Browser;
@@ -178,6 +180,48 @@ describe('browser app', () => {
     await page.getByTestId('undo').click();
     const undone = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
     expect(undone.cables.find((c) => c.id === wrong.id)!.via_px).toBeUndefined();
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('free cables: clicking cable ends gives a free-cable spec with the colours under the clicks; the free-cable demo equals the command line', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('image-input').setInputFiles(FREE_PNG);
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('1200 × 800');
+    await page.getByTestId('kind').selectOption('free');
+    await page.getByTestId('diameter-px').fill('12');
+    await page.getByTestId('diameter-px').press('Tab');
+    const core = await loadCore();
+    const decoded = decodePhoto(core, readFileSync(FREE_PNG));
+    const rgba = new Uint8Array(decoded.width * decoded.height * 4);
+    for (let i = 0; i < decoded.width * decoded.height; i++) rgba.set([decoded.rgb[3 * i]!, decoded.rgb[3 * i + 1]!, decoded.rgb[3 * i + 2]!, 255], 4 * i);
+    const ends: Vec2[] = freeSpec.cables.slice(0, 2).map((c) => [Math.floor(c.start_px[0]), Math.floor(c.start_px[1])]);
+    await page.getByTestId('mode-ends').click();
+    for (const e of ends) {
+      const [x, y] = await screenOf(page, e);
+      await page.mouse.click(x, y);
+    }
+    await page.keyboard.press('Escape');
+    const spec = JSON.parse(await downloadText(page, 'save-spec')) as FreeSpec;
+    expect('connector' in spec).toBe(false);
+    expect(spec.cable_diameter_px).toBe(12);
+    expect(spec.cables.map((c) => c.start_px)).toEqual(ends.map(([x, y]) => [x + 0.5, y + 0.5]));
+    expect(spec.cables.map((c) => c.color_rgb)).toEqual(ends.map(([x, y]) => medianColor(rgba, decoded.width, decoded.height, x, y, 2)));
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    const clicked = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(clicked.free_cables).toBe(true);
+    for (const c of clicked.cables) expect(c.polyline.length, `${c.id} has a curve`).toBeGreaterThan(1);
+
+    await page.getByTestId('load-free-demo').click();
+    await expect.poll(async () => (await summary(page).textContent()) ?? '', { timeout: 90_000, interval: 200 }).toMatch(new RegExp(`/ ${freeSpec.cables.length} cables ok`));
+    await page.screenshot({ path: `${SHOTS}/free-demo-result.png` });
+    const fromApp = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    const out = join(mkdtempSync(join(tmpdir(), 'dlo-e2e-')), 'free.result.json');
+    execFileSync('bash', ['scripts/build-cli.sh', '--if-stale']);
+    execFileSync('node', ['build/cli/estimate.mjs', '--spec', 'public/samples/free-demo.harness.json', '--image', FREE_PNG, '--out', out], { stdio: 'pipe' });
+    expect(comparable(fromApp)).toEqual(comparable(JSON.parse(readFileSync(out, 'utf8')) as ResultFile));
     expect(errors).toEqual([]);
     await context.close();
   });

@@ -1,9 +1,10 @@
 // The annotation state: what the operator has said about the harness in the photo
-// (connector corners, sizes, cables, start-point overrides), as plain data with pure
-// edits, an undo/redo history, and the conversion to and from the contract's spec.
+// (connector corners, sizes, cables, start-point overrides) or, in free-cable mode, about
+// loose cables (one end and a colour each), as plain data with pure edits, an undo/redo
+// history, and the conversion to and from the contract's spec.
 
-import type { CableSpec, HarnessSpec, Rgb, Vec2 } from '../contract/types.ts';
-import { ContractError, validateHarnessSpec } from '../contract/validate.ts';
+import { isFreeSpec, type AnySpec, type CableSpec, type FreeCableSpec, type HarnessSpec, type Rgb, type Vec2 } from '../contract/types.ts';
+import { ContractError, validateFreeSpec, validateHarnessSpec } from '../contract/validate.ts';
 import { insertViaPoint, mmPerPx, startPoints } from '../engine/preprocess.ts';
 
 export interface CableDraft {
@@ -18,7 +19,14 @@ export interface CableDraft {
   excluded: boolean;
   /** Points the operator says the cable passes through (contract: via_px), in its order. */
   via_px: Vec2[];
+  /** Free cables: the direction the cable leaves its start in (unit), null = found by the engine. */
+  start_dir: Vec2 | null;
+  /** Free cables: the start is where the cable enters the photo. */
+  start_on_border: boolean;
 }
+
+/** A harness (connector and cables leaving it) or free cables (contract, "Free cables"). */
+export type AnnotationKind = 'harness' | 'free';
 
 export interface Annotation {
   first_corner: Vec2 | null;
@@ -28,6 +36,11 @@ export interface Annotation {
   exit_side: 'right' | 'left';
   cables: CableDraft[];
   image: string | null;
+  kind: AnnotationKind;
+  /** Free cables: the smallest cable diameter D, px. */
+  cable_diameter_px: number;
+  /** Free cables: the photo's scale, when a loaded spec gave it (needed for lengths). */
+  mm_per_px: number | null;
 }
 
 export const EMPTY_ANNOTATION: Annotation = {
@@ -38,6 +51,9 @@ export const EMPTY_ANNOTATION: Annotation = {
   exit_side: 'right',
   cables: [],
   image: null,
+  kind: 'harness',
+  cable_diameter_px: 10,
+  mm_per_px: null,
 };
 
 export type Edit = (a: Annotation) => Annotation;
@@ -74,8 +90,38 @@ export const addCable =
     const ids = new Set(a.cables.map((c) => c.id));
     let n = a.cables.length + 1;
     while (ids.has(`c${n}`)) n++;
-    const cable: CableDraft = { id: `c${n}`, label: label ?? `cable ${n}`, color_rgb: color, length_mm: null, start_px: null, offset_mm: null, excluded: false, via_px: [] };
+    const cable: CableDraft = { id: `c${n}`, label: label ?? `cable ${n}`, color_rgb: color, length_mm: null, start_px: null, offset_mm: null, excluded: false, via_px: [], start_dir: null, start_on_border: false };
     return { ...a, cables: [...a.cables, cable] };
+  };
+
+/** Free cables: a click on a cable's end adds it there, with the colour under the click. */
+export const addFreeCable =
+  (p: Vec2, color: Rgb): Edit =>
+  (a) => {
+    const added = addCable(color)(a);
+    const c = added.cables[added.cables.length - 1]!;
+    return updateCable(c.id, { start_px: p })(added);
+  };
+
+/** Switches between a harness and free cables; the cables stay (their starts become clicks to make). */
+export const setKind =
+  (kind: AnnotationKind): Edit =>
+  (a) => (a.kind === kind ? a : { ...a, kind });
+
+export const setDiameterPx =
+  (px: number): Edit =>
+  (a) => ({ ...a, cable_diameter_px: px });
+
+/** Free cables: the direction a cable leaves its start in, towards `toward` (null: the engine finds it). */
+export const setStartDirection =
+  (id: string, toward: Vec2 | null): Edit =>
+  (a) => {
+    const c = a.cables.find((k) => k.id === id);
+    if (!c?.start_px) return a;
+    if (!toward) return updateCable(id, { start_dir: null })(a);
+    const [dx, dy] = [toward[0] - c.start_px[0], toward[1] - c.start_px[1]];
+    const n = Math.hypot(dx, dy);
+    return n < 1 ? a : updateCable(id, { start_dir: [dx / n, dy / n] })(a);
   };
 
 export const removeCable =
@@ -107,7 +153,7 @@ export const resetStart = (id: string): Edit => updateCable(id, { start_px: null
 export const addViaPoint =
   (id: string, p: Vec2): Edit =>
   (a) => {
-    if (!a.first_corner || !a.second_corner) return a;
+    if (a.kind === 'free' || !a.first_corner || !a.second_corner) return a;
     const spec = toSpecLoose(a);
     const dPx = a.cable_diameter_mm / mmPerPx(spec);
     return updateCable(id, { via_px: insertViaPoint(spec, a.cables.find((c) => c.id === id)?.via_px ?? [], p, dPx) })(a);
@@ -120,6 +166,14 @@ export const clearViaPoints = (id: string): Edit => updateCable(id, { via_px: []
 /** What is still missing before the annotation is a spec the engine accepts, in the UI's words. */
 export function missing(a: Annotation): string[] {
   const out: string[] = [];
+  if (a.kind === 'free') {
+    if (!(a.cable_diameter_px > 0)) out.push('enter the cable diameter (px, > 0)');
+    const used = a.cables.filter((c) => !c.excluded);
+    if (used.length === 0) out.push('click the end of at least one cable');
+    const unplaced = used.filter((c) => !c.start_px).map((c) => c.id);
+    if (unplaced.length) out.push(`click where ${unplaced.join(', ')} ${unplaced.length > 1 ? 'start' : 'starts'} (one end of each cable)`);
+    return out;
+  }
   if (!a.first_corner || !a.second_corner) out.push('click the two connector corners');
   if (!(a.width_mm > 0)) out.push('enter the connector width (mm, > 0)');
   if (!(a.cable_diameter_mm > 0)) out.push('enter the cable diameter (mm, > 0)');
@@ -127,10 +181,12 @@ export function missing(a: Annotation): string[] {
   return out;
 }
 
-/** The contract's harness spec for this annotation; throws ContractError naming the field. */
-export function toSpec(a: Annotation): HarnessSpec {
+/** The contract's spec for this annotation (a harness spec, or a free-cable spec); throws
+ *  ContractError naming the field. */
+export function toSpec(a: Annotation): AnySpec {
   const gap = missing(a);
   if (gap.length) throw new ContractError('annotation', gap.join('; '));
+  if (a.kind === 'free') return toFreeSpec(a);
   const cables: CableSpec[] = a.cables.map((c) => ({
     id: c.id,
     ...(c.label ? { label: c.label } : {}),
@@ -152,15 +208,61 @@ export function toSpec(a: Annotation): HarnessSpec {
   return validateHarnessSpec(spec);
 }
 
-/** An annotation kept by an earlier version of the app, with the fields added since filled in. */
-export function restoredAnnotation(a: Annotation): Annotation {
-  return { ...a, cables: a.cables.map((c) => ({ ...c, via_px: Array.isArray(c.via_px) ? c.via_px : [] })) };
+function toFreeSpec(a: Annotation): AnySpec {
+  const cables: FreeCableSpec[] = a.cables.map((c) => ({
+    id: c.id,
+    ...(c.label ? { label: c.label } : {}),
+    color_rgb: c.color_rgb,
+    start_px: c.start_px ?? [0, 0],
+    ...(c.start_dir ? { start_dir: c.start_dir } : {}),
+    ...(c.start_on_border ? { start_on_border: true } : {}),
+    ...(c.length_mm !== null && a.mm_per_px ? { length_mm: c.length_mm } : {}),
+  }));
+  const excluded = a.cables.filter((c) => c.excluded).map((c) => c.id);
+  return validateFreeSpec({
+    version: 1,
+    ...(a.image ? { image: a.image } : {}),
+    cable_diameter_px: a.cable_diameter_px,
+    ...(a.mm_per_px ? { mm_per_px: a.mm_per_px } : {}),
+    cables,
+    ...(excluded.length ? { exclude: excluded } : {}),
+  });
 }
 
-/** The annotation for a loaded spec (already validated). */
-export function fromSpec(spec: HarnessSpec): Annotation {
-  const excluded = new Set(spec.exclude ?? []);
+/** An annotation kept by an earlier version of the app, with the fields added since filled in. */
+export function restoredAnnotation(a: Annotation): Annotation {
   return {
+    ...EMPTY_ANNOTATION,
+    ...a,
+    cables: a.cables.map((c) => ({ ...c, via_px: Array.isArray(c.via_px) ? c.via_px : [], start_dir: c.start_dir ?? null, start_on_border: c.start_on_border === true })),
+  };
+}
+
+/** The annotation for a loaded spec (already validated), of either kind. */
+export function fromSpec(spec: AnySpec): Annotation {
+  const excluded = new Set(spec.exclude ?? []);
+  if (isFreeSpec(spec))
+    return {
+      ...EMPTY_ANNOTATION,
+      kind: 'free',
+      cable_diameter_px: spec.cable_diameter_px!,
+      mm_per_px: spec.mm_per_px ?? null,
+      image: spec.image ?? null,
+      cables: spec.cables.map((c) => ({
+        id: c.id,
+        label: c.label ?? '',
+        color_rgb: c.color_rgb,
+        length_mm: c.length_mm ?? null,
+        start_px: c.start_px,
+        offset_mm: null,
+        excluded: excluded.has(c.id),
+        via_px: [],
+        start_dir: c.start_dir ?? null,
+        start_on_border: c.start_on_border === true,
+      })),
+    };
+  return {
+    ...EMPTY_ANNOTATION,
     first_corner: spec.connector.first_corner,
     second_corner: spec.connector.second_corner,
     width_mm: spec.connector.width_mm,
@@ -176,12 +278,15 @@ export function fromSpec(spec: HarnessSpec): Annotation {
       offset_mm: c.offset_mm ?? null,
       excluded: excluded.has(c.id),
       via_px: c.via_px ?? [],
+      start_dir: null,
+      start_on_border: false,
     })),
   };
 }
 
 /** Where each cable starts (override or computed), or an empty map while corners are missing. */
 export function displayedStarts(a: Annotation): Map<string, Vec2> {
+  if (a.kind === 'free') return new Map(a.cables.filter((c) => c.start_px).map((c) => [c.id, c.start_px!]));
   if (!a.first_corner || !a.second_corner || !(a.width_mm > 0) || a.cables.length === 0) return new Map();
   try {
     return startPoints(toSpecLoose(a));

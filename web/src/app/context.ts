@@ -3,7 +3,7 @@
 // asks of another. Each feature module owns its DOM and listeners and fills in the actions
 // it provides; `main.ts` creates the context and installs the features.
 
-import type { HarnessSpec } from '../contract/types.ts';
+import type { AnySpec } from '../contract/types.ts';
 import { ContractError } from '../contract/validate.ts';
 import { errorMessage, type EstimateOutput } from '../engine/driver.ts';
 import { AnnotationHistory, EMPTY_ANNOTATION } from './annotation.ts';
@@ -19,14 +19,14 @@ export interface PhotoState extends DecodedPhoto {
 }
 
 /** `via`: a click adds a point the selected cable passes through (`via_px`). */
-export type Mode = 'idle' | 'corners' | 'pick' | 'via';
+export type Mode = 'idle' | 'corners' | 'pick' | 'via' | 'ends';
 
 export interface AppState {
   photo: PhotoState | null;
   view: Viewport;
   /** The last estimation and the spec it was made for. */
   output: EstimateOutput | null;
-  outputSpec: HarnessSpec | null;
+  outputSpec: AnySpec | null;
   selected: string | null;
   layers: Layers;
   mode: Mode;
@@ -44,7 +44,7 @@ export interface AppActions {
   openPhoto(bytes: Uint8Array, name: string, opts?: { keepAnnotation?: boolean }): Promise<boolean>;
   runEstimate(): Promise<void>;
   /** The annotation as a spec, or null after saying what is missing. */
-  currentSpec(): HarnessSpec | null;
+  currentSpec(): AnySpec | null;
   setExportsEnabled(on: boolean): void;
 }
 

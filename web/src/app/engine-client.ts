@@ -3,7 +3,7 @@
 // synchronously inside it, so a message could not interrupt it) and starts a fresh one
 // that adopts the photo already decoded, without decoding it again.
 
-import type { HarnessSpec } from '../contract/types.ts';
+import type { AnySpec } from '../contract/types.ts';
 import { CancelledError, type EstimateOutput } from '../engine/driver.ts';
 import type { FromWorker, ToWorker, WorkerOptions } from './protocol.ts';
 
@@ -83,7 +83,7 @@ export class EngineClient {
   }
 
   /** Estimates the worker's photo; `signal` aborts it (the promise rejects with CancelledError). */
-  async estimate(spec: HarnessSpec, options: WorkerOptions, onProgress?: (p: Progress) => void, signal?: AbortSignal): Promise<EstimateOutput> {
+  async estimate(spec: AnySpec, options: WorkerOptions, onProgress?: (p: Progress) => void, signal?: AbortSignal): Promise<EstimateOutput> {
     if (signal?.aborted) throw new CancelledError();
     const abort = () => this.restart();
     signal?.addEventListener('abort', abort, { once: true });

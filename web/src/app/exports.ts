@@ -1,15 +1,16 @@
 // Export formats of a result: the contract's JSON and a CSV of every polyline point.
 
-import type { HarnessSpec, ResultFile } from '../contract/types.ts';
+import { isFreeSpec, type AnySpec, type ResultFile } from '../contract/types.ts';
 
 export function resultJson(result: ResultFile): string {
   return JSON.stringify(result, null, 2) + '\n';
 }
 
 /** One row per polyline point, in original pixels and in mm. Millimetres are measured from
- *  the first connector corner along the image axes (x right, y down), scaled by mm_per_px. */
-export function resultCsv(result: ResultFile, spec: HarnessSpec): string {
-  const [ox, oy] = spec.connector.first_corner;
+ *  the first connector corner (free cables: the photo's top-left corner) along the image
+ *  axes (x right, y down), scaled by mm_per_px. */
+export function resultCsv(result: ResultFile, spec: AnySpec): string {
+  const [ox, oy] = isFreeSpec(spec) ? [0, 0] : spec.connector.first_corner;
   const k = result.mm_per_px;
   const rows = ['cable_id,label,status,index,x_px,y_px,x_mm,y_mm'];
   for (const c of result.cables)

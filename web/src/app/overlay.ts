@@ -155,7 +155,8 @@ function drawCurves(ctx: CanvasRenderingContext2D, view: Viewport, result: Resul
 
 function drawAnnotation(ctx: CanvasRenderingContext2D, view: Viewport, scene: Scene): void {
   const a = scene.annotation;
-  const corners = [a.first_corner, a.second_corner].filter((c): c is Vec2 => c !== null).map((p) => imageToScreen(view, p));
+  // Free cables have no connector: only their starts (and start directions) are drawn.
+  const corners = a.kind === 'free' ? [] : [a.first_corner, a.second_corner].filter((c): c is Vec2 => c !== null).map((p) => imageToScreen(view, p));
   if (corners.length === 2) {
     ctx.strokeStyle = 'rgba(0,200,255,0.9)';
     ctx.lineWidth = 2;
@@ -196,6 +197,15 @@ function drawAnnotation(ctx: CanvasRenderingContext2D, view: Viewport, scene: Sc
     const p = scene.starts.get(c.id);
     if (!p) continue;
     const [x, y] = imageToScreen(view, p);
+    if (a.kind === 'free' && c.start_dir) {
+      // The direction the cable leaves its start in.
+      ctx.beginPath();
+      ctx.moveTo(x, y);
+      ctx.lineTo(x + 4 * HANDLE * c.start_dir[0], y + 4 * HANDLE * c.start_dir[1]);
+      ctx.strokeStyle = '#ff0';
+      ctx.lineWidth = 2;
+      ctx.stroke();
+    }
     ctx.beginPath();
     ctx.arc(x, y, HANDLE, 0, 2 * Math.PI);
     ctx.fillStyle = css(c.color_rgb, c.excluded ? 0.3 : 1);

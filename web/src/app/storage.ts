@@ -1,7 +1,7 @@
 // What survives a reload, in IndexedDB: a library of named harness specs (a harness type
 // described once is reused on new photos) and the current session (photo, annotation, options).
 
-import type { HarnessSpec } from '../contract/types.ts';
+import type { AnySpec } from '../contract/types.ts';
 import type { Annotation } from './annotation.ts';
 
 const DB = 'dlo-shape';
@@ -41,8 +41,8 @@ async function tx<T>(store: string, mode: IDBTransactionMode, fn: (s: IDBObjectS
   }
 }
 
-export const saveSpec = (name: string, spec: HarnessSpec) => tx(SPECS, 'readwrite', (s) => s.put(spec, name)).then(() => undefined);
-export const loadSpec = (name: string) => tx<HarnessSpec | undefined>(SPECS, 'readonly', (s) => s.get(name));
+export const saveSpec = (name: string, spec: AnySpec) => tx(SPECS, 'readwrite', (s) => s.put(spec, name)).then(() => undefined);
+export const loadSpec = (name: string) => tx<AnySpec | undefined>(SPECS, 'readonly', (s) => s.get(name));
 export const deleteSpec = (name: string) => tx(SPECS, 'readwrite', (s) => s.delete(name)).then(() => undefined);
 export const listSpecs = () => tx<IDBValidKey[]>(SPECS, 'readonly', (s) => s.getAllKeys()).then((k) => k.map(String).sort());
 

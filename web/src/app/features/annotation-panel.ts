@@ -1,7 +1,7 @@
 // The connector and cable annotation panel: connector width and cable diameter, the corner
 // readout, exit side, the cable table with the selected cable's details, undo and redo.
 
-import { addCable, clearViaPoints, flipExitSide, moveCable, removeCable, setDiameter, setWidth, updateCable, type Annotation } from '../annotation.ts';
+import { addCable, clearViaPoints, flipExitSide, moveCable, removeCable, setDiameter, setDiameterPx, setKind, setWidth, updateCable, type Annotation, type AnnotationKind } from '../annotation.ts';
 import type { App } from '../context.ts';
 import { $, el } from '../dom.ts';
 import { cableDetails, cableRow } from './cable-table.ts';
@@ -24,9 +24,10 @@ export function installAnnotationPanel(app: App): void {
       const draft = history.state.cables.find((c) => c.id === state.selected);
       const id = state.selected;
       const fixing = state.mode === 'via';
-      const fix = el('button', { type: 'button', 'data-testid': 'via-mode', title: 'click on the photo where this cable really runs; it is estimated again through each point' }, fixing ? 'Done fixing' : 'Fix through a point…');
+      const free = history.state.kind === 'free';
+    const fix = el('button', { type: 'button', 'data-testid': 'via-mode', title: 'click on the photo where this cable really runs; it is estimated again through each point' }, fixing ? 'Done fixing' : 'Fix through a point…');
       fix.addEventListener('click', () => app.setMode(fixing ? 'idle' : 'via'));
-      const row = el('div', { class: 'via' }, fix);
+      const row = el('div', { class: 'via' }, ...(free ? [] : [fix]));
       const n = draft?.via_px.length ?? 0;
       if (n) {
         const clear = el('button', { type: 'button', 'data-testid': 'via-clear' }, `Clear ${n} point${n > 1 ? 's' : ''}`);
@@ -45,6 +46,11 @@ export function installAnnotationPanel(app: App): void {
     const diameter = $<HTMLInputElement>('diameter-mm');
     if (document.activeElement !== width) width.value = String(a.width_mm);
     if (document.activeElement !== diameter) diameter.value = String(a.cable_diameter_mm);
+    const diameterPx = $<HTMLInputElement>('diameter-px');
+    if (document.activeElement !== diameterPx) diameterPx.value = String(a.cable_diameter_px);
+    $<HTMLSelectElement>('kind').value = a.kind;
+    $('free-fields').hidden = a.kind !== 'free';
+    $('harness-fields').hidden = a.kind === 'free';
     const f = a.first_corner;
     const s = a.second_corner;
     $('corners-readout').textContent =
@@ -94,6 +100,20 @@ export function installAnnotationPanel(app: App): void {
     });
   numberField('width-mm', setWidth, 'the connector width');
   numberField('diameter-mm', setDiameter, 'the cable diameter');
+  $<HTMLInputElement>('diameter-px').addEventListener('change', (ev) => {
+    const input = ev.target as HTMLInputElement;
+    const v = Number(input.value);
+    if (!(v > 0)) return app.say(`the cable diameter must be a positive number of px, got "${input.value}"`, 'error');
+    history.apply(setDiameterPx(v));
+  });
+  $<HTMLSelectElement>('kind').addEventListener('change', (ev) => {
+    app.setMode('idle');
+    history.apply(setKind((ev.target as HTMLSelectElement).value as AnnotationKind));
+  });
+  $('mode-ends').addEventListener('click', () => {
+    if (!state.photo) return app.say('open a photo first, then click the cables\' ends on it', 'error');
+    app.setMode(state.mode === 'ends' ? 'idle' : 'ends');
+  });
   $('flip-exit').addEventListener('click', () => history.apply(flipExitSide));
   $('add-cable').addEventListener('click', () => history.apply(addCable()));
   $('undo').addEventListener('click', () => history.undo());

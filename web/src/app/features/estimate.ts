@@ -53,7 +53,9 @@ export function installEstimate(app: App): void {
       state.outputSpec = spec;
       const ok = out.result.cables.filter((c) => c.status === 'ok').length;
       $('result-summary').textContent = `${ok} / ${out.result.cables.length} cables ok`;
-      const mode = `${options.algorithm.toUpperCase()}${options.critique ? '-C' : ''}, ${options.pxPerD} px/D${options.pipeline === PAPER_PIPELINE ? ", the paper's method" : ''}`;
+      // Free cables are always followed forward along their tangent (the result says fwp).
+      const algorithm = out.result.free_cables ? 'free cables, FWP along the tangent' : options.algorithm.toUpperCase();
+      const mode = `${algorithm}${options.critique ? '-C' : ''}, ${options.pxPerD} px/D${options.pipeline === PAPER_PIPELINE ? ", the paper's method" : ''}`;
       progressText.textContent = `done in ${out.result.elapsed_ms.toFixed(0)} ms (${mode})`;
       if (out.result.notices?.length) app.say(out.result.notices.join('; '));
       app.setExportsEnabled(true);

@@ -2,7 +2,7 @@
 // in the worker (the same pixels as the command line); a photo that fails to decode leaves
 // the previous one and the annotation as they were.
 
-import { parseJson, validateHarnessSpec } from '../../contract/validate.ts';
+import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec } from '../annotation.ts';
 import { errorText, type App } from '../context.ts';
 import { $ } from '../dom.ts';
@@ -54,13 +54,14 @@ export function installPhoto(app: App): { openFile(file: File): Promise<void>; l
     await app.openPhoto(new Uint8Array(await file.arrayBuffer()), file.name);
   };
 
-  const loadDemo = async (run: boolean) => {
+  /** The bundled demo: `demo` (a harness) or `free-demo` (free cables). */
+  const loadDemo = async (run: boolean, name: 'demo' | 'free-demo' = 'demo') => {
     try {
       const base = import.meta.env.BASE_URL;
-      const [img, spec] = await Promise.all([fetch(`${base}samples/demo.png`), fetch(`${base}samples/demo.harness.json`)]);
+      const [img, spec] = await Promise.all([fetch(`${base}samples/${name}.png`), fetch(`${base}samples/${name}.harness.json`)]);
       if (!img.ok || !spec.ok) throw new Error('the bundled demo files are missing from this site');
-      const specValue = validateHarnessSpec(parseJson(await spec.text(), 'demo.harness.json'));
-      if (!(await app.openPhoto(new Uint8Array(await img.arrayBuffer()), 'demo.png', { keepAnnotation: true }))) return;
+      const specValue = validateSpec(parseJson(await spec.text(), `${name}.harness.json`));
+      if (!(await app.openPhoto(new Uint8Array(await img.arrayBuffer()), `${name}.png`, { keepAnnotation: true }))) return;
       history.replace(fromSpec(specValue));
       if (run) await app.runEstimate();
     } catch (e) {
@@ -75,6 +76,7 @@ export function installPhoto(app: App): { openFile(file: File): Promise<void>; l
     input.value = '';
   });
   $('load-demo').addEventListener('click', () => void loadDemo(true));
+  $('load-free-demo').addEventListener('click', () => void loadDemo(true, 'free-demo'));
   window.addEventListener('paste', (ev) => {
     const f = [...(ev.clipboardData?.items ?? [])].find((i) => i.kind === 'file')?.getAsFile();
     if (f) void openFile(f);

@@ -2,7 +2,7 @@
 // and start handles, and clicks that place a corner or pick a cable's colour by mode.
 
 import type { Vec2 } from '../../contract/types.ts';
-import { addViaPoint, displayedStarts, moveCorner, overrideStart, placeCorner, resetStart, updateCable } from '../annotation.ts';
+import { addFreeCable, addViaPoint, displayedStarts, moveCorner, overrideStart, placeCorner, resetStart, setStartDirection, updateCable } from '../annotation.ts';
 import type { App, Mode } from '../context.ts';
 import { $ } from '../dom.ts';
 import { HANDLE } from '../overlay.ts';
@@ -12,7 +12,9 @@ import { hex } from './cable-table.ts';
 type Drag =
   | { kind: 'pan'; last: Vec2; moved: number; start: Vec2 }
   | { kind: 'corner'; which: 'first' | 'second' }
-  | { kind: 'start'; id: string };
+  | { kind: 'start'; id: string }
+  /** Free cables: Shift-drag from a start sets the direction the cable leaves in. */
+  | { kind: 'direction'; id: string };
 
 const round1 = (v: number) => Math.round(v * 10) / 10;
 
@@ -29,13 +31,17 @@ export function installPointer(app: App): void {
     stage.classList.toggle('picking', m === 'pick');
     stage.classList.toggle('cornering', m === 'corners');
     stage.classList.toggle('fixing', m === 'via');
+    stage.classList.toggle('picking-ends', m === 'ends');
     $('mode-corners').classList.toggle('active', m === 'corners');
+    $('mode-ends').classList.toggle('active', m === 'ends');
     $('mode-hint').textContent =
       m === 'corners'
         ? 'click the first, then the second connector corner'
         : m === 'pick'
           ? `click on cable ${state.pickTarget} to take its colour`
-          : m === 'via'
+          : m === 'ends'
+            ? 'click one end of each cable: it is added with the colour under the click (Esc when done)'
+            : m === 'via'
             ? `click where cable ${state.selected} really runs: it is estimated again through the point (Esc when done)`
             : 'drag to pan, wheel to zoom';
     // The selected cable's details show whether a click fixes it.
@@ -51,8 +57,8 @@ export function installPointer(app: App): void {
     const a = history.state;
     const near = (p: Vec2 | null) => p !== null && Math.hypot(...(imageToScreen(state.view, p).map((v, i) => v - screen[i]!) as [number, number])) <= HANDLE + 3;
     if (state.layers.annotation) {
-      if (near(a.first_corner)) return { kind: 'corner', which: 'first' };
-      if (near(a.second_corner)) return { kind: 'corner', which: 'second' };
+      if (a.kind === 'harness' && near(a.first_corner)) return { kind: 'corner', which: 'first' };
+      if (a.kind === 'harness' && near(a.second_corner)) return { kind: 'corner', which: 'second' };
       for (const [id, p] of displayedStarts(a)) if (near(p)) return { kind: 'start', id };
     }
     return null;
@@ -79,6 +85,14 @@ export function installPointer(app: App): void {
       // Pixel centres: the click lands on the pixel's centre.
       history.apply(placeCorner([px[0] + 0.5, px[1] + 0.5]));
       if (before.first_corner && !before.second_corner) app.setMode('idle');
+      return;
+    }
+    if (state.mode === 'ends') {
+      const color = medianColor(photo.rgba, photo.width, photo.height, px[0], px[1], 2);
+      history.apply(addFreeCable([px[0] + 0.5, px[1] + 0.5], color));
+      const added = history.state.cables[history.state.cables.length - 1]!;
+      app.say(`${added.id}: starts at (${px[0]}, ${px[1]}), colour ${hex(color)} (median of the 5 × 5 patch there)`);
+      app.renderPanel();
       return;
     }
     if (state.mode === 'via') {
@@ -111,7 +125,9 @@ export function installPointer(app: App): void {
       drag = null;
       return;
     }
-    drag = (state.mode !== 'pick' && hitHandle(p)) || { kind: 'pan', last: p, moved: 0, start: p };
+    let hit = state.mode !== 'pick' ? hitHandle(p) : null;
+    if (hit?.kind === 'start' && ev.shiftKey && history.state.kind === 'free') hit = { kind: 'direction', id: hit.id };
+    drag = hit || { kind: 'pan', last: p, moved: 0, start: p };
   });
 
   canvas.addEventListener('pointermove', (ev) => {
@@ -136,6 +152,7 @@ export function installPointer(app: App): void {
     }
     const img = clampToPhoto(screenToImage(state.view, p));
     if (drag.kind === 'corner') history.preview(moveCorner(drag.which, img));
+    else if (drag.kind === 'direction') history.preview(setStartDirection(drag.id, img));
     else history.preview(overrideStart(drag.id, img));
   });
 
@@ -153,7 +170,8 @@ export function installPointer(app: App): void {
 
   canvas.addEventListener('dblclick', (ev) => {
     const h = hitHandle(localPoint(ev));
-    if (h?.kind === 'start') history.apply(resetStart(h.id));
+    // A free cable's start is its click: double-click lets the engine find its direction.
+    if (h?.kind === 'start') history.apply(history.state.kind === 'free' ? setStartDirection(h.id, null) : resetStart(h.id));
   });
 
   canvas.addEventListener(

@@ -1,8 +1,8 @@
 // Specs in and out: open a harness spec file, save the annotation as one, and the library of
 // harness types kept in this browser. A spec that fails validation changes nothing.
 
-import type { HarnessSpec } from '../../contract/types.ts';
-import { parseJson, validateHarnessSpec } from '../../contract/validate.ts';
+import { isFreeSpec, type AnySpec } from '../../contract/types.ts';
+import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec, toSpec } from '../annotation.ts';
 import { errorText, type App } from '../context.ts';
 import { $ } from '../dom.ts';
@@ -13,17 +13,19 @@ export function installSpecLibrary(app: App): { openSpecFile(file: File): Promis
   const { history, state } = app;
   const library = $<HTMLSelectElement>('library');
 
-  const applySpec = (spec: HarnessSpec, source: string) => {
+  const applySpec = (spec: AnySpec, source: string) => {
     const photo = state.photo;
-    const outside = photo && [spec.connector.first_corner, spec.connector.second_corner].some(([x, y]) => x < 0 || y < 0 || x >= photo.width || y >= photo.height);
-    if (photo && outside) app.say(`${source}: loaded, but its connector corners lie outside this ${photo.width} × ${photo.height} photo — move them`, 'error');
-    else app.say(`${source}: ${spec.cables.length} cables loaded`);
+    const points = isFreeSpec(spec) ? spec.cables.map((c) => c.start_px) : [spec.connector.first_corner, spec.connector.second_corner];
+    const outside = photo && points.some(([x, y]) => x < 0 || y < 0 || x >= photo.width || y >= photo.height);
+    const what = isFreeSpec(spec) ? 'cable starts' : 'connector corners';
+    if (photo && outside) app.say(`${source}: loaded, but its ${what} lie outside this ${photo.width} × ${photo.height} photo — move them`, 'error');
+    else app.say(`${source}: ${spec.cables.length} ${isFreeSpec(spec) ? 'free ' : ''}cables loaded`);
     history.replace({ ...fromSpec(spec), image: photo?.name ?? spec.image ?? null });
   };
 
   const openSpecFile = async (file: File) => {
     try {
-      applySpec(validateHarnessSpec(parseJson(await file.text(), file.name)), file.name);
+      applySpec(validateSpec(parseJson(await file.text(), file.name)), file.name);
     } catch (e) {
       app.say(`${file.name}: ${errorText(e)} — the current annotation is unchanged`, 'error');
     }
@@ -71,7 +73,7 @@ export function installSpecLibrary(app: App): { openSpecFile(file: File): Promis
     const spec = await loadSpec(name).catch(() => undefined);
     if (!spec) return app.say(`"${name}" is not in the library any more`, 'error');
     try {
-      applySpec(validateHarnessSpec(spec), `library "${name}"`);
+      applySpec(validateSpec(spec), `library "${name}"`);
     } catch (e) {
       app.say(`library "${name}": ${errorText(e)}`, 'error');
     }
