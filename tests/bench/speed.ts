@@ -9,8 +9,8 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
-import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, type Algorithm } from '../../web/src/engine/driver.ts';
+import { validateHarnessSpec, validateSpec } from '../../web/src/contract/validate.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' } } });
@@ -63,6 +63,31 @@ for (const p of photos) {
   }
   rows.push(...group);
 }
+// Per cable and per 1000 px of cable (issue 16): a free cable beside a harness cable, at
+// 4 px/D with the critique, the cables' own length being their estimated polylines'.
+const length = (pl: [number, number][]) => pl.slice(1).reduce((acc, q, i) => acc + Math.hypot(q[0] - pl[i]![0], q[1] - pl[i]![1]), 0);
+const perCable: Record<string, unknown>[] = [];
+console.log(`\nper cable, 4 px/D with the critique, median of ${runs} runs (propagation, fit, critique; not the photo's preprocessing)`);
+console.log(`${'photo'.padEnd(28)} cables  ms/cable  ms per 1000 px of cable`);
+const freeDemo = { name: 'free-demo (free cables)', spec: join(root, 'public/samples/free-demo.harness.json'), image: join(root, 'public/samples/free-demo.png') };
+for (const p of [...photos, freeDemo]) {
+  const spec = validateSpec(JSON.parse(readFileSync(p.spec, 'utf8')));
+  const photo = decodePhoto(deps.core, new Uint8Array(readFileSync(p.image)));
+  const opts = { algorithm: 'bwp' as Algorithm, critique: true, pxPerD: 4, pipeline };
+  estimateSpec(deps, photo, spec, opts); // warm-up
+  const cab: number[] = [];
+  let px = 0;
+  let n = 0;
+  for (let i = 0; i < runs; i++) {
+    const r = estimateSpec(deps, photo, spec, opts).result;
+    cab.push(r.timings_ms!.cables!);
+    n = r.cables.length;
+    px = r.cables.reduce((acc, c) => acc + length(c.polyline), 0);
+  }
+  const ms = median(cab);
+  perCable.push({ photo: p.name, cables: n, ms_per_cable: ms / n, ms_per_1000_px: (ms / px) * 1000 });
+  console.log(`${p.name.padEnd(28)} ${String(n).padStart(6)}  ${(ms / n).toFixed(1).padStart(8)}  ${((ms / px) * 1000).toFixed(1).padStart(8)}`);
+}
 // Cold one-shot runs: each a fresh process, so nothing is warm but the OS file cache.
 spawnSync('bash', ['scripts/build-cli.sh', '--if-stale'], { cwd: root, stdio: 'inherit' });
 const tmp = mkdtempSync(join(tmpdir(), 'dlo-speed-'));
@@ -89,5 +114,5 @@ for (const p of photos) {
 }
 const out = values.out ?? join(root, 'bench-out', 'speed.json');
 mkdirSync(dirname(out), { recursive: true });
-writeFileSync(out, JSON.stringify({ runs, node: process.version, rows, cold }, null, 1));
+writeFileSync(out, JSON.stringify({ runs, node: process.version, rows, per_cable: perCable, cold }, null, 1));
 console.log(`wrote ${out}`);
