@@ -10,6 +10,7 @@ import { scoreResult, type ImageScore } from '../../web/src/contract/scoring.ts'
 import type { FreeSpec, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
 import { validateFreeSpec, validateTruth } from '../../web/src/contract/validate.ts';
 import { decodePhoto, estimateSpec, type EngineDeps, type EstimateOptions, type Photo } from '../../web/src/engine/driver.ts';
+import { mulberry32 } from './set.ts';
 
 export type FreeGroup = 'plain' | 'loops' | 'crowded' | 'cluttered';
 export const FREE_GROUPS: FreeGroup[] = ['plain', 'loops', 'crowded', 'cluttered'];
@@ -19,16 +20,6 @@ export interface FreeSceneSpec {
   group: FreeGroup;
   config: Record<string, unknown>;
   jpeg?: number;
-}
-
-function mulberry32(seed: number) {
-  return () => {
-    seed |= 0;
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
 }
 
 /** One scene: plain backgrounds and a few cables; loops and U-turns; 6–10 cables with

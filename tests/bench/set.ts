@@ -15,7 +15,7 @@ export interface SceneSpec {
 }
 
 /** A small deterministic PRNG so the set is the same everywhere. */
-function mulberry32(seed: number) {
+export function mulberry32(seed: number) {
   return () => {
     seed |= 0;
     seed = (seed + 0x6d2b79f5) | 0;

@@ -85,20 +85,8 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     };
 
     // Colours: a small palette when repeats are wanted, else as many distinct ones as possible.
-    let mut order: Vec<usize> = Vec::new();
-    for name in &cfg.colors {
-        match PALETTE.iter().position(|(n, _)| n == name) {
-            Some(i) => order.push(i),
-            None => return Err(format!("unknown colour \"{name}\"; known: {}", PALETTE.map(|(n, _)| n).join(", "))),
-        }
-    }
-    if order.is_empty() {
-        order = (0..PALETTE.len()).collect();
-    }
+    let order = shuffled_palette(&cfg.colors, &mut rng)?;
     let palette_size = if cfg.repeated_colors { (cfg.n_cables / 2).clamp(3, 6).min(order.len()) } else { order.len() };
-    for i in (1..order.len()).rev() {
-        order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
-    }
     let max_len_mm = (w.max(h) as f64 / ppm * 1.6).min(cfg.length_mm);
     let step_mm = 0.1;
     let fan = rng.range(0.3, 1.6) * cfg.bend.min(1.5);
@@ -181,44 +169,13 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     }
 
     // Background and layers.
-    let blocks: Vec<(f64, f64, f64, [f64; 3])> = (0..5)
-        .map(|_| {
-            let c = PALETTE[(rng.next_u64() % PALETTE.len() as u64) as usize].1;
-            let c = c.map(|v| (v * 0.85 + 20.0).min(250.0));
-            (rng.range(0.0, 3.1), rng.range(180.0, 420.0), rng.range(0.0, 400.0), c)
-        })
-        .collect();
-    let marble = [
-        rng.range(0.004, 0.01),
-        rng.range(0.005, 0.012),
-        rng.range(0.002, 0.006),
-        rng.range(0.0, 6.0),
-        rng.range(0.0, 6.0),
-        rng.range(0.0, 6.0),
-    ];
-    let mut bg: Vec<[f64; 3]> = Vec::with_capacity(w * h);
-    for y in 0..h {
-        for x in 0..w {
-            bg.push(background_color(cfg, x as f64, y as f64, &blocks, &marble));
-        }
-    }
+    let bg = paint_background(&mut rng, cfg, w, h);
     let r_px = d_mm * ppm / 2.0;
     let mut layers = Layers::new(bg.clone(), w, h, ppm, cfg.shadow_offset_r);
     // Clutter: strokes of the harness's own colours lying on the background, under the cables.
     for _ in 0..cfg.clutter {
         let c = paths[(rng.next_u64() % paths.len() as u64) as usize].color;
-        let (mut x, mut y) = (rng.range(0.0, w as f64), rng.range(0.0, h as f64));
-        let mut a = rng.range(0.0, 6.3);
-        let len = rng.range(10.0, 40.0) * ppm;
-        let pts: Vec<Point> = (0..(len / 2.0) as usize)
-            .map(|_| {
-                let p = Point::new(x, y);
-                a += rng.range(-0.08, 0.08);
-                x += 2.0 * a.cos();
-                y += 2.0 * a.sin();
-                p
-            })
-            .collect();
+        let pts = clutter_stroke(&mut rng, w, h, |r| r.range(10.0, 40.0) * ppm);
         layers.stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, r_px, true);
     }
     let mut truth_cables = Vec::new();
@@ -278,7 +235,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
 
     // Compose, light, blur, add noise.
     let gdir = rng.range(0.0, 6.3);
-    let mut img: Vec<[f64; 3]> = (0..w * h)
+    let img: Vec<[f64; 3]> = (0..w * h)
         .map(|i| {
             let base = if let Some(c) = connector[i] {
                 c
@@ -304,18 +261,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             base.map(|v| v * light)
         })
         .collect();
-    if cfg.blur_sigma > 0.05 {
-        img = gaussian_blur(&img, w, h, cfg.blur_sigma);
-    }
-    if cfg.motion_blur_px >= 1.0 {
-        img = motion_blur(&img, w, h, cfg.motion_blur_px, cfg.motion_blur_deg);
-    }
-    let mut rgb = Vec::with_capacity(w * h * 3);
-    for c in &img {
-        for &v in c {
-            rgb.push((v + cfg.noise_sigma * rng.normal()).round().clamp(0.0, 255.0) as u8);
-        }
-    }
+    let rgb = expose(img, w, h, cfg.blur_sigma, (cfg.motion_blur_px, cfg.motion_blur_deg), cfg.noise_sigma, &mut rng);
 
     // Reference colours: the median of what an operator's clicks would sample on the
     // cables of each colour, one value per colour as in a harness colour table.
@@ -331,14 +277,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             }
         }
     }
-    let reference = |label: &str| -> [u8; 3] {
-        let s = samples.get(label).map(Vec::as_slice).unwrap_or(&[]);
-        std::array::from_fn(|ch| {
-            let mut v: Vec<u8> = s.iter().map(|c| c[ch]).collect();
-            v.sort_unstable();
-            v.get(v.len() / 2).copied().unwrap_or(0)
-        })
-    };
+    let reference = |label: &str| median_color(samples.get(label).map(Vec::as_slice).unwrap_or(&[]));
     for (i, p) in paths.iter().enumerate() {
         let pts = &img_paths[i];
         let color = reference(p.label);

@@ -23,51 +23,41 @@ pub fn arc_lengths(points: &[Point]) -> Vec<f64> {
     s
 }
 
-/// Local linear regression of `points` (weights `weight`) at arc length `at`, with Gaussian
-/// weights of deviation `h` over `s`; `skip` leaves points out (a held-out fold). Linear, not
-/// quadratic: with points a window's depth apart a quadratic rests on two or three points
-/// and can swing far between them. None with fewer than two points in reach.
-fn local_linear(
-    points: &[Point],
-    s: &[f64],
-    weight: &[f64],
-    at: f64,
-    h: f64,
-    skip: &dyn Fn(usize) -> bool,
-) -> Option<Point> {
-    let (mut sw, mut st, mut stt, mut sx, mut sy, mut stx, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut n = 0;
+/// The weighted moments of the points about arc length `at` (Gaussian weights of deviation
+/// `h` over `s`, `skip` leaving a held-out fold out): the normal equations of the local
+/// regression on [1, t, t²], t = (s − at) / h, for x and for y, and the points in reach.
+struct Moments {
+    m: [[f64; 3]; 3],
+    bx: [f64; 3],
+    by: [f64; 3],
+    n: usize,
+}
+
+fn moments(points: &[Point], s: &[f64], weight: &[f64], at: f64, h: f64, skip: &dyn Fn(usize) -> bool) -> Moments {
+    let mut out = Moments { m: [[0.0; 3]; 3], bx: [0.0; 3], by: [0.0; 3], n: 0 };
     for i in 0..points.len() {
-        if skip(i) {
-            continue;
-        }
         let t = (s[i] - at) / h;
-        if t.abs() > 4.0 {
+        if skip(i) || t.abs() > 4.0 {
             continue;
         }
         let w = weight[i] * (-0.5 * t * t).exp();
-        n += 1;
-        sw += w;
-        st += w * t;
-        stt += w * t * t;
-        sx += w * points[i].x;
-        sy += w * points[i].y;
-        stx += w * t * points[i].x;
-        sty += w * t * points[i].y;
+        let b = [1.0, t, t * t];
+        for r in 0..3 {
+            for c in 0..3 {
+                out.m[r][c] += w * b[r] * b[c];
+            }
+            out.bx[r] += w * b[r] * points[i].x;
+            out.by[r] += w * b[r] * points[i].y;
+        }
+        out.n += 1;
     }
-    let det = sw * stt - st * st;
-    if n < 2 || det <= 1e-9 * sw * sw {
-        return None;
-    }
-    // The intercept of the weighted line through (t, x) and (t, y).
-    let x = (stt * sx - st * stx) / det;
-    let y = (stt * sy - st * sty) / det;
-    (x.is_finite() && y.is_finite()).then(|| Point::new(x, y))
+    out
 }
 
-/// Local quadratic regression, as [`local_linear`] with a t² term: it keeps a bend's radius
-/// where the linear one cuts inside it. Where it rests on too few points (it lands farther
-/// than the bandwidth from the linear fit), the linear fit.
+/// Local regression at arc length `at`: quadratic, which keeps a bend's radius where a linear
+/// fit cuts inside it; linear where the quadratic rests on too few points (it lands farther
+/// than the bandwidth from the linear fit: with points a window's depth apart a quadratic on
+/// two or three of them can swing far between them). None with fewer than two points in reach.
 fn local_fit(
     points: &[Point],
     s: &[f64],
@@ -76,26 +66,15 @@ fn local_fit(
     h: f64,
     skip: &dyn Fn(usize) -> bool,
 ) -> Option<Point> {
-    let linear = local_linear(points, s, weight, at, h, skip)?;
-    let mut m = [[0.0f64; 3]; 3];
-    let (mut bx, mut by) = ([0.0f64; 3], [0.0f64; 3]);
-    for i in 0..points.len() {
-        if skip(i) {
-            continue;
-        }
-        let t = (s[i] - at) / h;
-        if t.abs() > 4.0 {
-            continue;
-        }
-        let w = weight[i] * (-0.5 * t * t).exp();
-        let b = [1.0, t, t * t];
-        for r in 0..3 {
-            for c in 0..3 {
-                m[r][c] += w * b[r] * b[c];
-            }
-            bx[r] += w * b[r] * points[i].x;
-            by[r] += w * b[r] * points[i].y;
-        }
+    let Moments { m, bx, by, n } = moments(points, s, weight, at, h, skip);
+    // The linear fit's intercept from the [1, t] block.
+    let det = m[0][0] * m[1][1] - m[0][1] * m[0][1];
+    if n < 2 || det <= 1e-9 * m[0][0] * m[0][0] {
+        return None;
+    }
+    let linear = Point::new((m[1][1] * bx[0] - m[0][1] * bx[1]) / det, (m[1][1] * by[0] - m[0][1] * by[1]) / det);
+    if !(linear.x.is_finite() && linear.y.is_finite()) {
+        return None;
     }
     let lu = nalgebra::Matrix3::from_fn(|r, c| m[r][c]).lu();
     let quadratic = match (lu.solve(&nalgebra::Vector3::from(bx)), lu.solve(&nalgebra::Vector3::from(by))) {

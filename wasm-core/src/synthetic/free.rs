@@ -228,19 +228,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     let mut rng = Rng::new(cfg.seed ^ 0xF4EE_CAB1);
     let (w, h) = (cfg.width as usize, cfg.height as usize);
     let d = cfg.diameter_px;
-    let mut order: Vec<usize> = Vec::new();
-    for name in &cfg.colors {
-        match PALETTE.iter().position(|(n, _)| n == name) {
-            Some(i) => order.push(i),
-            None => return Err(format!("unknown colour \"{name}\"; known: {}", PALETTE.map(|(n, _)| n).join(", "))),
-        }
-    }
-    if order.is_empty() {
-        order = (0..PALETTE.len()).collect();
-    }
-    for i in (1..order.len()).rev() {
-        order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
-    }
+    let order = shuffled_palette(&cfg.colors, &mut rng)?;
     let palette_size =
         if cfg.repeated_colors { cfg.n_cables.div_ceil(2).clamp(1, 4).min(order.len()) } else { order.len() };
 
@@ -300,42 +288,11 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
         px_per_mm: 1.0 / cfg.mm_per_px,
         ..SceneConfig::default()
     };
-    let blocks: Vec<(f64, f64, f64, [f64; 3])> = (0..5)
-        .map(|_| {
-            let c = PALETTE[(rng.next_u64() % PALETTE.len() as u64) as usize].1;
-            let c = c.map(|v| (v * 0.85 + 20.0).min(250.0));
-            (rng.range(0.0, 3.1), rng.range(180.0, 420.0), rng.range(0.0, 400.0), c)
-        })
-        .collect();
-    let marble = [
-        rng.range(0.004, 0.01),
-        rng.range(0.005, 0.012),
-        rng.range(0.002, 0.006),
-        rng.range(0.0, 6.0),
-        rng.range(0.0, 6.0),
-        rng.range(0.0, 6.0),
-    ];
-    let mut bg: Vec<[f64; 3]> = Vec::with_capacity(w * h);
-    for y in 0..h {
-        for x in 0..w {
-            bg.push(background_color(&look, x as f64, y as f64, &blocks, &marble));
-        }
-    }
+    let bg = paint_background(&mut rng, &look, w, h);
     let mut layers = Layers::new(bg.clone(), w, h, 1.0 / cfg.mm_per_px, cfg.shadow_offset_r);
     for _ in 0..cfg.clutter {
         let c = cables[(rng.next_u64() % cables.len() as u64) as usize].color;
-        let (mut x, mut y) = (rng.range(0.0, w as f64), rng.range(0.0, h as f64));
-        let mut a = rng.range(0.0, 6.3);
-        let len = rng.range(3.0, 12.0) * d;
-        let pts: Vec<Point> = (0..(len / 2.0) as usize)
-            .map(|_| {
-                let p = Point::new(x, y);
-                a += rng.range(-0.08, 0.08);
-                x += 2.0 * a.cos();
-                y += 2.0 * a.sin();
-                p
-            })
-            .collect();
+        let pts = clutter_stroke(&mut rng, w, h, |r| r.range(3.0, 12.0) * d);
         layers.stamp(&pts, c.map(|v| v * 0.95), &|_| -10.0, 0.0, d / 2.0 * rng.range(0.6, 1.0), true);
     }
     let mut rank: Vec<f64> = (0..cables.len()).map(|i| i as f64).collect();
@@ -360,7 +317,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     }
 
     let gdir = rng.range(0.0, 6.3);
-    let mut img: Vec<[f64; 3]> = (0..w * h)
+    let img: Vec<[f64; 3]> = (0..w * h)
         .map(|i| {
             let ub = if layers.top[i].is_none() {
                 bg[i].map(|v| v * (1.0 - cfg.shadow_strength * layers.shadow[i]))
@@ -376,18 +333,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
             seen.map(|v| v * light)
         })
         .collect();
-    if cfg.blur_sigma > 0.05 {
-        img = gaussian_blur(&img, w, h, cfg.blur_sigma);
-    }
-    if cfg.motion_blur_px >= 1.0 {
-        img = motion_blur(&img, w, h, cfg.motion_blur_px, cfg.motion_blur_deg);
-    }
-    let mut rgb = Vec::with_capacity(w * h * 3);
-    for c in &img {
-        for &v in c {
-            rgb.push((v + cfg.noise_sigma * rng.normal()).round().clamp(0.0, 255.0) as u8);
-        }
-    }
+    let rgb = expose(img, w, h, cfg.blur_sigma, (cfg.motion_blur_px, cfg.motion_blur_deg), cfg.noise_sigma, &mut rng);
 
     // Truth: from the start to the end, or to where the cable first leaves the photo.
     let truths: Vec<Vec<Point>> = cables
@@ -409,14 +355,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
             }
         }
     }
-    let reference = |label: &str| -> [u8; 3] {
-        let s = samples.get(label).map(Vec::as_slice).unwrap_or(&[]);
-        std::array::from_fn(|ch| {
-            let mut v: Vec<u8> = s.iter().map(|c| c[ch]).collect();
-            v.sort_unstable();
-            v.get(v.len() / 2).copied().unwrap_or(0)
-        })
-    };
+    let reference = |label: &str| median_color(samples.get(label).map(Vec::as_slice).unwrap_or(&[]));
     let coarse: Vec<Vec<Point>> = truths.iter().map(|t| t.iter().step_by(8).copied().collect()).collect();
     let mut spec_cables = Vec::new();
     let mut truth_cables = Vec::new();

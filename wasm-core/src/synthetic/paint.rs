@@ -170,3 +170,99 @@ pub(super) fn gaussian_blur(img: &[[f64; 3]], w: usize, h: usize, sigma: f64) ->
     };
     pass(&pass(img, true), false)
 }
+
+/// The background of a scene, per pixel: its random blocks and marbling drawn from `rng`
+/// (always, whatever the kind, so that the draws after it do not depend on it).
+pub(super) fn paint_background(rng: &mut Rng, look: &SceneConfig, w: usize, h: usize) -> Vec<[f64; 3]> {
+    let blocks: Vec<(f64, f64, f64, [f64; 3])> = (0..5)
+        .map(|_| {
+            let c = PALETTE[(rng.next_u64() % PALETTE.len() as u64) as usize].1;
+            let c = c.map(|v| (v * 0.85 + 20.0).min(250.0));
+            (rng.range(0.0, 3.1), rng.range(180.0, 420.0), rng.range(0.0, 400.0), c)
+        })
+        .collect();
+    let marble = [
+        rng.range(0.004, 0.01),
+        rng.range(0.005, 0.012),
+        rng.range(0.002, 0.006),
+        rng.range(0.0, 6.0),
+        rng.range(0.0, 6.0),
+        rng.range(0.0, 6.0),
+    ];
+    let mut bg: Vec<[f64; 3]> = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            bg.push(background_color(look, x as f64, y as f64, &blocks, &marble));
+        }
+    }
+    bg
+}
+
+/// A clutter stroke: a slowly turning path from a random point of the photo, `length` px
+/// long (drawn after the start and the heading).
+pub(super) fn clutter_stroke(rng: &mut Rng, w: usize, h: usize, length: impl FnOnce(&mut Rng) -> f64) -> Vec<Point> {
+    let (mut x, mut y) = (rng.range(0.0, w as f64), rng.range(0.0, h as f64));
+    let mut a = rng.range(0.0, 6.3);
+    let len = length(rng);
+    (0..(len / 2.0) as usize)
+        .map(|_| {
+            let p = Point::new(x, y);
+            a += rng.range(-0.08, 0.08);
+            x += 2.0 * a.cos();
+            y += 2.0 * a.sin();
+            p
+        })
+        .collect()
+}
+
+/// The camera's last steps: defocus, motion blur, noise, 8-bit pixels.
+pub(super) fn expose(
+    mut img: Vec<[f64; 3]>,
+    w: usize,
+    h: usize,
+    blur: f64,
+    motion: (f64, f64),
+    noise: f64,
+    rng: &mut Rng,
+) -> Vec<u8> {
+    if blur > 0.05 {
+        img = gaussian_blur(&img, w, h, blur);
+    }
+    if motion.0 >= 1.0 {
+        img = super::hazards::motion_blur(&img, w, h, motion.0, motion.1);
+    }
+    let mut rgb = Vec::with_capacity(w * h * 3);
+    for c in &img {
+        for &v in c {
+            rgb.push((v + noise * rng.normal()).round().clamp(0.0, 255.0) as u8);
+        }
+    }
+    rgb
+}
+
+/// A colour table's value: the per-channel median of the samples (black with none).
+pub(super) fn median_color(samples: &[[u8; 3]]) -> [u8; 3] {
+    std::array::from_fn(|ch| {
+        let mut v: Vec<u8> = samples.iter().map(|c| c[ch]).collect();
+        v.sort_unstable();
+        v.get(v.len() / 2).copied().unwrap_or(0)
+    })
+}
+
+/// The palette's indices for the colour names asked for (all colours when none), shuffled.
+pub(super) fn shuffled_palette(colors: &[String], rng: &mut Rng) -> Result<Vec<usize>, String> {
+    let mut order: Vec<usize> = Vec::new();
+    for name in colors {
+        match PALETTE.iter().position(|(n, _)| n == name) {
+            Some(i) => order.push(i),
+            None => return Err(format!("unknown colour \"{name}\"; known: {}", PALETTE.map(|(n, _)| n).join(", "))),
+        }
+    }
+    if order.is_empty() {
+        order = (0..PALETTE.len()).collect();
+    }
+    for i in (1..order.len()).rev() {
+        order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    Ok(order)
+}

@@ -264,6 +264,19 @@ export function sharesCurveText(list: SharedStretch[]): string {
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
 }
 
+/** What the result says about the photo itself, for either kind of spec: upsampled, read
+ *  leniently, or with almost no colour for a spec of coloured cables. */
+export function photoNotices(photo: Photo, targets: { color_rgb: [number, number, number] }[], dPx: number, pxPerD: number): string[] {
+  const notices: string[] = [];
+  if (dPx < pxPerD) notices.push(`the cables are ${dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
+  if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
+  const chroma = chromaP99(photo.rgb);
+  const colourful = targets.some((c) => Math.max(...c.color_rgb) - Math.min(...c.color_rgb) > 2 * GRAY_CHROMA);
+  if (chroma < GRAY_CHROMA && colourful)
+    notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
+  return notices;
+}
+
 /** Estimates either kind of spec: a harness (`estimateHarness`) or free cables
  *  (`estimateFreeCables`, a spec with no connector). */
 export function estimateSpec(deps: EngineDeps, photo: Photo, spec: AnySpec, options: EstimateOptions): EstimateOutput {
@@ -300,14 +313,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const excluded = new Set(spec.exclude ?? []);
   const targets = spec.cables.filter((c) => !excluded.has(c.id));
   checkPlan(spec, plan, photo.width, targets.length);
-  const notices: string[] = [];
-  if (plan.dPx < pxPerD)
-    notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
-  if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
-  const chroma = chromaP99(photo.rgb);
-  const colourful = targets.some((c) => Math.max(...c.color_rgb) - Math.min(...c.color_rgb) > 2 * GRAY_CHROMA);
-  if (chroma < GRAY_CHROMA && colourful)
-    notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
+  const notices = photoNotices(photo, targets, plan.dPx, pxPerD);
 
   const tPre = performance.now();
   const frame = prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, options.canny ?? DEFAULT_CANNY);

@@ -7,7 +7,7 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, type IterationDebug, chromaP99, errorMessage, GRAY_CHROMA, MAX_WORKING_PIXELS, MIN_CABLE_PX, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, densify, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
@@ -53,14 +53,8 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     throw new ContractError('cable_diameter_px', `${plan.dPx} px is under the ${MIN_CABLE_PX} px a cable needs to be followed`);
   if (plan.size[0] * plan.size[1] > MAX_WORKING_PIXELS)
     throw new ContractError('px_per_d', `${pxPerD} px/D with cables ${plan.dPx.toFixed(1)} px wide makes a ${plan.size[0]}×${plan.size[1]} working frame, over the ${MAX_WORKING_PIXELS / 1e6} megapixels allowed; lower px/D or check cable_diameter_px`);
-  const notices: string[] = [];
-  if (plan.dPx < pxPerD) notices.push(`the cables are ${plan.dPx.toFixed(1)} px wide in the photo, fewer than the ${pxPerD} px/D asked for: the photo is upsampled`);
+  const notices = photoNotices(photo, targets, plan.dPx, pxPerD);
   if (!spec.mm_per_px) notices.push('the spec gives no mm_per_px: mm_per_px is reported as 1 (lengths in pixels)');
-  if (photo.irregularity) notices.push(`${photo.irregularity}; no cable is reported ok`);
-  const chroma = chromaP99(photo.rgb);
-  const colourful = targets.some((c) => Math.max(...c.color_rgb) - Math.min(...c.color_rgb) > 2 * GRAY_CHROMA);
-  if (chroma < GRAY_CHROMA && colourful)
-    notices.push(`the photo has almost no colour (99 % of its pixels within ${chroma} levels of grey) but the spec names coloured cables: colour segmentation cannot tell them apart, so the curves may be meaningless`);
 
   const tPre = performance.now();
   const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
