@@ -1,7 +1,9 @@
 // Table 4 reproduced and measured: accuracy ± standard error and time for FWP, FWP-C,
 // BWP, BWP-C at 2, 3 and 4 px/D, per group of the synthetic set and on the shared real
 // photos (when present), in the paper's method and with our refinements.
-//   npm run bench [-- --per-group N --first K --set classic|wide|wide2 --modes paper,enhanced --out bench-out]
+//   npm run bench [-- --per-group N --first K --set classic|wide|wide2 --modes paper,enhanced --out bench-out
+//                    --free-first K --free-per-group N]
+// Beside it, the free-cable table (`free-table.ts`; its held-out scenes 0–29 by default).
 // (--first 5 skips the scenes looked at while developing the refinements: a held-out set.)
 // Writes bench-out/table4.json and bench-out/report.html (with an overlay of truth and
 // estimate for every cable that is not correct).
@@ -15,8 +17,9 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { benchmarkSet, GROUPS } from './set.ts';
 import { estimateAndScore, loadRealPhotos, loadScene, type LoadedScene } from './run-set.ts';
 import { renderReport, type FailureCrop } from './report.ts';
+import { freeTable } from './free-table.ts';
 
-const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, set: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' } } });
+const { values } = parseArgs({ options: { 'per-group': { type: 'string' }, first: { type: 'string' }, modes: { type: 'string' }, set: { type: 'string' }, out: { type: 'string' }, 'px-per-d': { type: 'string' }, 'free-first': { type: 'string' }, 'free-per-group': { type: 'string' } } });
 const perGroup = Number(values['per-group'] ?? 6);
 const first = Number(values.first ?? 0);
 const modes = (values.modes ?? 'paper,enhanced').split(',') as ('paper' | 'enhanced')[];
@@ -164,6 +167,13 @@ for (const mode of modes) {
 }
 
 const json = { generated: new Date().toISOString(), per_group: perGroup, first_scene: first, node: process.version, scenes: scenes.map((s) => ({ name: s.spec.name, group: s.group, config: s.spec.config })), cells };
-writeFileSync(join(outDir, 'table4.json'), JSON.stringify(json, null, 1));
+// Free cables, beside Table 4 (issue 16): FWP along the tangent, with and without the critique.
+const freeRuns = [];
+for (const critique of [false, true]) {
+  const t = await freeTable(deps, join(outDir, 'free-scenes'), Number(values['free-first'] ?? 0), Number(values['free-per-group'] ?? 30), { critique });
+  console.log(`\n== ${t.lines.join('\n')}`);
+  freeRuns.push({ critique, correct: t.correct, cables: t.cables, lines: t.lines });
+}
+writeFileSync(join(outDir, 'table4.json'), JSON.stringify({ ...json, free_cables: freeRuns }, null, 1));
 const html = renderReport(deps, json, cells, failures, outDir);
 console.log(`\nwrote ${join(outDir, 'table4.json')} and ${html} in ${((performance.now() - t0) / 1000).toFixed(0)} s`);
