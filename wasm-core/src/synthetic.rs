@@ -242,15 +242,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             } else if let Some(Cover::Opaque(c)) = occluder[i] {
                 c
             } else {
-                let ub = if layers.top[i].is_none() {
-                    bg[i].map(|v| v * (1.0 - cfg.shadow_strength * layers.shadow[i]))
-                } else {
-                    layers.under[i]
-                };
-                let seen: [f64; 3] = match layers.top[i] {
-                    Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
-                    None => ub,
-                };
+                let seen = layers.composite(i, &bg, cfg.shadow_strength);
                 match occluder[i] {
                     Some(Cover::Tint(a, c)) => std::array::from_fn(|k| seen[k] * (1.0 - a) + c[k] * a),
                     _ => seen,

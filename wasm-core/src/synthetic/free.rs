@@ -319,15 +319,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     let gdir = rng.range(0.0, 6.3);
     let img: Vec<[f64; 3]> = (0..w * h)
         .map(|i| {
-            let ub = if layers.top[i].is_none() {
-                bg[i].map(|v| v * (1.0 - cfg.shadow_strength * layers.shadow[i]))
-            } else {
-                layers.under[i]
-            };
-            let seen: [f64; 3] = match layers.top[i] {
-                Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
-                None => ub,
-            };
+            let seen = layers.composite(i, &bg, cfg.shadow_strength);
             let (x, y) = ((i % w) as f64 / w as f64 - 0.5, (i / w) as f64 / h as f64 - 0.5);
             let light = 1.0 - cfg.lighting_gradient * (0.5 + x * gdir.cos() + y * gdir.sin());
             seen.map(|v| v * light)

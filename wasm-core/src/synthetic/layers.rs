@@ -21,6 +21,20 @@ impl Layers {
         Layers { w, h, ppm, shadow_offset_r, top: vec![None; w * h], under: background, shadow: vec![0.0; w * h] }
     }
 
+    /// What the photo shows at pixel `i` before lighting: the top layer over what lies
+    /// beneath it, or the background darkened by the cables' cast shadows.
+    pub(super) fn composite(&self, i: usize, background: &[[f64; 3]], shadow_strength: f64) -> [f64; 3] {
+        let ub = if self.top[i].is_none() {
+            background[i].map(|v| v * (1.0 - shadow_strength * self.shadow[i]))
+        } else {
+            self.under[i]
+        };
+        match self.top[i] {
+            Some((c, a, _)) => std::array::from_fn(|k| ub[k] * (1.0 - a) + c[k] * a),
+            None => ub,
+        }
+    }
+
     /// Stamps a cylinder of radius `r_px` along `pts` (image pixels), its height along the
     /// run `z_of(s)` (s in px from its first point): higher layers hide lower ones.
     pub(super) fn stamp(

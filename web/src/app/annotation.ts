@@ -241,6 +241,15 @@ export function restoredAnnotation(a: Annotation): Annotation {
 /** The annotation for a loaded spec (already validated), of either kind. */
 export function fromSpec(spec: AnySpec): Annotation {
   const excluded = new Set(spec.exclude ?? []);
+  // What both kinds say of a cable; each kind adds its own fields.
+  const draft = (c: { id: string; label?: string; color_rgb: Rgb; length_mm?: number }, own: Pick<CableDraft, 'start_px' | 'offset_mm' | 'via_px' | 'start_dir' | 'start_on_border'>): CableDraft => ({
+    id: c.id,
+    label: c.label ?? '',
+    color_rgb: c.color_rgb,
+    length_mm: c.length_mm ?? null,
+    excluded: excluded.has(c.id),
+    ...own,
+  });
   if (isFreeSpec(spec))
     return {
       ...EMPTY_ANNOTATION,
@@ -248,18 +257,7 @@ export function fromSpec(spec: AnySpec): Annotation {
       cable_diameter_px: spec.cable_diameter_px!,
       mm_per_px: spec.mm_per_px ?? null,
       image: spec.image ?? null,
-      cables: spec.cables.map((c) => ({
-        id: c.id,
-        label: c.label ?? '',
-        color_rgb: c.color_rgb,
-        length_mm: c.length_mm ?? null,
-        start_px: c.start_px,
-        offset_mm: null,
-        excluded: excluded.has(c.id),
-        via_px: [],
-        start_dir: c.start_dir ?? null,
-        start_on_border: c.start_on_border === true,
-      })),
+      cables: spec.cables.map((c) => draft(c, { start_px: c.start_px, offset_mm: null, via_px: [], start_dir: c.start_dir ?? null, start_on_border: c.start_on_border === true })),
     };
   return {
     ...EMPTY_ANNOTATION,
@@ -269,18 +267,7 @@ export function fromSpec(spec: AnySpec): Annotation {
     cable_diameter_mm: spec.cable_diameter_mm,
     exit_side: spec.exit_side ?? 'right',
     image: spec.image ?? null,
-    cables: spec.cables.map((c) => ({
-      id: c.id,
-      label: c.label ?? '',
-      color_rgb: c.color_rgb,
-      length_mm: c.length_mm ?? null,
-      start_px: c.start_px ?? null,
-      offset_mm: c.offset_mm ?? null,
-      excluded: excluded.has(c.id),
-      via_px: c.via_px ?? [],
-      start_dir: null,
-      start_on_border: false,
-    })),
+    cables: spec.cables.map((c) => draft(c, { start_px: c.start_px ?? null, offset_mm: c.offset_mm ?? null, via_px: c.via_px ?? [], start_dir: null, start_on_border: false })),
   };
 }
 

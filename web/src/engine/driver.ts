@@ -264,6 +264,16 @@ export function sharesCurveText(list: SharedStretch[]): string {
   return `its curve runs on the curve of ${others} (same colour): one of the two is wrong there`;
 }
 
+/** The row of a cable the engine gave no estimate for (it threw: `error`). */
+export function failedCable(c: { id: string; label?: string }, error = 'not estimated'): CableResult {
+  return { id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error };
+}
+
+/** A working-frame curve in the photo's pixels, points at most 0.9 D apart (the contract's spacing). */
+export function curveInPhoto(curve: Vec2[], toOriginal: FramePlan['toWorking'], dPx: number): Vec2[] {
+  return densify(curve.map((p) => applyAffine(toOriginal, p)), dPx * 0.9);
+}
+
 /** What the result says about the photo itself, for either kind of spec: upsampled, read
  *  leniently, or with almost no colour for a spec of coloured cables. */
 export function photoNotices(photo: Photo, targets: { color_rgb: [number, number, number] }[], dPx: number, pxPerD: number): string[] {
@@ -398,10 +408,10 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
-      cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: failures.get(c.id) ?? 'not estimated' });
+      cables.push(failedCable(c, failures.get(c.id)));
       continue;
     }
-    const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+    const polyline = curveInPhoto(est.polyline, toOriginal, plan.dPx);
     cables.push({
       id: c.id,
       label: c.label,

@@ -7,9 +7,9 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, curveInPhoto, failedCable, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
-import { applyAffine, densify, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
+import { applyAffine, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
 /** What the core returns for one free cable (`pipeline::CableEstimate`). */
 interface CoreFreeEstimate {
@@ -109,11 +109,11 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
-      cables.push({ id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error: failures.get(c.id) ?? 'not estimated' });
+      cables.push(failedCable(c, failures.get(c.id)));
       continue;
     }
     if (options.debug) debugCables.push({ id: c.id, iterations: est.iterations.map((i) => i.debug!).filter(Boolean), skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))) });
-    const polyline = densify(est.polyline.map((p) => applyAffine(toOriginal, p)), plan.dPx * 0.9);
+    const polyline = curveInPhoto(est.polyline, toOriginal, plan.dPx);
     cables.push({
       id: c.id,
       label: c.label,
