@@ -17,7 +17,7 @@ import { truthConditions } from './truth-conditions.ts';
 const { values } = parseArgs({
   options: { set: { type: 'string' }, first: { type: 'string' }, 'per-group': { type: 'string' }, algorithm: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' }, save: { type: 'string' }, option: { type: 'string', multiple: true } },
 });
-const set = values.set === 'classic' || values.set === 'wide2' || values.set === 'wide3' ? values.set : 'wide';
+const set = values.set === 'classic' || values.set === 'wide2' || values.set === 'wide3' || values.set === 'tails' ? values.set : 'wide';
 const first = Number(values.first ?? (set === 'wide' ? 0 : 240));
 const perGroup = Number(values['per-group'] ?? 40);
 const algorithm = (values.algorithm ?? 'bwp') as Algorithm;
@@ -62,6 +62,7 @@ for (const s of benchmarkSet(perGroup, first, set)) {
       `its colour ${labels.filter((l) => l === label).length > 1 ? 'repeats' : 'is unique'}`,
       `crossings: ${crossingBand(fromTruth.get(k.id)?.crossings ?? 0)}`,
       `touching: ${fromTruth.get(k.id)?.touching ?? 'none'}`,
+      ...(cfg.free_tails ? [`free tail (loop or U-turn): ${(sc.truth.cables.find((c) => c.id === k.id) as { free_tail?: boolean } | undefined)?.free_tail ? 'yes' : 'no'}`] : []),
       `ends ${result.cables.find((c) => c.id === k.id)?.status ?? 'failed'}`,
     ];
     for (const key of keys) count(key, k.correct);

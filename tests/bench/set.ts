@@ -71,8 +71,8 @@ export function scene(group: Group, index: number): SceneSpec {
  * second row of loose cables over the starts; its scenes 0–39 are a second held-out set.
  * Version 3 (`wide3`, 2026-12-18) adds touching cables of one colour to the bundles of the
  * adjacent group; its scenes 0–39 were rendered and scored once before anything was tuned. */
-export function wideScene(group: Group, index: number, version: 1 | 2 | 3 = 1): SceneSpec {
-  const seed = { 1: 50_000, 2: 60_000, 3: 70_000 }[version] + 1000 * (GROUPS.indexOf(group) + 1) + index;
+export function wideScene(group: Group, index: number, version: 1 | 2 | 3 | 4 = 1): SceneSpec {
+  const seed = { 1: 50_000, 2: 60_000, 3: 70_000, 4: 80_000 }[version] + 1000 * (GROUPS.indexOf(group) + 1) + index;
   const r = mulberry32(seed);
   const pick = <T>(xs: readonly T[]) => xs[Math.floor(r() * xs.length)]!;
   const range = (lo: number, hi: number) => lo + r() * (hi - lo);
@@ -125,7 +125,12 @@ export function wideScene(group: Group, index: number, version: 1 | 2 | 3 = 1): 
     config.same_colour_followers = range(0.3, 0.8);
     if (r() < 0.5) config.touching_share = range(0.3, 0.6);
   }
-  const s: SceneSpec = { name: `wide${version === 1 ? '' : version}-${group}-${String(index).padStart(2, '0')}`, group, config };
+  // Version 4, `tails` (issue 16, item 2): a share of the cables loops or turns back past the
+  // fan-out. Its scenes 0–29 of each group were rendered before `free_tails` was tuned
+  // (2026-12-22, tenth session): the held-out set; tune on 100 and above.
+  if (version === 4) config.free_tails = range(0.1, 0.35);
+  const prefix = version === 4 ? 'tails' : `wide${version === 1 ? '' : version}`;
+  const s: SceneSpec = { name: `${prefix}-${group}-${String(index).padStart(2, '0')}`, group, config };
   if (r() < 0.6) s.jpeg = 70 + Math.floor(r() * 26);
   return s;
 }
@@ -133,8 +138,10 @@ export function wideScene(group: Group, index: number, version: 1 | 2 | 3 = 1): 
 /** `perGroup` scenes per group, indices from `first`: scenes 0–4 of each group were looked at
  * while the refinements were developed, so `first` ≥ 5 gives a held-out set. `wide` takes
  * them from `wideScene` instead. */
-export function benchmarkSet(perGroup: number, first = 0, set: 'classic' | 'wide' | 'wide2' | 'wide3' = 'classic'): SceneSpec[] {
-  const make = set === 'wide' ? (g: Group, i: number) => wideScene(g, i) : set === 'wide2' ? (g: Group, i: number) => wideScene(g, i, 2) : set === 'wide3' ? (g: Group, i: number) => wideScene(g, i, 3) : scene;
+export type BenchmarkSetName = 'classic' | 'wide' | 'wide2' | 'wide3' | 'tails';
+export function benchmarkSet(perGroup: number, first = 0, set: BenchmarkSetName = 'classic'): SceneSpec[] {
+  const version = { wide: 1, wide2: 2, wide3: 3, tails: 4 } as const;
+  const make = set === 'classic' ? scene : (g: Group, i: number) => wideScene(g, i, version[set]);
   return GROUPS.flatMap((g) => Array.from({ length: perGroup }, (_, i) => make(g, first + i)));
 }
 

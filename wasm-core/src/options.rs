@@ -70,6 +70,7 @@ impl PipelineOptions {
                 bridge_start: true,
                 extend_to_border: true,
                 line_assignment: LineAssignment::Global,
+                free_tails: true,
             },
             verdict: VerdictOptions { supported_ok: true },
         }
@@ -96,6 +97,7 @@ impl PipelineOptions {
                 bridge_start: false,
                 extend_to_border: false,
                 line_assignment: LineAssignment::Off,
+                free_tails: false,
             },
             verdict: VerdictOptions { supported_ok: false },
         }
@@ -405,6 +407,9 @@ pub struct SecondOpinionOptions {
     /// BWP with repeated colours: claims of cables of one colour on one curve are resolved by
     /// confidence, surest first (`pipeline::harness`).
     pub line_assignment: LineAssignment,
+    /// A cable that leaves the y(x) model past the fan-out (a loop, a U-turn) is continued by
+    /// the free-cable tracker (`pipeline::free_tail`; issue 16).
+    pub free_tails: bool,
 }
 
 /// How `line_assignment` gives a cable whose curve conflicts with a curve taken before it
@@ -524,6 +529,7 @@ refinements!(
     AssignmentForward,
     AssignmentGlobal,
     SupportedVerdict,
+    FreeTails,
 );
 
 impl Refinement {
@@ -585,6 +591,7 @@ impl Refinement {
                 opinions.line_assignment = LineAssignment::AgainThenForward
             }
             Self::SupportedVerdict => o.verdict.supported_ok = false,
+            Self::FreeTails => opinions.free_tails = false,
             Self::DeepShadows
             | Self::ConnectedTurns
             | Self::LocalFitSpan

@@ -41,6 +41,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     if !(0.0..=0.5).contains(&cfg.diameter_spread) {
         return Err(format!("diameter_spread must be 0–0.5, got {}", cfg.diameter_spread));
     }
+    if !(0.0..=1.0).contains(&cfg.free_tails) {
+        return Err(format!("free_tails must be 0–1, got {}", cfg.free_tails));
+    }
     let mut rng = Rng::new(cfg.seed);
     let (w, h) = (cfg.width as usize, cfg.height as usize);
     let ppm = cfg.px_per_mm;
@@ -96,6 +99,15 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     };
     let mut paths: Vec<CablePath> = Vec::new();
     let mut leader: Option<(Vec<Point>, usize)> = None;
+    // Free tails come from a stream of their own, so that scenes without them stay as they were.
+    let mut tails_rng = Rng::new(cfg.seed ^ 0x7A11_5EED);
+    let mut tailed: Vec<bool> = Vec::new();
+    let in_photo = |path: &[Point]| {
+        path.iter()
+            .map(|p| to_image(p.x, p.y))
+            .take_while(|q| q.x >= 0.0 && q.y >= 0.0 && q.x <= (w - 1) as f64 && q.y <= (h - 1) as f64)
+            .count()
+    };
     for i in 0..cfg.n_cables {
         let v0 = width_mm / 2.0 - (i + 1) as f64 * pitch_mm; // contract: i/(n+1) from first_corner
         let mut pts = Vec::new();
@@ -112,14 +124,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             let k = (i - li) as f64;
             // `touching_share`: where the follower parts from its leader, to a lane of its own,
             // as a share of the leader's run inside the photo.
-            let part_mm = (cfg.touching_share > 0.0).then(|| {
-                let inside = lp
-                    .iter()
-                    .map(|p| to_image(p.x, p.y))
-                    .take_while(|q| q.x >= 0.0 && q.y >= 0.0 && q.x <= (w - 1) as f64 && q.y <= (h - 1) as f64)
-                    .count();
-                cfg.touching_share * inside as f64 * step_mm
-            });
+            let part_mm = (cfg.touching_share > 0.0).then(|| cfg.touching_share * in_photo(lp) as f64 * step_mm);
             for (j, p) in lp.iter().enumerate() {
                 let s = j as f64 * step_mm;
                 let t = smoothstep(0.0, 25.0, s);
@@ -156,8 +161,13 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             }
             if cfg.adjacent && i % 3 == 0 {
                 leader = Some((pts.clone(), i));
+            } else if cfg.free_tails > 0.0 && tails_rng.uniform() < cfg.free_tails {
+                let from = (in_photo(&pts) as f64 * tails_rng.range(0.25, 0.75)) as usize;
+                free_tail(&mut tails_rng, &mut pts, from.max(2), d_mm, step_mm);
+                tailed.push(true);
             }
         }
+        tailed.resize(i + 1, false);
         paths.push(CablePath {
             points: pts,
             color,
@@ -290,7 +300,11 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             }
             poly.push([q.x, q.y]);
         }
-        truth_cables.push(json!({ "id": id, "label": p.label, "polyline": poly, "length_px": len_px }));
+        let mut truth = json!({ "id": id, "label": p.label, "polyline": poly, "length_px": len_px });
+        if cfg.free_tails > 0.0 {
+            truth["free_tail"] = json!(tailed[i]);
+        }
+        truth_cables.push(truth);
     }
     let mut first = to_image(0.0, width_mm / 2.0);
     let mut second = to_image(0.0, -width_mm / 2.0);
@@ -318,6 +332,35 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         "cables": truth_cables,
     });
     Ok(Scene { width: cfg.width, height: cfg.height, rgb, description: json!({ "harness": harness, "truth": truth }) })
+}
+
+/// A free tail (issue 16, item 2): from point `from` on, the path (canonical frame, mm, one
+/// point every `step_mm`) makes a loop (crossing itself at 17–70°, `loop_turn`) or a U-turn, of radius 3–7.5 D, then runs on with a gentle wander, as long as before.
+fn free_tail(rng: &mut Rng, pts: &mut Vec<Point>, from: usize, d_mm: f64, step_mm: f64) {
+    if from + 1 >= pts.len() {
+        return;
+    }
+    let n = pts.len() - from;
+    let (a, b) = (pts[from - 1], pts[from]);
+    let mut heading = (b.y - a.y).atan2(b.x - a.x);
+    let full = rng.uniform() < 0.5;
+    let angle = if full { loop_turn(rng) } else { std::f64::consts::PI * rng.range(0.9, 1.1) };
+    let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+    let arc = angle * rng.range(3.0, 7.5) * d_mm;
+    let lead = rng.range(0.0, 5.0) * d_mm;
+    let (wa, wl, wp) = (rng.range(-1.0, 1.0) / (20.0 * d_mm), rng.range(30.0, 80.0) * d_mm, rng.range(0.0, 6.3));
+    pts.truncate(from + 1);
+    let mut p = b;
+    for k in 1..n {
+        let s = k as f64 * step_mm;
+        let mut kappa = wa * (std::f64::consts::TAU * s / wl + wp).sin();
+        if (lead..lead + arc).contains(&s) {
+            kappa += sign * angle / arc;
+        }
+        heading += kappa * step_mm;
+        p = Point::new(p.x + step_mm * heading.cos(), p.y + step_mm * heading.sin());
+        pts.push(p);
+    }
 }
 
 #[cfg(test)]

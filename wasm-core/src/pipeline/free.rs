@@ -166,6 +166,7 @@ struct FreeAttempt {
     /// The share of the curve off its own mask.
     off_mask: f64,
     junctions: u32,
+    end: Option<TrackEnd>,
 }
 
 /// Estimates one free cable with the self-critique (Section 3.4) as the module comment says.
@@ -256,7 +257,8 @@ pub fn estimate_free_cable(
         });
         let off_mask = if curve.is_empty() { 1.0 } else { critique::unsupported_share(&mask, &curve) };
         let junctions = tracked.as_ref().map_or(0, |t| t.junctions);
-        results.push(FreeAttempt { curve, skeleton, found, off_mask, junctions });
+        let end = tracked.as_ref().map(|t| t.end);
+        results.push(FreeAttempt { curve, skeleton, found, off_mask, junctions, end });
         if problem.is_none() && !results[k].curve.is_empty() {
             chosen = Some(k);
             break;
@@ -277,7 +279,7 @@ pub fn estimate_free_cable(
             .map(|(k, _)| k)
     });
     let problems: Vec<Problem> = iterations.iter().filter_map(|i| i.problem).collect();
-    let (polyline, skeleton, status, off_mask, junctions) = match chosen {
+    let (polyline, skeleton, status, off_mask, junctions, end) = match chosen {
         Some(k) => {
             let r = &results[k];
             // `supported_ok` for free cables: a curve off its own mask, or one that chose its
@@ -285,9 +287,9 @@ pub fn estimate_free_cable(
             let supported = !s.pipeline.verdict.supported_ok
                 || (r.off_mask <= FREE_OK_OFF_MASK && r.junctions <= FREE_OK_JUNCTIONS);
             let status = if accepted && supported { Status::Ok } else { Status::Uncertain };
-            (to_arr(&r.curve), to_arr(&r.skeleton), status, Some(r.off_mask), Some(r.junctions))
+            (to_arr(&r.curve), to_arr(&r.skeleton), status, Some(r.off_mask), Some(r.junctions), r.end)
         }
-        None => (Vec::new(), Vec::new(), Status::Failed, None, None),
+        None => (Vec::new(), Vec::new(), Status::Failed, None, None, None),
     };
     CableEstimate {
         id: cable.id.clone(),
@@ -302,6 +304,8 @@ pub fn estimate_free_cable(
         unsupported_share: off_mask.map(|v| (v * 1000.0).round() / 1000.0),
         agreement: None,
         junctions,
+        end,
+        free_tail_from: None,
     }
 }
 
@@ -376,6 +380,8 @@ mod tests {
             unsupported_share: None,
             agreement: None,
             junctions: None,
+            end: None,
+            free_tail_from: None,
         }
     }
 

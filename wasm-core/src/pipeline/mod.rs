@@ -22,6 +22,7 @@ mod attempt;
 mod cache;
 mod confidence;
 mod free;
+mod free_tail;
 mod harness;
 mod output;
 mod second_opinions;
@@ -145,6 +146,14 @@ pub struct CableEstimate {
     /// Free cables: the crossings and branches the propagation chose a way through.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub junctions: Option<u32>,
+    /// Free cables: why the returned curve ended (the border, `length_mm`, its visible end, or
+    /// running back along itself).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end: Option<crate::propagation::tangent::TrackEnd>,
+    /// Harness cables continued past the y(x) model (`free_tails`): where the tracked tail
+    /// begins, working frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub free_tail_from: Option<[f64; 2]>,
 }
 
 /// Scalar quality used to decide whether an iteration made things worse (our choice):
@@ -189,7 +198,8 @@ pub fn estimate_cable_observed(
     on_iteration: &mut dyn FnMut(&IterationRecord),
 ) -> CableEstimate {
     let e = estimate_with_support_check(frame, cable, s, cache, on_iteration);
-    let mut e = through_via_points(e, frame, cable, s, cache);
+    let e = through_via_points(e, frame, cable, s, cache);
+    let mut e = free_tail::continue_free_tail(e, frame, cable, s, cache);
     e.unsupported_share = unsupported(&e, frame, cable, s, cache).map(|v| (v * 1000.0).round() / 1000.0);
     e
 }
@@ -421,6 +431,8 @@ fn estimate_critiqued(
                 unsupported_share: None,
                 agreement,
                 junctions: None,
+                end: None,
+                free_tail_from: None,
             }
         }
         None => CableEstimate {
@@ -436,6 +448,8 @@ fn estimate_critiqued(
             unsupported_share: None,
             agreement: None,
             junctions: None,
+            end: None,
+            free_tail_from: None,
         },
     };
     Critiqued { estimate, accepted, forward_taken }

@@ -178,6 +178,8 @@ fn accepted_estimate(id: &str, y: f64, share: f64, line_likelihood: f64) -> Cabl
         unsupported_share: Some(share),
         agreement: None,
         junctions: None,
+        end: None,
+        free_tail_from: None,
     }
 }
 

@@ -291,6 +291,7 @@ pub(super) fn through_via_points(
         // The operator's points, not a propagation, decide the curve.
         agreement: None,
         junctions: None,
+        end: None,
         ..estimate
     }
 }

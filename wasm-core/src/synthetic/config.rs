@@ -92,6 +92,15 @@ pub struct SceneConfig {
     /// The spec names the connector from its other corner: corners swapped, cables listed
     /// the other way, exit side left (the same harness).
     pub from_second_corner: bool,
+    /// Share of the cables that, past the fan-out, make a loop or a U-turn and so leave the
+    /// y(x) model (issue 16, item 2); none in a bundle's leader. Left out of the truth's
+    /// `scene` when 0, so that scenes without it are written as they were.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub free_tails: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for SceneConfig {
@@ -126,6 +135,7 @@ impl Default for SceneConfig {
             shadow_strength: 0.35,
             background_rgb: None,
             from_second_corner: false,
+            free_tails: 0.0,
         }
     }
 }

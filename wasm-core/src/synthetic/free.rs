@@ -140,16 +140,19 @@ fn free_path(rng: &mut Rng, cfg: &FreeSceneConfig, d: f64, length: f64, from_bor
     for (count, full) in [(draws(rng, cfg.loops), true), (draws(rng, cfg.u_turns), false)] {
         for _ in 0..count {
             let radius = rng.range(MIN_TURN_RADIUS_D, 2.5 * MIN_TURN_RADIUS_D) * d;
-            // A loop turns a full turn and a little more, so that it crosses itself at
-            // 17–70° (an α); a U-turn half a turn, give or take.
-            let angle = if full {
-                std::f64::consts::TAU + rng.range(0.3, 1.2)
-            } else {
-                std::f64::consts::PI * rng.range(0.9, 1.1)
-            };
+            // A loop crosses itself at 17–70° (an α, `loop_turn`); a U-turn turns half a
+            // turn, give or take.
+            let angle = if full { loop_turn(rng) } else { std::f64::consts::PI * rng.range(0.9, 1.1) };
             let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
             turns.push(Turn { at: rng.range(0.15, 0.85) * length, angle: sign * angle, arc: angle * radius });
         }
+    }
+    // One turn at a time: two overlapping would bend the cable tighter than it bends.
+    turns.sort_by(|a, b| a.at.total_cmp(&b.at));
+    let mut free_from = 0.0f64;
+    for t in &mut turns {
+        t.at = t.at.max(free_from);
+        free_from = t.at + t.arc + 2.0 * d;
     }
     let steer = 1.0 / (MIN_TURN_RADIUS_D * 1.5 * d);
     let mut pts = vec![p];

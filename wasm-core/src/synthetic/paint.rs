@@ -66,6 +66,12 @@ pub(super) fn wander_fn(rng: &mut Rng, bend: f64) -> impl Fn(f64) -> f64 {
     move |s_mm: f64| base + terms.iter().map(|(a, w, p)| a * (w * s_mm + p).sin()).sum::<f64>()
 }
 
+/// The turn of a loop (an α): a full turn less 0.3–1.2 rad, so that the arms cross at that
+/// angle (17–70°). A full turn and more would lay the cable on itself instead, over a stretch.
+pub(super) fn loop_turn(rng: &mut Rng) -> f64 {
+    std::f64::consts::TAU - rng.range(0.3, 1.2)
+}
+
 pub(super) fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)

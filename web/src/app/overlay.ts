@@ -150,6 +150,13 @@ function drawCurves(ctx: CanvasRenderingContext2D, view: Viewport, result: Resul
     ctx.setLineDash(c.status === 'ok' && !c.shares_curve_with ? [] : [6, 4]);
     ctx.stroke(path);
     ctx.setLineDash([]);
+    // Where a harness cable left the y(x) model and was followed along its tangent.
+    if (c.free_tail_from_px) {
+      const [x, y] = imageToScreen(view, c.free_tail_from_px);
+      ctx.beginPath();
+      ctx.arc(x, y, highlight ? 6 : 4, 0, 2 * Math.PI);
+      ctx.stroke();
+    }
   }
 }
 

@@ -309,7 +309,7 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
       const s = r.score?.cables.find((k) => k.id === c.id);
       const sc = s ? `  coverage ${(100 * s.coverage).toFixed(0)} %, precision ${(100 * s.precision).toFixed(0)} %${s.correct ? ', correct' : ''}` : '';
       const conf = c.confidence !== undefined ? ` ${c.confidence.toFixed(2)}` : '';
-      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)}${conf} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}${(c.unsupported_share ?? 0) > 0.25 ? `  (curve ${(100 * c.unsupported_share!).toFixed(0)} % off its mask)` : ''}`);
+      log(`  ${c.id.padEnd(5)} ${(c.label ?? '').padEnd(8)} ${c.status.padEnd(9)}${conf} ${String(c.iterations)} it ${c.problems.join(',').padEnd(6)}${sc}${c.error ? `  (${c.error})` : ''}${c.shares_curve_with ? `  (${sharesCurveText(c.shares_curve_with)})` : ''}${(c.unsupported_share ?? 0) > 0.25 ? `  (curve ${(100 * c.unsupported_share!).toFixed(0)} % off its mask)` : ''}${c.free_tail_from_px ? `  (loop or U-turn: followed along its tangent from ${c.free_tail_from_px.map((v) => Math.round(v)).join(',')})` : ''}`);
     }
     for (const n of r.result.notices ?? []) log(`notice: ${n}`);
     log(`${values.out}: ${summaryLine(r.result, r.score)}${opts.pipeline === PAPER_PIPELINE ? " (the paper's method)" : ''}`);

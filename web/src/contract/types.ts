@@ -110,6 +110,14 @@ export interface CableResult {
   unsupported_share?: number;
   /** Free cables: the crossings and branches the propagation chose a way through. */
   junctions?: number;
+  /** Free cables: why the curve ended: it left the photo (`border`), reached `length_mm`
+   * (`length`), found no more of the cable (`lost`: its visible end, or where it was lost),
+   * or began to run back along itself (`retraced`). */
+  end?: 'border' | 'length' | 'lost' | 'retraced';
+  /** Harness cables (`free_tails`): the point of the curve where it leaves the y(x) model (a
+   * loop or U-turn past the fan-out) and is followed on along its own tangent, as free
+   * cables are; `junctions` and `end` then describe that tail. */
+  free_tail_from_px?: Vec2;
 }
 
 /** Another cable of the same colour whose curve this one's runs along, and for how long. */

@@ -231,6 +231,10 @@ interface CoreEstimate {
   algorithm: Algorithm;
   /** The share of the curve not on its own mask. */
   unsupported_share?: number;
+  /** `free_tails`: where the tracked tail begins (working frame), its junctions and end. */
+  free_tail_from?: Vec2;
+  junctions?: number;
+  end?: NonNullable<CableResult['end']>;
 }
 
 interface CableRequest {
@@ -426,6 +430,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
       ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
       ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
+      ...(est.free_tail_from ? { free_tail_from_px: round3(applyAffine(toOriginal, est.free_tail_from)), junctions: est.junctions, end: est.end } : {}),
       elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
     });

@@ -22,6 +22,7 @@ interface CoreFreeEstimate {
   problems: string[];
   unsupported_share?: number;
   junctions?: number;
+  end?: NonNullable<CableResult['end']>;
 }
 
 /** The working frame of a free-cable photo: the photo scaled so that D is `pxPerD` pixels. */
@@ -126,6 +127,7 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
       history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
       ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
       ...(est.junctions !== undefined ? { junctions: est.junctions } : {}),
+      ...(est.end !== undefined ? { end: est.end } : {}),
       ...(est.status === 'failed' ? { error: "no pixel of the cable's colour within one diameter of start_px" } : {}),
     });
   }

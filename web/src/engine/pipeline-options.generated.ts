@@ -131,7 +131,12 @@ extend_to_border: boolean,
  * BWP with repeated colours: claims of cables of one colour on one curve are resolved by
  * confidence, surest first (`pipeline::harness`).
  */
-line_assignment: LineAssignment, };
+line_assignment: LineAssignment, 
+/**
+ * A cable that leaves the y(x) model past the fan-out (a loop, a U-turn) is continued by
+ * the free-cable tracker (`pipeline::free_tail`; issue 16).
+ */
+free_tails: boolean, };
 
 export type VerdictOptions = { 
 /**
@@ -144,7 +149,7 @@ supported_ok: boolean, };
 
 export type PipelineOptions = { preprocessing: PreprocessingOptions, segmentation: SegmentationOptions, propagation: PropagationOptions, line_choice: LineChoiceOptions, output_curve: OutputCurveOptions, critique: CritiqueOptions, second_opinions: SecondOpinionOptions, verdict: VerdictOptions, };
 
-export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "ribbon_lanes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "assignment_forward" | "assignment_global" | "supported_verdict";
+export type Refinement = "mirror_canonical" | "background_colors" | "shading_rays" | "deep_shadows" | "mixed_pixels" | "run_candidates" | "ribbon_axes" | "ribbon_lanes" | "connected_candidates" | "connected_turns" | "wider_turns" | "smoothed_direction" | "start_aware_choice" | "bwp_reach" | "real_heads" | "local_fit" | "local_fit_span" | "anchor_start" | "centre_snap" | "best_iteration" | "forward_check" | "forward_fallback" | "support_check" | "bridge_start" | "extend_to_border" | "line_assignment" | "assignment_forward" | "assignment_global" | "supported_verdict" | "free_tails";
 
 export type Params = { 
 /**
@@ -213,7 +218,8 @@ export const BEST_PIPELINE: PipelineOptions = {
     "support_check": true,
     "bridge_start": true,
     "extend_to_border": true,
-    "line_assignment": "global"
+    "line_assignment": "global",
+    "free_tails": true
   },
   "verdict": {
     "supported_ok": true
@@ -255,7 +261,8 @@ export const PAPER_PIPELINE: PipelineOptions = {
     "support_check": false,
     "bridge_start": false,
     "extend_to_border": false,
-    "line_assignment": "off"
+    "line_assignment": "off",
+    "free_tails": false
   },
   "verdict": {
     "supported_ok": false
@@ -263,7 +270,7 @@ export const PAPER_PIPELINE: PipelineOptions = {
 };
 
 /** The changes by name, for `--without`. */
-export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'ribbon_lanes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'assignment_forward', 'assignment_global', 'supported_verdict'];
+export const REFINEMENTS: readonly Refinement[] = ['mirror_canonical', 'background_colors', 'shading_rays', 'deep_shadows', 'mixed_pixels', 'run_candidates', 'ribbon_axes', 'ribbon_lanes', 'connected_candidates', 'connected_turns', 'wider_turns', 'smoothed_direction', 'start_aware_choice', 'bwp_reach', 'real_heads', 'local_fit', 'local_fit_span', 'anchor_start', 'centre_snap', 'best_iteration', 'forward_check', 'forward_fallback', 'support_check', 'bridge_start', 'extend_to_border', 'line_assignment', 'assignment_forward', 'assignment_global', 'supported_verdict', 'free_tails'];
 
 /** Table 3's parameters before the critique retunes them, windows scaled to px/D (`params::Params::initial`). */
 export function initialParams(pxPerD: number): Params {

@@ -110,6 +110,8 @@ export function cableDetails(res: CableResult): Node[] {
     ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
     ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
     ...(res.unsupported_share !== undefined ? [el('div', {}, `curve off its own mask: ${(100 * res.unsupported_share).toFixed(0)} %${res.unsupported_share > 0.25 ? ' (more than 25 %: not reported ok)' : ''}`)] : []),
+    ...(res.free_tail_from_px ? [el('div', {}, `loop or U-turn past the fan-out: followed along its own tangent from (${res.free_tail_from_px.map((v) => Math.round(v)).join(', ')}), through ${res.junctions ?? 0} crossing(s) or branch(es), ended: ${res.end ?? '—'}`)] : []),
+    ...(!res.free_tail_from_px && res.end ? [el('div', {}, `ended: ${res.end}, through ${res.junctions ?? 0} crossing(s) or branch(es)`)] : []),
     el('div', {}, `problems: ${res.problems.length ? res.problems.join(', ') : 'none'}`),
     table,
   ];
