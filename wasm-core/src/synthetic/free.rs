@@ -415,3 +415,35 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     });
     Ok(Scene { width: cfg.width, height: cfg.height, rgb, description: json!({ "harness": harness, "truth": truth }) })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Straight in, a loop of `loop_turn` at constant curvature, straight out.
+    fn looped(turn: f64) -> Vec<Point> {
+        let (r, mut p, mut h) = (20.0, Point::new(0.0, 100.0), 0.0f64);
+        let mut pts = vec![p];
+        let steps = [(100.0, 0.0), (turn.abs() * r, turn.signum() / r), (100.0, 0.0)];
+        for (arc, kappa) in steps {
+            let n = (arc / STEP_PX) as usize;
+            for _ in 0..n {
+                h += kappa * STEP_PX;
+                p = Point::new(p.x + STEP_PX * h.cos(), p.y + STEP_PX * h.sin());
+                pts.push(p);
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn a_loop_crosses_the_cable_once_where_a_turn_past_a_full_one_would_lie_on_it() {
+        let mut rng = Rng::new(5);
+        for _ in 0..20 {
+            let turn = loop_turn(&mut rng);
+            assert_eq!(crossings(&looped(turn), &looped(turn), true, 8), 1, "turn {turn}");
+        }
+        // The old rule, a full turn and 0.3 rad more: the cable runs over itself.
+        assert!(crossings(&looped(std::f64::consts::TAU + 0.3), &looped(std::f64::consts::TAU + 0.3), true, 8) > 1);
+    }
+}
