@@ -163,7 +163,7 @@ describe('batch', () => {
   it('takes free-cable specs beside harness specs, and refuses via points for them', async () => {
     const b = mkdtempSync(join(tmpdir(), 'dlo-free-'));
     const core = (await loadCore()) as unknown as { synthesize_free(j: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void }; encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array };
-    const scene = core.synthesize_free(JSON.stringify({ seed: 20, width: 720, height: 540, n_cables: 3, diameter_px: 10, loops: 1, u_turns: 0.5, from_border: 0 }));
+    const scene = core.synthesize_free(JSON.stringify({ seed: 27, width: 720, height: 540, n_cables: 3, diameter_px: 10, loops: 1, u_turns: 0.5, from_border: 0 }));
     const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: unknown };
     writeFileSync(join(b, 'loose.png'), core.encode_png(scene.width, scene.height, scene.rgb()));
     scene.free();

@@ -4,7 +4,8 @@
 //! Steps:
 //! 1. Probes: from points of the harness curve on the returned iteration's mask, one every
 //!    `PROBE_EVERY_D` from `TAIL_START_D` on (the start itself may lie under a clamp), the
-//!    tracker (`propagation::tangent`) follows the cable along the curve's direction there.
+//!    tracker (`propagation::tangent::track_once`) follows the cable along the curve's
+//!    direction there.
 //! 2. The model breaks where a tracked curve's direction, over `BREAK_SPAN_D`, turns more than
 //!    `BREAK_TURN` from the axis leaving the connector: a y(x) curve cannot go there.
 //! 3. A tracked curve that comes to the frame's border before its break left the photo there.
@@ -27,7 +28,7 @@
 
 use super::*;
 use crate::fitting::parametric::smooth_by_arc_length;
-use crate::propagation::tangent::{track, TangentConfig, Track};
+use crate::propagation::tangent::{track_once, TangentConfig, Track};
 
 /// Where along the harness curve the tracker starts, diameters from the start (past an
 /// occluded start; our choice).
@@ -228,7 +229,9 @@ pub(super) fn continue_free_tail(
             mpc_max: FREE_MPC_MAX,
             max_len: cable.length_px.map_or(f64::INFINITY, |m| (m - arc).max(0.0)),
         };
-        let t = track(&mask, curve[k], Point::new(dx / l, dy / l), &cfg);
+        // Without the tracker's own-loop insertion: step 4 judges loops against the harness
+        // curve itself (with it: 27 tail cables right on the development scenes, 31 without).
+        let t = track_once(&mask, curve[k], Point::new(dx / l, dy / l), &cfg);
         if let Some(tail) = tail_of(t, &curve, &index, d, frame) {
             found = Some(tail);
             break;
@@ -298,7 +301,14 @@ mod tests {
 
     fn tracked(points: Vec<Point>) -> Track {
         let n = points.len();
-        Track { points, invented: vec![false; n], end: TrackEnd::Lost, misses: 0, junctions: 0 }
+        Track {
+            points,
+            invented: vec![false; n],
+            end: TrackEnd::Lost,
+            misses: 0,
+            junctions: 0,
+            ways_not_taken: Vec::new(),
+        }
     }
 
     /// Along x from (10, 100) to x = 100, then half a turn of radius 20 back along y = 140.

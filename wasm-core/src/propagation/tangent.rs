@@ -19,6 +19,7 @@
 //! 4. The curve ends at the photo's border, at `max_len`, after `mpc_max` invented points
 //!    in a row (dropped again, then the tip found along the last direction), or where it
 //!    starts to run back along itself.
+//! 5. Loops whose crossing the curve took as a shortcut are put back ([`insert_own_loops`]).
 
 use crate::geometry::{signed_angle_diff, Point};
 use crate::mask::Mask;
@@ -62,6 +63,9 @@ pub struct Track {
     pub misses: u32,
     /// Windows that held a crossing or a branch (more than one way on).
     pub junctions: u32,
+    /// At each junction, the index of the point it was passed from and the ways on not
+    /// taken that this curve had not travelled (for `insert_own_loops`).
+    pub ways_not_taken: Vec<(usize, Point)>,
 }
 
 /// Tightest turn searched for when the window ahead finds nothing: about the turn of a
@@ -245,8 +249,111 @@ impl OwnPath {
     }
 }
 
-/// Steps 2–4: follows the cable from `start` in direction `dir` (unit) over `mask`.
+/// Steps 2–5: follows the cable from `start` in direction `dir` (unit) over `mask`.
 pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Track {
+    insert_own_loops(mask, track_once(mask, start, dir, cfg), cfg)
+}
+
+/// The longest loop looked for, diameters of arc (a loop of radius 7.5 D is 47 D round).
+pub const LOOP_MAX_D: f64 = 60.0;
+/// The shortest: a loop of radius 3 D, the tightest a cable makes, is about 19 D round.
+pub const LOOP_MIN_D: f64 = 12.0;
+/// A way not taken that comes back onto the curve (within D) no farther than a window and
+/// this many diameters past where it left is a loop.
+pub const LOOP_RETURN_D: f64 = 1.5;
+/// A loop turns by at least this much, one way round (an α turns a full turn less 17–70°).
+pub const LOOP_MIN_TURN: f64 = 1.5 * std::f64::consts::PI;
+/// Past its return, the way must run on along the curve for this long (diameters, within D).
+pub const LOOP_RUNS_ON_D: f64 = 3.0;
+
+/// Step 5 (ours, "own loops"): where the curve took an α-loop's crossing as a shortcut (the
+/// straighter way at the crossing is the arm leaving the loop), the way not taken there
+/// goes round the loop and comes back to the crossing, then on along the curve: a way not
+/// taken that returns onto the curve at the crossing (`LOOP_RETURN_D`), after `LOOP_MIN_D` to
+/// `LOOP_MAX_D` of arc, turning one way by `LOOP_MIN_TURN` on its mask all along, and runs on
+/// along the curve for `LOOP_RUNS_ON_D`, is the cable's own loop and is put into the curve
+/// there. Another cable met at a crossing does not come back
+/// to it.
+fn insert_own_loops(mask: &Mask, mut t: Track, cfg: &TangentConfig) -> Track {
+    let ways = std::mem::take(&mut t.ways_not_taken);
+    let d = cfg.d;
+    let loop_cfg = TangentConfig { max_len: LOOP_MAX_D * d, ..*cfg };
+    // From the last junction back, so that the indices before each insertion hold.
+    for &(i, q) in ways.iter().rev() {
+        if i + 1 >= t.points.len() {
+            continue;
+        }
+        let p = t.points[i];
+        let on_curve = t.points.windows(2).any(|w| crate::geometry::segment_dist2(q, w[0], w[1]) < (d / 2.0).powi(2));
+        if on_curve {
+            continue;
+        }
+        let l = p.dist(q).max(1e-9);
+        let way = track_once(mask, q, Point::new((q.x - p.x) / l, (q.y - p.y) / l), &loop_cfg);
+        // The curve's stretch from the junction to `LOOP_RETURN_D` past its window: a shallow
+        // crossing lies up to a window or two ahead of where it was seen.
+        let mut near_end = i + 1;
+        let mut along = 0.0;
+        while near_end + 1 < t.points.len() && along < LOOP_RETURN_D * d + cfg.depth {
+            along += t.points[near_end].dist(t.points[near_end + 1]);
+            near_end += 1;
+        }
+        let crossing = &t.points[i..=near_end];
+        let mut arc = p.dist(q);
+        let mut back = None;
+        for k in 1..way.points.len() {
+            arc += way.points[k - 1].dist(way.points[k]);
+            let returned =
+                crossing.windows(2).any(|s| crate::geometry::segment_dist2(way.points[k], s[0], s[1]) <= d * d);
+            if arc >= LOOP_MIN_D * d && returned {
+                back = Some(k);
+                break;
+            }
+        }
+        let Some(k) = back else { continue };
+        // A loop turns one way round, by most of a full turn, on its own mask all along.
+        let mut turn = 0.0;
+        for w in way.points[..=k].windows(3) {
+            turn +=
+                signed_angle_diff((w[2].y - w[1].y).atan2(w[2].x - w[1].x), (w[1].y - w[0].y).atan2(w[1].x - w[0].x));
+        }
+        if turn.abs() < LOOP_MIN_TURN || way.invented[..k].iter().any(|&m| m) {
+            continue;
+        }
+        // Past its return the way runs on along the curve after the crossing.
+        let after = &t.points[i..];
+        let mut run = 0.0;
+        let mut runs_on = false;
+        for w in way.points[k..].windows(2) {
+            let near = after.windows(2).any(|s| crate::geometry::segment_dist2(w[1], s[0], s[1]) <= d * d);
+            if !near {
+                break;
+            }
+            run += w[0].dist(w[1]);
+            if run >= LOOP_RUNS_ON_D * d {
+                runs_on = true;
+                break;
+            }
+        }
+        if !runs_on {
+            continue;
+        }
+        let mut points = t.points[..=i].to_vec();
+        let mut invented = t.invented[..=i].to_vec();
+        points.extend_from_slice(&way.points[..k]);
+        invented.extend_from_slice(&way.invented[..k]);
+        points.extend_from_slice(&t.points[i + 1..]);
+        invented.extend_from_slice(&t.invented[i + 1..]);
+        t.junctions += way.junctions;
+        t.points = points;
+        t.invented = invented;
+    }
+    t.misses = t.invented.iter().filter(|&&m| m).count() as u32;
+    t
+}
+
+/// Steps 2–4, without step 5.
+pub fn track_once(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Track {
     let (w, h) = (mask.width as f64, mask.height as f64);
     let inside = |p: Point| p.x >= 0.0 && p.y >= 0.0 && p.x <= w - 1.0 && p.y <= h - 1.0;
     let mut points = vec![start];
@@ -257,6 +364,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
     let mut in_a_row = 0u32;
     let mut on_itself = 0usize;
     let mut junctions = 0u32;
+    let mut ways_not_taken = Vec::new();
     let kmax = MAX_CURVATURE_PER_D / cfg.d;
     let mut own = OwnPath::new(cfg.d);
     let end = loop {
@@ -291,15 +399,20 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
                 for &(lo, hi) in runs.iter().filter(|&&(a, b)| b - a > WIDE_RUN_D * cfg.d) {
                     options.extend([lo + cfg.d / 2.0, hi - cfg.d / 2.0]);
                 }
-                found = options
+                let ranked: Vec<((bool, f64), Point)> = options
                     .iter()
                     .map(|&o| {
                         let q = Point::new(c.x + o * n.x, c.y + o * n.y);
                         let travelled = own.near(&points, q, length);
                         ((travelled, bending(mask, p, q, a, curvature, cfg)), q)
                     })
-                    .min_by(|x, y| x.0 .0.cmp(&y.0 .0).then(x.0 .1.total_cmp(&y.0 .1)))
-                    .map(|(_, q)| q);
+                    .collect();
+                found =
+                    ranked.iter().min_by(|x, y| x.0 .0.cmp(&y.0 .0).then(x.0 .1.total_cmp(&y.0 .1))).map(|&(_, q)| q);
+                let taken = found.expect("a junction has ways on");
+                ways_not_taken.extend(
+                    ranked.iter().filter(|(k, q)| !k.0 && q.dist(taken) >= cfg.d).map(|&(_, q)| (points.len() - 1, q)),
+                );
                 break;
             }
             if let Some(o) = offsets.into_iter().min_by(|x, y| x.abs().total_cmp(&y.abs())) {
@@ -407,7 +520,7 @@ pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Trac
         }
     }
     let misses = invented.iter().filter(|&&m| m).count() as u32;
-    Track { points, invented, end, misses, junctions }
+    Track { points, invented, end, misses, junctions, ways_not_taken }
 }
 
 #[cfg(test)]
@@ -465,6 +578,98 @@ mod tests {
         assert!(worst(&t.points, &path) < d / 2.0, "off the tube by {}: {:?}", worst(&t.points, &path), t.points);
         // It went round: some point lies near the loop's far side (its top).
         assert!(t.points.iter().any(|p| p.y < 60.0 - 6.0 * d), "never went round the loop: {:?}", t.points);
+    }
+
+    /// An α: in along y = 100, a loop of radius `r` turning a full turn less `beta` (so its
+    /// arms cross at `beta`), out straight.
+    fn alpha(r: f64, beta: f64) -> Vec<Point> {
+        let (mut p, mut h) = (Point::new(5.0, 100.0), 0.0f64);
+        let mut pts = vec![p];
+        for (arc, kappa) in [(60.0, 0.0), ((std::f64::consts::TAU - beta) * r, -1.0 / r), (80.0, 0.0)] {
+            for _ in 0..(arc / 0.5) as usize {
+                h += kappa * 0.5;
+                p = Point::new(p.x + 0.5 * h.cos(), p.y + 0.5 * h.sin());
+                pts.push(p);
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn follows_alpha_loops_whatever_their_crossing_angle() {
+        let d = 4.0;
+        for beta in [0.4, 0.5, 0.6, 0.8, 1.0] {
+            let path = alpha(4.0 * d, beta);
+            let mask = tube(200, 200, &path, d);
+            let t = track(&mask, path[0], Point::new(1.0, 0.0), &config(d));
+            assert!(
+                t.points.iter().any(|p| p.y < 100.0 - 6.0 * d),
+                "β {beta}: never went round the loop: {:?}",
+                t.points
+            );
+            assert!(worst(&t.points, &path) < d, "β {beta}: off the tube by {}", worst(&t.points, &path));
+        }
+    }
+
+    #[test]
+    fn puts_back_a_loop_whose_crossing_was_taken_as_a_shortcut() {
+        let d = 4.0;
+        let (r, beta) = (4.0 * d, 0.5);
+        let path = alpha(r, beta);
+        let mask = tube(200, 200, &path, d);
+        // The shortcut: in along y = 100 to where the arm leaving the loop crosses it, then out
+        // along that arm; the way not taken at the last point before the crossing is the loop's.
+        let exit = path.len() - 1 - (80.0 / 0.5) as usize;
+        let (e, h) = (path[exit], beta);
+        let cross_x = e.x + (100.0 - e.y) / h.tan();
+        let points = cut_points(cross_x, h);
+        let i = points.iter().filter(|p| p.y == 100.0 && p.x < cross_x).count() - 1;
+        let entry = path[((60.0 + 0.3 * r) / 0.5) as usize];
+        let n = points.len();
+        let cut = Track {
+            points,
+            invented: vec![false; n],
+            end: TrackEnd::Border,
+            misses: 0,
+            junctions: 1,
+            ways_not_taken: vec![(i, entry)],
+        };
+        let t = insert_own_loops(&mask, cut, &config(d));
+        assert!(t.points.iter().any(|p| p.y < 100.0 - 6.0 * d), "the loop was not put back: {:?}", t.points);
+        assert!(worst(&t.points, &path) < d, "off the tube by {}", worst(&t.points, &path));
+        // Another cable's branch there, which does not come back, is left alone.
+        let shortcut = cut_points(cross_x, beta);
+        let other: Vec<Point> =
+            (0..=120).map(|k| Point::new(cross_x + k as f64 * 0.6, 100.0 - k as f64 * 0.8)).collect();
+        let mut mask = tube(200, 200, &shortcut, d);
+        let crossing = tube(200, 200, &other, d);
+        for y in 0..200 {
+            for x in 0..200 {
+                if crossing.get(x as i64, y as i64) {
+                    mask.set(x, y, true);
+                }
+            }
+        }
+        let n = shortcut.len();
+        let cut = Track {
+            points: shortcut.clone(),
+            invented: vec![false; n],
+            end: TrackEnd::Border,
+            misses: 0,
+            junctions: 1,
+            ways_not_taken: vec![(i, other[20])],
+        };
+        assert_eq!(insert_own_loops(&mask, cut, &config(d)).points, shortcut);
+    }
+
+    /// The shortcut of `alpha`'s loop: in along y = 100 to `cross_x`, then out at `beta`.
+    fn cut_points(cross_x: f64, beta: f64) -> Vec<Point> {
+        let mut points: Vec<Point> =
+            (0..).map(|k| Point::new(5.0 + 8.0 * k as f64, 100.0)).take_while(|p| p.x < cross_x).collect();
+        points.extend(
+            (0..10).map(|k| Point::new(cross_x + 8.0 * k as f64 * beta.cos(), 100.0 + 8.0 * k as f64 * beta.sin())),
+        );
+        points
     }
 
     #[test]
