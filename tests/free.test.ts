@@ -4,9 +4,10 @@
 import { describe, expect, it } from 'vitest';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import type { FreeSpec } from '../web/src/contract/types.ts';
-import { checkFreeSpecAgainstImage, ContractError, validateFreeSpec, validateSpec, validateTruth } from '../web/src/contract/validate.ts';
+import { checkFreeSpecAgainstImage, ContractError, validateFreeSpec, validateHarnessSpec, validateSpec, validateTruth } from '../web/src/contract/validate.ts';
 import { BEST_PIPELINE, estimateSpec } from '../web/src/engine/driver.ts';
 import { loadCore, loadEngine } from '../web/src/engine/node.ts';
+import { mmPerPx } from '../web/src/engine/preprocess.ts';
 
 const good = () => ({
   version: 1,
@@ -117,5 +118,36 @@ describe('free cables, estimated', () => {
     expect(ghost.polyline).toEqual([]);
     expect(ghost.error).toMatch(/no pixel of the cable's colour within one diameter of start_px/);
     expect(result.cables.filter((c) => c.status !== 'failed')).toHaveLength(2);
+  });
+});
+
+describe('harness cables past the fan-out (free_tails, issue 16 item 2)', () => {
+  it('follows a cable round its loop or U-turn by default, which the y(x) model alone never does', async () => {
+    const deps = await loadEngine();
+    const core = (await loadCore()) as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
+    // Four cables, each looping or turning back somewhere in the middle half of its run. Over
+    // seeds 1–20 of this config the default gets 38 of the 80 cables and none with
+    // `free_tails` off; this seed is one of those where it gets three of the four.
+    const scene = core.synthesize(JSON.stringify({ seed: 8, width: 1000, height: 700, n_cables: 4, free_tails: 1, bend: 0.5, repeated_colors: false }));
+    const desc = JSON.parse(scene.description_json()) as { harness: unknown; truth: unknown };
+    const photo = { width: scene.width, height: scene.height, rgb: scene.rgb(), orientation: 1 };
+    scene.free();
+    const spec = validateHarnessSpec(desc.harness);
+    const truth = validateTruth(desc.truth);
+    expect((truth.cables as unknown as { free_tail: boolean }[]).every((c) => c.free_tail)).toBe(true);
+    const d = spec.cable_diameter_mm / mmPerPx(spec);
+    const run = (pipeline: typeof BEST_PIPELINE) => estimateSpec(deps, photo, spec, { algorithm: 'bwp', critique: true, pxPerD: 4, pipeline }).result;
+    const on = run(BEST_PIPELINE);
+    const score = scoreResult(on, truth, d);
+    expect(score.correct).toBeGreaterThanOrEqual(3);
+    // Each cable got right is marked where it left the model, on its own curve.
+    for (const k of score.cables.filter((c) => c.correct)) {
+      const c = on.cables.find((x) => x.id === k.id)!;
+      expect(c.free_tail_from_px, k.id).toBeDefined();
+      expect(Math.min(...c.polyline.map((p) => Math.hypot(p[0] - c.free_tail_from_px![0], p[1] - c.free_tail_from_px![1])))).toBeLessThan(d);
+    }
+    const off = run({ ...BEST_PIPELINE, second_opinions: { ...BEST_PIPELINE.second_opinions, free_tails: false } });
+    expect(scoreResult(off, truth, d).correct).toBe(0);
+    expect(off.cables.some((c) => c.free_tail_from_px)).toBe(false);
   });
 });
