@@ -156,6 +156,40 @@ fn follow(
     (mask, Some(t))
 }
 
+/// How far past a lost curve's last point another colour's pixels mean it may run on under
+/// that cable (diameters; a window's depth).
+pub const ENDS_AT_OTHER_D: f64 = 2.0;
+
+/// Whether another colour of the spec lies across the way on from the curve's last point,
+/// within `ENDS_AT_OTHER_D` ahead and D/2 either side: the curve may have been lost where
+/// the cable passes under another, not at its tip, so it cannot be vouched for.
+fn ends_at_another_colour(
+    frame: &Frame,
+    cable: &FreeCableRequest,
+    s: &EngineSettings,
+    cache: &mut Cache,
+    params: &Params,
+    skeleton: &[Point],
+) -> bool {
+    let [.., a, b] = skeleton else { return false };
+    let l = a.dist(*b).max(1e-9);
+    let (u, n) = (Point::new((b.x - a.x) / l, (b.y - a.y) / l), Point::new(-(b.y - a.y) / l, (b.x - a.x) / l));
+    let d = s.px_per_d;
+    let mut colours: Vec<[u8; 3]> = s.all_colors.iter().copied().filter(|&c| c != cable.color).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    colours.into_iter().any(|c| {
+        let m = cache.mask(frame, c, params, s);
+        (1..=(2.0 * ENDS_AT_OTHER_D) as usize).any(|k| {
+            let r = k as f64 * d / 2.0;
+            [-0.5, 0.0, 0.5].iter().any(|&o| {
+                let q = Point::new(b.x + r * u.x + o * d * n.x, b.y + r * u.y + o * d * n.y);
+                m.get(q.x.round() as i64, q.y.round() as i64)
+            })
+        })
+    })
+}
+
 /// One critique iteration's outcome.
 struct FreeAttempt {
     curve: Vec<Point>,
@@ -285,7 +319,10 @@ pub fn estimate_free_cable(
             // `supported_ok` for free cables: a curve off its own mask, or one that chose its
             // way at more than one crossing or branch, is not ok.
             let supported = !s.pipeline.verdict.supported_ok
-                || (r.off_mask <= FREE_OK_OFF_MASK && r.junctions <= FREE_OK_JUNCTIONS);
+                || (r.off_mask <= FREE_OK_OFF_MASK
+                    && r.junctions <= FREE_OK_JUNCTIONS
+                    && !(r.end == Some(TrackEnd::Lost)
+                        && ends_at_another_colour(frame, cable, s, cache, &iterations[k].params, &r.skeleton)));
             let status = if accepted && supported { Status::Ok } else { Status::Uncertain };
             (to_arr(&r.curve), to_arr(&r.skeleton), status, Some(r.off_mask), Some(r.junctions), r.end)
         }
