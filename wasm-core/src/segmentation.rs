@@ -20,6 +20,19 @@ pub struct Frame {
     pub x_min: usize,
 }
 
+impl Frame {
+    /// Whether `p` (rounded to its pixel) lies in the photo: inside the frame, and not where
+    /// the frame's rotation brought in border fill.
+    pub fn in_photo(&self, p: crate::geometry::Point) -> bool {
+        let (x, y) = (p.x.round(), p.y.round());
+        x >= 0.0
+            && y >= 0.0
+            && (x as usize) < self.width
+            && (y as usize) < self.height
+            && self.valid.as_ref().is_none_or(|v| v[y as usize * self.width + x as usize])
+    }
+}
+
 /// Colours closer than this (RGB distance) are one harness colour: two picks on two
 /// blue cables never give identical values (our choice; the paper assumes a colour table).
 pub const SAME_COLOR_TOLERANCE: f64 = 25.0;

@@ -36,16 +36,13 @@ pub(super) struct Attempt {
 /// A kept invented tail (it reached the working frame's end) may run past the photo's own
 /// border when the frame is rotated: the part outside the photo is not the cable.
 pub(super) fn drop_invented_outside_photo(r: &mut crate::propagation::forward::Propagation, frame: &Frame) {
-    let Some(valid) = &frame.valid else { return };
-    let inside = |p: &Point| {
-        let (x, y) = (p.x.round(), p.y.round());
-        x >= 0.0
-            && y >= 0.0
-            && (x as usize) < frame.width
-            && (y as usize) < frame.height
-            && valid[y as usize * frame.width + x as usize]
-    };
-    while r.points.len() > 1 && r.invented.last() == Some(&true) && !inside(r.points.last().expect("non-empty")) {
+    if frame.valid.is_none() {
+        return;
+    }
+    while r.points.len() > 1
+        && r.invented.last() == Some(&true)
+        && !frame.in_photo(*r.points.last().expect("non-empty"))
+    {
         r.points.pop();
         r.invented.pop();
         r.windows.pop();

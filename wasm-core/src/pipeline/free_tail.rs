@@ -124,37 +124,12 @@ fn loop_rejoins_where_it_left(tail: &[Point], remainder: &[Point], d: f64) -> bo
     (rejoined - left).abs() <= LOOP_JOIN_D * d
 }
 
-/// The share of `curve`'s length (sampled every pixel) within `tolerance` of `index`'s curve.
-fn share_within(curve: &[Point], index: &SegmentIndex, tolerance: f64) -> f64 {
-    let (mut near, mut all) = (0usize, 0usize);
-    for w in curve.windows(2) {
-        let n = w[0].dist(w[1]).ceil().max(1.0) as usize;
-        for k in 0..n {
-            let t = k as f64 / n as f64;
-            all += 1;
-            near += usize::from(
-                index.within(Point::new(w[0].x + t * (w[1].x - w[0].x), w[0].y + t * (w[1].y - w[0].y)), tolerance),
-            );
-        }
-    }
-    if all == 0 {
-        0.0
-    } else {
-        near as f64 / all as f64
-    }
-}
-
 /// Whether a point `r` px from `p` (in eight directions) lies off the photo: outside the
 /// working frame, or where the frame's rotation brought in border fill.
 fn near_photo_border(frame: &Frame, p: Point, r: f64) -> bool {
     (0..8).any(|k| {
         let a = k as f64 * std::f64::consts::FRAC_PI_4;
-        let (x, y) = ((p.x + r * a.cos()).round(), (p.y + r * a.sin()).round());
-        x < 0.0
-            || y < 0.0
-            || x as usize >= frame.width
-            || y as usize >= frame.height
-            || frame.valid.as_ref().is_some_and(|v| !v[y as usize * frame.width + x as usize])
+        !frame.in_photo(Point::new(p.x + r * a.cos(), p.y + r * a.sin()))
     })
 }
 
@@ -260,8 +235,7 @@ pub(super) fn continue_free_tail(
         return e;
     }
     // A loop: the tail goes round it and on along the remainder, which it covers.
-    let tail_index = SegmentIndex::new(&smooth);
-    let covered = share_within(remainder, &tail_index, d);
+    let covered = share_near(remainder, &smooth, d);
     let explains_more = remainder_off > SUPPORT_CHECK_SHARE && tail_off < remainder_off;
     let goes_round = covered >= COVERED_SHARE
         && tail_off <= SUPPORT_CHECK_SHARE

@@ -273,6 +273,36 @@ export function failedCable(c: { id: string; label?: string }, error = 'not esti
   return { id: c.id, label: c.label, status: 'failed', polyline: [], iterations: 0, problems: [], error };
 }
 
+/** What both kinds of estimate give the result in common. */
+interface EstimatedCommon {
+  status: CableResult['status'];
+  iterations: (IterationSummary & { debug?: IterationDebug })[];
+  problems: string[];
+  unsupported_share?: number;
+  junctions?: number;
+  end?: NonNullable<CableResult['end']>;
+}
+
+/** The result's row for an estimated cable of either kind: its curve in the photo's pixels,
+ *  and `extra` (the kind's own fields) after the common ones. An irregular photo's curves
+ *  cannot be vouched for. */
+export function estimatedCable(c: { id: string; label?: string }, est: EstimatedCommon, polyline: Vec2[], irregular: boolean, elapsedMs: number, extra: Partial<CableResult>): CableResult {
+  return {
+    id: c.id,
+    label: c.label,
+    status: irregular && est.status === 'ok' ? 'uncertain' : est.status,
+    polyline: est.status === 'failed' ? [] : polyline.map(round3),
+    iterations: est.iterations.length,
+    problems: est.problems,
+    ...extra,
+    ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
+    ...(est.junctions !== undefined ? { junctions: est.junctions } : {}),
+    ...(est.end !== undefined ? { end: est.end } : {}),
+    elapsed_ms: round3v(elapsedMs),
+    history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
+  };
+}
+
 /** A working-frame curve in the photo's pixels, points at most 0.9 D apart (the contract's spacing). */
 export function curveInPhoto(curve: Vec2[], toOriginal: FramePlan['toWorking'], dPx: number): Vec2[] {
   return densify(curve.map((p) => applyAffine(toOriginal, p)), dPx * 0.9);
@@ -416,24 +446,16 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
       continue;
     }
     const polyline = curveInPhoto(est.polyline, toOriginal, plan.dPx);
-    cables.push({
-      id: c.id,
-      label: c.label,
-      // An irregular photo's curves cannot be vouched for.
-      status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
-      polyline: est.status === 'failed' ? [] : polyline.map(round3),
-      iterations: est.iterations.length,
-      problems: est.problems,
-      // An irregular photo's curves cannot be vouched for, nor a failed cable's.
-      confidence: est.status === 'failed' ? 0 : photo.irregularity ? Math.min(0.5, confidence[c.id]?.value ?? 0) : (confidence[c.id]?.value ?? 0),
-      model: est.model,
-      ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
-      ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
-      ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
-      ...(est.free_tail_from ? { free_tail_from_px: round3(applyAffine(toOriginal, est.free_tail_from)), junctions: est.junctions, end: est.end } : {}),
-      elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
-      history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
-    });
+    cables.push(
+      estimatedCable(c, est, polyline, Boolean(photo.irregularity), elapsed.get(c.id) ?? 0, {
+        // An irregular photo's curves cannot be vouched for, nor a failed cable's.
+        confidence: est.status === 'failed' ? 0 : photo.irregularity ? Math.min(0.5, confidence[c.id]?.value ?? 0) : (confidence[c.id]?.value ?? 0),
+        model: est.model,
+        ...(est.algorithm !== options.algorithm ? { algorithm: est.algorithm } : {}),
+        ...(shared.has(c.id) ? { shares_curve_with: shared.get(c.id) } : {}),
+        ...(est.free_tail_from ? { free_tail_from_px: round3(applyAffine(toOriginal, est.free_tail_from)) } : {}),
+      }),
+    );
     if (options.debug)
       debugCables.push({
         id: c.id,
@@ -494,5 +516,5 @@ export function checkOptions(options: Pick<EstimateOptions, 'params' | 'canny'>)
 }
 
 /** The core's initial parameters (wasm-core/src/params.rs), for partial overrides. */
-const round3v = (v: number) => Math.round(v * 1000) / 1000;
-const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];
+export const round3v = (v: number) => Math.round(v * 1000) / 1000;
+export const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];

@@ -7,7 +7,7 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, curveInPhoto, failedCable, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
@@ -115,21 +115,12 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     }
     if (options.debug) debugCables.push({ id: c.id, iterations: est.iterations.map((i) => i.debug!).filter(Boolean), skeleton_px: est.skeleton.map((p) => round3(applyAffine(toOriginal, p))) });
     const polyline = curveInPhoto(est.polyline, toOriginal, plan.dPx);
-    cables.push({
-      id: c.id,
-      label: c.label,
-      status: photo.irregularity && est.status === 'ok' ? 'uncertain' : est.status,
-      polyline: est.status === 'failed' ? [] : polyline.map(round3),
-      iterations: est.iterations.length,
-      problems: est.problems,
-      model: null,
-      elapsed_ms: round3v(elapsed.get(c.id) ?? 0),
-      history: est.iterations.map(({ debug: _debug, ...rest }) => rest),
-      ...(est.unsupported_share !== undefined ? { unsupported_share: est.unsupported_share } : {}),
-      ...(est.junctions !== undefined ? { junctions: est.junctions } : {}),
-      ...(est.end !== undefined ? { end: est.end } : {}),
-      ...(est.status === 'failed' ? { error: "no pixel of the cable's colour within one diameter of start_px" } : {}),
-    });
+    cables.push(
+      estimatedCable(c, est, polyline, Boolean(photo.irregularity), elapsed.get(c.id) ?? 0, {
+        model: null,
+        ...(est.status === 'failed' ? { error: "no pixel of the cable's colour within one diameter of start_px" } : {}),
+      }),
+    );
   }
   const result: ResultFile = {
     version: 1,
@@ -152,5 +143,3 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   return out;
 }
 
-const round3v = (v: number) => Math.round(v * 1000) / 1000;
-const round3 = (p: Vec2): Vec2 => [round3v(p[0]), round3v(p[1])];
