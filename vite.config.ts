@@ -1,8 +1,43 @@
 // The browser app: web/ is the site root, public/ (the demo sample) is copied as is,
 // `npm run build` writes a static site to dist/ that runs offline.
 
+import { readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
 import { defineConfig, type Plugin } from 'vite';
+import { splitOpenCv } from './web/src/engine/opencv-split.ts';
 import { META_CSP } from './web/src/security/policy.ts';
+
+/** `virtual:opencv`: the URLs of opencv.js split into its script and its `.wasm`
+ *  (opencv-split.ts), emitted as two assets of the build, or served by the dev server. */
+function openCvSplit(): Plugin {
+  const ID = 'virtual:opencv';
+  const DEV = '/@dlo-opencv/';
+  let parts: ReturnType<typeof splitOpenCv> | undefined;
+  const split = () => (parts ??= splitOpenCv(readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/dist/opencv.js'), 'utf8')));
+  let serving = false;
+  return {
+    name: 'dlo-opencv-split',
+    configResolved(config) {
+      serving = config.command === 'serve';
+    },
+    resolveId: (id) => (id === ID ? `\0${ID}` : null),
+    load(id) {
+      if (id !== `\0${ID}`) return null;
+      if (serving) return `export const scriptUrl = ${JSON.stringify(`${DEV}opencv.js`)}; export const wasmUrl = ${JSON.stringify(`${DEV}opencv.wasm`)};`;
+      const { script, wasm } = split();
+      const js = this.emitFile({ type: 'asset', name: 'opencv.js', source: script });
+      const module = this.emitFile({ type: 'asset', name: 'opencv.wasm', source: wasm });
+      return `export const scriptUrl = import.meta.ROLLUP_FILE_URL_${js}; export const wasmUrl = import.meta.ROLLUP_FILE_URL_${module};`;
+    },
+    configureServer(server) {
+      server.middlewares.use((req, res, next) => {
+        if (req.url === `${DEV}opencv.js`) res.setHeader('content-type', 'text/javascript').end(split().script);
+        else if (req.url === `${DEV}opencv.wasm`) res.setHeader('content-type', 'application/wasm').end(split().wasm);
+        else next();
+      });
+    },
+  };
+}
 
 /** Writes sw.js with the list of every emitted file, so the first visit caches the whole
  *  app (opencv.js and the WASM included) and later visits work without a network. */
@@ -59,10 +94,10 @@ export default defineConfig({
   build: {
     outDir: '../dist',
     emptyOutDir: true,
-    // opencv.js is one 11 MB file by design; it is loaded by the worker, never by the page.
-    chunkSizeWarningLimit: 12_000,
+    // opencv.js's script is 1.5 MB; it is loaded by the worker, never by the page.
+    chunkSizeWarningLimit: 2_000,
     assetsInlineLimit: 0,
   },
-  worker: { format: 'es' },
+  worker: { format: 'es', plugins: () => [openCvSplit()] },
   server: { port: 5173 },
 });

@@ -480,6 +480,28 @@ describe('browser app', () => {
     await context.close();
   });
 
+  it('shows a photo without waiting for opencv.js, and estimates once it has arrived', async () => {
+    const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, serviceWorkers: 'block' });
+    const page = await context.newPage();
+    // opencv.js's module is held back until the photo is on screen.
+    let release!: () => void;
+    const released = new Promise<void>((resolve) => (release = resolve));
+    let held = 0;
+    await context.route(/\/assets\/opencv-[\w-]+\.wasm$/, async (route) => {
+      held++;
+      await released;
+      await route.continue();
+    });
+    await page.goto(server.url);
+    await page.getByTestId('image-input').setInputFiles(DEMO_PNG);
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/demo\.png: \d+ × \d+ px/);
+    expect(held, 'the module was requested and is still held').toBe(1);
+    release();
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    await context.close();
+  });
+
   it('works with the network cut after the first visit (service worker)', async () => {
     const { context, page } = await newPage();
     await page.goto(server.url);

@@ -2,6 +2,7 @@
 //! The TypeScript driver (web/src/engine/driver.ts) is its only caller.
 
 use crate::pipeline::{estimate_cable_observed, harness_pass, Cache, EngineSettings, HarnessCable, EVIDENCE_NAMES};
+use crate::profile::{self, Stage};
 use crate::segmentation::Frame;
 use wasm_bindgen::prelude::*;
 
@@ -11,6 +12,27 @@ extern "C" {
     pub type IterationSink;
     #[wasm_bindgen(method)]
     fn iteration(this: &IterationSink, problem: &str, action: &str);
+
+    /// The host's clock (browser and Node alike), milliseconds.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+/// Starts counting the time spent in each stage of the method (`profile`), from zero.
+#[wasm_bindgen]
+pub fn start_profile() {
+    profile::start(performance_now);
+}
+
+/// What each stage took since `start_profile`, as JSON `{ "ms": { stage: ms }, "calls":
+/// { stage: n } }`; counting stops.
+#[wasm_bindgen]
+pub fn take_profile() -> String {
+    let took = profile::take();
+    let by_stage = |v: fn(&profile::StageTime) -> serde_json::Value| {
+        took.iter().map(|t| (t.stage.key().to_string(), v(t))).collect::<serde_json::Map<_, _>>()
+    };
+    serde_json::json!({ "ms": by_stage(|t| t.ms.into()), "calls": by_stage(|t| t.calls.into()) }).to_string()
 }
 
 fn err(msg: impl std::fmt::Display) -> JsError {
@@ -150,6 +172,7 @@ impl Engine {
     /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
     /// told about each critique iteration as it ends.
     pub fn estimate_cable(&mut self, cable_json: &str, progress: Option<IterationSink>) -> Result<String, JsError> {
+        let _stage = profile::enter(Stage::Other);
         let cable = crate::requests::parse_cable_request(cable_json).map_err(err)?;
         crate::requests::check_request_on_frame(&cable, &self.frame).map_err(err)?;
         let mut report = |r: &crate::pipeline::IterationRecord| {
@@ -168,13 +191,10 @@ impl Engine {
         Ok(json)
     }
 
-    /// The harness-level pass over every cable estimated (`pipeline::harness`), once per
-    /// photo: `{ "estimated_again": [id], "estimates": { id: estimate }, "shared": [[id, [{ id, length_d }]]] }`,
-    /// `estimates` holding the current estimate of each cable estimated again or whose
-    /// status the verdict changed.
     /// Estimates one free cable (issue 16; `pipeline::free`): no connector, the cable
     /// followed from its own start along its tangent.
     pub fn estimate_free_cable(&mut self, cable_json: &str) -> Result<String, JsError> {
+        let _stage = profile::enter(Stage::Other);
         let cable = crate::requests::parse_free_cable_request(cable_json, &self.frame).map_err(err)?;
         let est = crate::pipeline::estimate_free_cable(&self.frame, &cable, &self.settings, &mut self.cache);
         let json = serde_json::to_string(&est).map_err(err)?;
@@ -185,6 +205,7 @@ impl Engine {
     /// The pass over every free cable estimated so far (`pipeline::trim_shared_tails`): the
     /// estimates it changed, by id.
     pub fn finish_free_cables(&mut self) -> Result<String, JsError> {
+        let _stage = profile::enter(Stage::Other);
         let cut = crate::pipeline::trim_shared_tails(&mut self.free, self.settings.px_per_d);
         let changed: serde_json::Map<String, serde_json::Value> = self
             .free
@@ -195,7 +216,12 @@ impl Engine {
         serde_json::to_string(&changed).map_err(err)
     }
 
+    /// The harness-level pass over every cable estimated (`pipeline::harness`), once per
+    /// photo: `{ "estimated_again": [id], "estimates": { id: estimate }, "shared": [[id, [{ id, length_d }]]] }`,
+    /// `estimates` holding the current estimate of each cable estimated again or whose
+    /// status the verdict changed.
     pub fn finish_harness(&mut self) -> Result<String, JsError> {
+        let _stage = profile::enter(Stage::Other);
         let pass = harness_pass(&self.frame, &self.settings, &mut self.cache, &mut self.harness);
         let estimates: serde_json::Map<String, serde_json::Value> = self
             .harness

@@ -34,6 +34,7 @@ fn run_centre(mask: &Mask, p: Point, n: (f64, f64), reach: i64, max_run: f64) ->
 /// Moves each point of `pts` across the curve onto the centre of `mask`'s run there (none
 /// found, or one too wide: offset 0), the offsets averaged over `SNAP_SMOOTH_D` each side.
 pub fn snap_to_mask_centre(pts: &[Point], mask: &Mask, px_per_d: f64) -> Vec<Point> {
+    let _stage = crate::profile::enter(crate::profile::Stage::OutputCurve);
     if pts.len() < 2 {
         return pts.to_vec();
     }

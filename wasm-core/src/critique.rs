@@ -69,6 +69,7 @@ pub struct Observation {
 
 /// Table 3, conditions. At mp = mp_max exactly (neither "<" nor ">") we call it P3.
 pub fn detect(o: &Observation, p: &Params) -> Option<Problem> {
+    let _stage = crate::profile::enter(crate::profile::Stage::Critique);
     let share = o.captured as f64 / o.segmented.max(1) as f64 * o.n_same_color as f64;
     if o.success {
         // P1: success and cp/bin_p · n < 0.6 and line_lkh < 0.75.
@@ -134,6 +135,7 @@ impl Critic {
 /// estimated points over those inside windows twice as high. Each window spans the
 /// x-interval between consecutive points; with no pixel at all it is 0.
 pub fn line_likelihood(mask: &Mask, points: &[Point], px_per_d: f64) -> f64 {
+    let _stage = crate::profile::enter(crate::profile::Stage::Critique);
     let (mut inner, mut outer) = (0usize, 0usize);
     let h1 = px_per_d / 2.0;
     for w in points.windows(2) {
@@ -163,6 +165,7 @@ pub fn line_likelihood(mask: &Mask, points: &[Point], px_per_d: f64) -> f64 {
 /// A curve that left its cable for a neighbour's path, or bridged a gap it should not have,
 /// runs over unsegmented pixels; one on its cable does not, but where the cable is hidden.
 pub fn unsupported_share(mask: &Mask, curve: &[Point]) -> f64 {
+    let _stage = crate::profile::enter(crate::profile::Stage::Critique);
     let mut samples: Vec<Point> = Vec::new();
     for w in curve.windows(2) {
         let n = w[0].dist(w[1]).ceil().max(1.0) as usize;

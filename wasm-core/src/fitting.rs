@@ -97,6 +97,7 @@ fn shuffled(n: usize, seed: u64) -> Vec<usize> {
 /// Section 3.1: the order in 0..=8 with the lowest test error on a seeded 70/30 split,
 /// then refitted on all points. Orders the training share cannot determine are skipped.
 pub fn fit_cross_validated(points: &[Point], seed: u64) -> Option<Polynomial> {
+    let _stage = crate::profile::enter(crate::profile::Stage::Fitting);
     if points.len() < 2 {
         return fit_order(points, 0);
     }

@@ -16,6 +16,7 @@ pub mod mask;
 pub mod options;
 pub mod params;
 pub mod pipeline;
+pub mod profile;
 pub mod propagation;
 pub mod requests;
 pub mod segmentation;

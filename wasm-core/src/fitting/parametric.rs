@@ -107,6 +107,7 @@ pub fn smooth_by_arc_length(
     step: f64,
     seed: u64,
 ) -> (Vec<Point>, Option<f64>) {
+    let _stage = crate::profile::enter(crate::profile::Stage::Fitting);
     let s = arc_lengths(points);
     let total = *s.last().unwrap_or(&0.0);
     let densify = |pts: &[Point]| -> Vec<Point> {

@@ -65,6 +65,7 @@ pub const MAX_TRACK_PERIMETERS: f64 = 3.0;
 /// Section 3.4's line likelihood, made parametric: the segmented pixels within D/2 of the
 /// curve across its own normal over those within D, sampled every pixel along it.
 pub fn line_likelihood_across(mask: &Mask, curve: &[Point], d: f64) -> f64 {
+    let _stage = crate::profile::enter(crate::profile::Stage::Critique);
     let (mut inner, mut outer) = (0usize, 0usize);
     for w in curve.windows(2) {
         let l = w[0].dist(w[1]);

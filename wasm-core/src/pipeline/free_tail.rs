@@ -172,6 +172,7 @@ pub(super) fn continue_free_tail(
     s: &EngineSettings,
     cache: &mut Cache,
 ) -> CableEstimate {
+    let _stage = crate::profile::enter(crate::profile::Stage::SecondOpinions);
     let Some(it) = e.chosen_iteration else { return e };
     if !s.pipeline.second_opinions.free_tails || e.status == Status::Failed || e.polyline.len() < 2 {
         return e;

@@ -51,6 +51,7 @@ fn same_colour_pair(cables: &[HarnessCable], i: usize, j: usize) -> bool {
 
 /// Runs the pass over `cables` (in request order).
 pub fn harness_pass(frame: &Frame, s: &EngineSettings, cache: &mut Cache, cables: &mut [HarnessCable]) -> HarnessPass {
+    let _stage = crate::profile::enter(crate::profile::Stage::HarnessPass);
     let tolerance = SHARED_TOLERANCE_D * s.px_per_d;
     // Two curves conflict when one follows the other (`SHARED_SHARE` of it within D/2) or
     // they run together for a flagged stretch.

@@ -11,6 +11,7 @@ pub(super) fn output_polyline(
     px_per_d: f64,
     options: &OutputCurveOptions,
 ) -> Vec<Point> {
+    let _stage = crate::profile::enter(crate::profile::Stage::OutputCurve);
     let local_fit = options.local_fit != LocalFit::Off;
     let half_width = LOCAL_FIT_HALF_WIDTH_D * px_per_d;
     let (Some(fit), Some(last)) = (&a.fit, a.skeleton.iter().map(|p| p.x).reduce(f64::max)) else {

@@ -17,6 +17,7 @@ pub(super) fn bridge_from_start(
     px_per_d: f64,
     seed: u64,
 ) -> Option<(Vec<Point>, Polynomial)> {
+    let _stage = crate::profile::enter(crate::profile::Stage::SecondOpinions);
     let first = *line.first()?;
     let from = locate_start(mask, start, BRIDGE_START_D * px_per_d)?;
     let x_stop = first.x.max(start.x) + BRIDGE_REACH_D * px_per_d;
@@ -57,6 +58,7 @@ pub(super) fn extend_to_border(
     backward: &PropagationConfig,
     seed: u64,
 ) -> (Vec<Point>, Polynomial) {
+    let _stage = crate::profile::enter(crate::profile::Stage::SecondOpinions);
     let Some(&far_end) = points.last() else { return (points, fit) };
     if x_max - far_end.x < 1.0 {
         return (points, fit);
@@ -95,6 +97,7 @@ pub(super) fn unsupported(
     s: &EngineSettings,
     cache: &mut Cache,
 ) -> Option<f64> {
+    let _stage = crate::profile::enter(crate::profile::Stage::SecondOpinions);
     let it = e.chosen_iteration?;
     if e.status == Status::Failed || e.polyline.len() < 2 {
         return None;

@@ -186,6 +186,7 @@ pub(super) fn through_via_points(
     s: &EngineSettings,
     cache: &mut Cache,
 ) -> CableEstimate {
+    let _stage = crate::profile::enter(crate::profile::Stage::SecondOpinions);
     if cable.via.is_empty() || passes_through(&estimate.polyline, &cable.via, s.px_per_d) {
         return estimate;
     }

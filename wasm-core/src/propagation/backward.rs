@@ -130,6 +130,7 @@ pub fn backward_propagation(mask: &Mask, start: Point, cfg: &BwpConfig, seed: u6
 /// sorted by captured pixels. They depend only on the mask and the settings, so cables
 /// of one colour share them.
 pub fn merged_lines(mask: &Mask, cfg: &BwpConfig) -> Vec<MergedLine> {
+    let _stage = crate::profile::enter(crate::profile::Stage::Joining);
     let lines = remove_repeated_lines(potential_lines(mask, cfg));
     let mut merged = join_lines(&lines, cfg.px_per_mm);
     merged.sort_by_key(|m| std::cmp::Reverse(m.captured_count));
@@ -186,6 +187,7 @@ pub fn choose_line_with(
     seed: u64,
     rules: &ChoiceRules,
 ) -> BwpResult {
+    let _stage = crate::profile::enter(crate::profile::Stage::LineChoice);
     // The lines the choice looks at (`real_heads`: without invented heads); the chosen
     // line is returned whole.
     let judged: Option<Vec<MergedLine>> = rules.real_head_run.map(|run| {

@@ -73,6 +73,7 @@ pub struct Propagation {
 /// FWP's initial point: the segmented pixel closest to the theoretical one, within
 /// `radius` px (Section 3.2: "to correct misalignments").
 pub fn locate_start(mask: &Mask, theoretical: Point, radius: f64) -> Option<Point> {
+    let _stage = crate::profile::enter(crate::profile::Stage::Propagation);
     let (cx, cy) = (theoretical.x.round() as i64, theoretical.y.round() as i64);
     let r = radius.ceil() as i64;
     let mut best: Option<(f64, Point)> = None;
@@ -439,6 +440,7 @@ fn travel_direction(points: &[Point], dir: f64, how: TravelDirection) -> (f64, f
 
 /// Runs FWP from `start` (already a segmented pixel) on `mask`.
 pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagation {
+    let _stage = crate::profile::enter(crate::profile::Stage::Propagation);
     propagate_after(mask, &[start], cfg)
 }
 
@@ -447,6 +449,7 @@ pub fn propagate(mask: &Mask, start: Point, cfg: &PropagationConfig) -> Propagat
 /// direction instead of searching a double window (ours, for `via_px`: a clicked point has
 /// the curve before it). The result starts at the last prior point.
 pub fn propagate_after(mask: &Mask, prior: &[Point], cfg: &PropagationConfig) -> Propagation {
+    let _stage = crate::profile::enter(crate::profile::Stage::Propagation);
     let start = *prior.last().expect("a point to start from");
     let kept = prior.len();
     let dir = cfg.direction.signum() as i64;

@@ -251,6 +251,7 @@ impl OwnPath {
 
 /// Steps 2–5: follows the cable from `start` in direction `dir` (unit) over `mask`.
 pub fn track(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Track {
+    let _stage = crate::profile::enter(crate::profile::Stage::TangentTracking);
     insert_own_loops(mask, track_once(mask, start, dir, cfg), cfg)
 }
 
@@ -354,6 +355,7 @@ fn insert_own_loops(mask: &Mask, mut t: Track, cfg: &TangentConfig) -> Track {
 
 /// Steps 2–4, without step 5.
 pub fn track_once(mask: &Mask, start: Point, dir: Point, cfg: &TangentConfig) -> Track {
+    let _stage = crate::profile::enter(crate::profile::Stage::TangentTracking);
     let (w, h) = (mask.width as f64, mask.height as f64);
     let inside = |p: Point| p.x >= 0.0 && p.y >= 0.0 && p.x <= w - 1.0 && p.y <= h - 1.0;
     let mut points = vec![start];

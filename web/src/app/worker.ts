@@ -9,15 +9,26 @@ import type { OpenCv } from '../engine/cvops.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
 import wasmUrl from '../wasm/pkg/dlo_core_bg.wasm?url';
-import opencvUrl from '@techstark/opencv-js/dist/opencv.js?url';
+import { scriptUrl as opencvScriptUrl, wasmUrl as opencvWasmUrl } from 'virtual:opencv';
+import { MODULE_GLOBAL } from '../engine/opencv-split.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (m: FromWorker, transfer: Transferable[] = []) => scope.postMessage(m, transfer);
 
 /** opencv.js is a UMD script: evaluated in the worker's global scope it defines `cv`,
- *  which becomes usable once its runtime has initialised. */
+ *  which becomes usable once its runtime has initialised. Its module, split from it at build
+ *  time (opencv-split.ts), is compiled by streaming while the script downloads, and handed
+ *  over through emscripten's `instantiateWasm`. */
 async function loadOpenCv(): Promise<OpenCv> {
-  const source = await (await fetch(opencvUrl)).text();
+  const compiled = WebAssembly.compileStreaming(fetch(opencvWasmUrl));
+  const source = await (await fetch(opencvScriptUrl)).text();
+  const module = await compiled;
+  (scope as unknown as Record<string, unknown>)[MODULE_GLOBAL] = {
+    instantiateWasm(imports: WebAssembly.Imports, receive: (instance: WebAssembly.Instance, module: WebAssembly.Module) => void) {
+      WebAssembly.instantiate(module, imports).then((instance) => receive(instance, module));
+      return {};
+    },
+  };
   (0, eval)(source);
   const g = scope as unknown as { cv?: OpenCv & { then?: unknown; onRuntimeInitialized?: () => void; Mat?: unknown } };
   let mod = g.cv;
@@ -29,11 +40,10 @@ async function loadOpenCv(): Promise<OpenCv> {
   return cv;
 }
 
-const deps: Promise<EngineDeps> = (async () => {
-  await init({ module_or_path: wasmUrl });
-  const cv = await loadOpenCv();
-  return { core: glue as unknown as CoreModule, cv };
-})();
+// Both start when the worker does; a photo is decoded as soon as the core is there, without
+// waiting for opencv.js, which only estimation needs.
+const core: Promise<CoreModule> = init({ module_or_path: wasmUrl }).then(() => glue as unknown as CoreModule);
+const deps: Promise<EngineDeps> = Promise.all([core, loadOpenCv()]).then(([core, cv]) => ({ core, cv }));
 
 let photo: Photo | null = null;
 
@@ -45,16 +55,17 @@ deps.then(
 scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
   const msg = ev.data;
   try {
-    const engine = await deps;
     if (msg.type === 'decode') {
       // A photo that fails to decode throws here: the previous one stays loaded.
-      photo = decodePhoto(engine.core, msg.bytes);
+      photo = decodePhoto(await core, msg.bytes);
       const rgba = toRgba(photo);
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
     } else if (msg.type === 'adopt') {
+      await core;
       photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb: glue.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
       post({ type: 'adopted', job: msg.job });
     } else if (msg.type === 'estimate') {
+      const engine = await deps;
       if (!photo) throw new Error('no photo is loaded');
       const total = msg.spec.cables.length - new Set(msg.spec.exclude ?? []).size;
       const output = estimateSpec(engine, photo, msg.spec, {

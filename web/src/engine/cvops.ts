@@ -49,29 +49,42 @@ export interface PreparedFrame {
   valid: Uint8Array;
   /** Canny edges (255 = edge), for the app's edge layer. */
   edges: Uint8Array;
+  /** Milliseconds per operation (the result's `timings_ms`). */
+  timings: { resize: number; rotation: number; canny: number; distance_map: number; photo_mask: number };
 }
 
 /** Runs every per-image operation. All Mats are deleted before returning. */
 export function prepareFrame(cv: OpenCv, rgb: Uint8Array, width: number, height: number, plan: FramePlan, canny: CannySettings = DEFAULT_CANNY): PreparedFrame {
   const mats: Mat[] = [];
   const keep = <T extends Mat>(m: T): T => (mats.push(m), m);
+  const timings = { resize: 0, rotation: 0, canny: 0, distance_map: 0, photo_mask: 0 };
+  let t = performance.now();
+  const lap = (stage: keyof typeof timings) => {
+    const now = performance.now();
+    timings[stage] += now - t;
+    t = now;
+  };
   try {
     const src = keep(new cv.Mat(height, width, cv.CV_8UC3));
     src.data.set(rgb);
     const resized = keep(new cv.Mat());
     cv.resize(src, resized, new cv.Size(plan.resized[0], plan.resized[1]), 0, 0, cv.INTER_AREA); // Section 3.1
+    lap('resize');
     const m = keep(cv.matFromArray(2, 3, cv.CV_64F, plan.rotation));
     const size = new cv.Size(plan.size[0], plan.size[1]);
     const work = keep(new cv.Mat());
     // A multiple of 90° with integer offsets maps pixel to pixel: nearest keeps it exact.
     cv.warpAffine(resized, work, m, size, plan.axisAligned ? cv.INTER_NEAREST : cv.INTER_LINEAR, cv.BORDER_CONSTANT, new cv.Scalar(0, 0, 0, 0));
+    lap('rotation');
     const edges = keep(new cv.Mat());
     cv.Canny(work, edges, canny.low, canny.high, 3, true);
+    lap('canny');
     const notEdges = keep(new cv.Mat());
     cv.bitwise_not(edges, notEdges);
     const dist = keep(new cv.Mat());
     // 5×5 mask: within a few hundredths of a pixel of the exact distance at these radii, and faster.
     cv.distanceTransform(notEdges, dist, cv.DIST_L2, 5);
+    lap('distance_map');
 
     let validBytes = new Uint8Array(0);
     if (!plan.axisAligned) {
@@ -84,6 +97,7 @@ export function prepareFrame(cv: OpenCv, rgb: Uint8Array, width: number, height:
       const kernel = keep(cv.getStructuringElement(cv.MORPH_RECT, new cv.Size(5, 5)));
       cv.erode(validRaw, valid, kernel);
       if (!valid.data.every((v) => v !== 0)) validBytes = new Uint8Array(valid.data);
+      lap('photo_mask');
     }
     return {
       width: plan.size[0],
@@ -92,6 +106,7 @@ export function prepareFrame(cv: OpenCv, rgb: Uint8Array, width: number, height:
       edgeDist: new Float32Array(dist.data32F),
       valid: validBytes,
       edges: new Uint8Array(edges.data),
+      timings,
     };
   } finally {
     for (const m of mats) m.delete();

@@ -11,6 +11,11 @@ import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type P
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
 import { applyAffine, composeAffine, densify, flipRows, flipsRows, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quantiseSpecPoints, quarterTurnAffine, quarterTurns, rowFlipAffine, startPoints, type FramePlan } from './preprocess.ts';
 
+/** How many times each stage of the core was entered in a profiled run (`profile.rs`). */
+export function stageCalls(coreStages: string): Record<string, number> {
+  return (JSON.parse(coreStages) as { calls: Record<string, number> }).calls;
+}
+
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
 export interface CoreModule {
   encode_png(width: number, height: number, rgb: Uint8Array): Uint8Array;
@@ -22,6 +27,10 @@ export interface CoreModule {
   pipeline_without(options: string, names: string): string;
   /** Options (JSON) as one switch per change, JSON (`options::refinement_flags`). */
   refinement_flags(options: string): string;
+  /** Starts counting milliseconds per stage of the method (`profile.rs`). */
+  start_profile(): void;
+  /** The milliseconds per stage since `start_profile`, JSON; stops counting. */
+  take_profile(): string;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }
@@ -73,6 +82,8 @@ export interface EstimateOptions {
   onIteration?: (p: { id: string; index: number; iteration: number; problem: string; action: string }) => void;
   /** Checked between cables; true stops the run with CancelledError. */
   shouldCancel?: () => boolean;
+  /** Count the core's time per stage of the method into `timings_ms` (`bench:speed`). */
+  profile?: boolean;
 }
 
 /** The pipeline without the named changes (ablation, `--without a,b`): the core's
@@ -216,6 +227,8 @@ export interface EstimateOutput {
   debug?: { plan: FramePlan; cables: CableDebug[]; edges: Uint8Array };
   /** What each cable's `confidence` was computed from (`pipeline::confidence`), for calibration. */
   evidence: { names: string[]; cables: Record<string, number[]> };
+  /** Only with `profile`: how many times each stage of the core was entered. */
+  stageCalls?: Record<string, number>;
 }
 
 interface CoreEstimate {
@@ -303,6 +316,14 @@ export function estimatedCable(c: { id: string; label?: string }, est: Estimated
   };
 }
 
+/** The result's `timings_ms`: the totals, the preprocessing per operation and, when the run
+ *  was profiled, the core's milliseconds per stage of the method (`profile.rs`, JSON). */
+export function stageTimings(preprocessMs: number, preprocessing: Record<string, number>, cablesMs: number, coreStages?: string): Record<string, number> {
+  const stages = coreStages ? (JSON.parse(coreStages) as { ms: Record<string, number> }).ms : {};
+  const all = { preprocess: preprocessMs, cables: cablesMs, ...preprocessing, ...stages };
+  return Object.fromEntries(Object.entries(all).map(([k, v]) => [k, round3v(v)]));
+}
+
 /** A working-frame curve in the photo's pixels, points at most 0.9 D apart (the contract's spacing). */
 export function curveInPhoto(curve: Vec2[], toOriginal: FramePlan['toWorking'], dPx: number): Vec2[] {
   return densify(curve.map((p) => applyAffine(toOriginal, p)), dPx * 0.9);
@@ -344,6 +365,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   // pair, its rows flipped. The
   // spec's points are quantised to 1/1024 px there, so that a photo and its mirror image
   // give one spec bit for bit.
+  const tOrient = performance.now();
   const turns = quarterTurns(spec);
   const [tw, th] = turns % 2 ? [photo.height, photo.width] : [photo.width, photo.height];
   const quarter = quarterTurnAffine(turns, photo.width, photo.height);
@@ -351,6 +373,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const flipped = pipeline.preprocessing.mirror_canonical && flipsRows(moveSpecPoints(spec, quarter), () => deps.core.row_brightness_moment(quarterRgb, tw, th));
   const turn = flipped ? composeAffine(rowFlipAffine(th), quarter) : quarter;
   const turnedRgb = flipped ? flipRows(quarterRgb, tw, th) : quarterRgb;
+  const orientMs = performance.now() - tOrient;
   const turnedSpec = quantiseSpecPoints(moveSpecPoints(spec, turn));
   const turnedPlan = planFrame(turnedSpec, tw, th, pxPerD);
   const plan: FramePlan = { ...turnedPlan, toWorking: composeAffine(turnedPlan.toWorking, turn) };
@@ -361,7 +384,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
 
   const tPre = performance.now();
   const frame = prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, options.canny ?? DEFAULT_CANNY);
-  const preprocessMs = performance.now() - tPre;
+  const preprocessMs = performance.now() - tPre + orientMs;
 
   // Invariance (our rule `one_harness_one_result`): the engine sees the harness in one
   // order, by working-frame start from top (+x is the exit, so this is the spec's order
@@ -395,6 +418,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const cables: CableResult[] = [];
   const debugCables: CableDebug[] = [];
   const tCables = performance.now();
+  if (options.profile) deps.core.start_profile();
   const estimates = new Map<string, CoreEstimate>();
   let shared = new Map<string, SharedStretch[]>();
   let confidence: HarnessPass['confidence'] = {};
@@ -439,6 +463,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   } finally {
     engine.free();
   }
+  const coreStages = options.profile ? deps.core.take_profile() : undefined;
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
@@ -477,11 +502,11 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     refinements: JSON.parse(deps.core.refinement_flags(JSON.stringify(pipeline))) as Record<string, boolean>,
     pipeline,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
-    timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(cablesMs) },
+    timings_ms: stageTimings(preprocessMs, { orient: orientMs, ...frame.timings }, cablesMs, coreStages),
     notices,
   };
   const evidence = { names: evidenceNames, cables: Object.fromEntries(Object.entries(confidence).map(([id, v]) => [id, v.evidence])) };
-  const out: EstimateOutput = { result, evidence };
+  const out: EstimateOutput = { result, evidence, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
   return out;
 }

@@ -7,7 +7,7 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, stageCalls, stageTimings, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
@@ -80,6 +80,7 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   const cables: CableResult[] = [];
   const debugCables: NonNullable<EstimateOutput['debug']>['cables'] = [];
   const tCables = performance.now();
+  if (options.profile) deps.core.start_profile();
   try {
     targets.forEach((c, k) => {
       if (options.shouldCancel?.()) throw new CancelledError();
@@ -107,6 +108,8 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   } finally {
     engine.free();
   }
+  const cablesMs = performance.now() - tCables;
+  const coreStages = options.profile ? deps.core.take_profile() : undefined;
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
@@ -134,11 +137,11 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     px_per_d: pxPerD,
     pipeline,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
-    timings_ms: { preprocess: round3v(preprocessMs), cables: round3v(performance.now() - tCables) },
+    timings_ms: stageTimings(preprocessMs, frame.timings, cablesMs, coreStages),
     notices,
     free_cables: true,
   };
-  const out: EstimateOutput = { result, evidence: { names: [], cables: {} } };
+  const out: EstimateOutput = { result, evidence: { names: [], cables: {} }, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
   return out;
 }

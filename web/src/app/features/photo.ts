@@ -24,7 +24,7 @@ export function installPhoto(app: App): { openFile(file: File): Promise<void>; l
     app.say(`decoding ${name}…`);
     let decoded: DecodedPhoto;
     try {
-      await app.engine.ready;
+      // Decoding needs only the core, not opencv.js, which may still be loading.
       decoded = await app.engine.decode(bytes);
     } catch (e) {
       // The worker keeps the previous photo when a new one fails to decode.
