@@ -14,6 +14,7 @@ import { loadCore } from '../../web/src/engine/node.ts';
 import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
 import { writeScene } from '../../web/src/cli/synth.ts';
+import { runLiveDemo, scoreLive } from '../helpers/live.ts';
 import { distanceTo, operatorClick } from '../helpers/operator.ts';
 
 /** Polls for UI states: generous, since the other suites load both cores while these run. */
@@ -499,6 +500,28 @@ describe('browser app', () => {
     release();
     await page.getByTestId('load-demo').click();
     await waitForResult(page);
+    await context.close();
+  });
+
+  it('live mode follows the bundled video of a moving harness frame by frame, and freezes on a frame that exports like a photo', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    const log = await runLiveDemo(page);
+    const score = scoreLive(log);
+    // Speed is bench:live's business; here, that frames are followed and followed right.
+    expect(score.frames, 'frames followed').toBeGreaterThanOrEqual(5);
+    const times = log.frames.map((f) => f.media_time_s);
+    expect(times.every((t, i) => i === 0 || t >= times[i - 1]!), 'frames in the order of the video').toBe(true);
+    expect(score.accuracy, JSON.stringify(score.per_frame)).toBeGreaterThanOrEqual(0.75);
+    expect(score.ok_right).toBeGreaterThanOrEqual(0.8);
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frames\/s.*frozen/);
+    // The frozen frame is the photo: its result exports, with the last frame's curves.
+    const frozen = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    const last = log.frames[log.frames.length - 1]!;
+    expect(frozen.cables.map((c) => c.polyline)).toEqual(last.cables.map((c) => c.polyline));
+    expect(frozen.image_size).toEqual([640, 400]);
+    await page.screenshot({ path: `${SHOTS}/live-frozen.png` });
+    expect(errors).toEqual([]);
     await context.close();
   });
 

@@ -3,7 +3,7 @@
 // synchronously inside it, so a message could not interrupt it) and starts a fresh one
 // that adopts the photo already decoded, without decoding it again.
 
-import type { AnySpec } from '../contract/types.ts';
+import type { AnySpec, CableResult } from '../contract/types.ts';
 import { CancelledError, type EstimateOutput } from '../engine/driver.ts';
 import type { FromWorker, ToWorker, WorkerOptions } from './protocol.ts';
 
@@ -94,6 +94,16 @@ export class EngineClient {
     } finally {
       signal?.removeEventListener('abort', abort);
     }
+  }
+
+  /** Live mode: estimates one frame with the previous frame's curves as priors; the worker
+   *  then holds this frame as its photo (what Freeze keeps). */
+  async track(frame: DecodedPhoto, spec: AnySpec, options: WorkerOptions, previous: CableResult[] | null): Promise<{ output: EstimateOutput; lost: string[] }> {
+    const rgba = frame.rgba.slice();
+    const m = await this.send({ type: 'track', job: ++this.job, width: frame.width, height: frame.height, rgba, spec, options, previous }, undefined, [rgba.buffer]);
+    if (m.type !== 'tracked') throw new EngineError('unexpected answer from the engine');
+    this.photo = frame;
+    return { output: m.output, lost: m.lost };
   }
 
   /** Stops the worker and whatever it runs (CancelledError for each), and starts a fresh one

@@ -8,6 +8,7 @@ import { installCanvasView } from './features/canvas-view.ts';
 import { installEstimate } from './features/estimate.ts';
 import { DEFAULT_ESTIMATE_SETTINGS, writeEstimateSettings } from './features/estimate-settings.ts';
 import { installExportButtons } from './features/export-buttons.ts';
+import { installLive } from './features/live.ts';
 import { installPhoto } from './features/photo.ts';
 import { installPointer } from './features/pointer.ts';
 import { installSession } from './features/session.ts';
@@ -23,6 +24,7 @@ installEstimate(app);
 const session = installSession(app);
 const photos = installPhoto(app);
 const specs = installSpecLibrary(app);
+installLive(app);
 
 // A dropped file: a spec when it is JSON, else a photo.
 dropZone(app.stage, 'Files', 'dragover', (data) => {

@@ -1,6 +1,6 @@
 // Messages between the page and the engine worker.
 
-import type { AnySpec } from '../contract/types.ts';
+import type { AnySpec, CableResult } from '../contract/types.ts';
 import type { EstimateOptions, EstimateOutput } from '../engine/driver.ts';
 
 export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'onIteration' | 'shouldCancel'>;
@@ -11,7 +11,9 @@ export type ToWorker =
   /** A photo decoded before (by a worker since stopped): taken as it is, not decoded again. */
   | { type: 'adopt'; job: number; width: number; height: number; orientation: number; rgba: Uint8ClampedArray }
   /** Either kind of spec: a harness, or free cables (no connector). */
-  | { type: 'estimate'; job: number; spec: AnySpec; options: WorkerOptions };
+  | { type: 'estimate'; job: number; spec: AnySpec; options: WorkerOptions }
+  /** Live mode: one video frame (RGBA), estimated with the previous frame's curves as priors (engine/live.ts). */
+  | { type: 'track'; job: number; width: number; height: number; rgba: Uint8ClampedArray; spec: AnySpec; options: WorkerOptions; previous: CableResult[] | null };
 
 export type FromWorker =
   | { type: 'ready' }
@@ -21,4 +23,5 @@ export type FromWorker =
   /** A critique iteration of cable number `index` (0-based) has ended. */
   | { type: 'iteration'; job: number; index: number; total: number; id: string; iteration: number; problem: string; action: string }
   | { type: 'result'; job: number; output: EstimateOutput }
+  | { type: 'tracked'; job: number; output: EstimateOutput; lost: string[] }
   | { type: 'error'; job: number; message: string; field?: string };

@@ -6,6 +6,7 @@
 import { ContractError } from '../contract/validate.ts';
 import { decodePhoto, errorMessage, estimateSpec, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
 import type { OpenCv } from '../engine/cvops.ts';
+import { trackFrame } from '../engine/live.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
 import wasmUrl from '../wasm/pkg/dlo_core_bg.wasm?url';
@@ -74,6 +75,14 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
         onIteration: (p) => post({ type: 'iteration', job: msg.job, total, ...p }),
       });
       post({ type: 'result', job: msg.job, output }, output.debug ? [output.debug.edges.buffer as ArrayBuffer] : []);
+    } else if (msg.type === 'track') {
+      const engine = await deps;
+      const frame: Photo = { width: msg.width, height: msg.height, orientation: 1, rgb: engine.core.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
+      const previous = msg.previous ? new Map(msg.previous.map((c) => [c.id, c])) : null;
+      const { output, lost } = trackFrame(engine, frame, msg.spec, { ...msg.options, debug: false }, previous);
+      // The frame the operator freezes is the one estimated last.
+      photo = frame;
+      post({ type: 'tracked', job: msg.job, output, lost });
     }
   } catch (e) {
     post({ type: 'error', job: msg.job, message: errorMessage(e), ...(e instanceof ContractError ? { field: e.field } : {}) });

@@ -31,6 +31,8 @@ export interface CoreModule {
   start_profile(): void;
   /** The milliseconds per stage since `start_profile`, JSON; stops counting. */
   take_profile(): string;
+  /** RGBA to RGB (`decode::rgba_to_rgb`): a video frame or an adopted photo. */
+  rgba_to_rgb(rgba: Uint8Array): Uint8Array;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }

@@ -1,0 +1,42 @@
+// Live mode's speed and accuracy (issue 17; a benchmark, not a test): the built app in
+// headless Chromium plays the bundled video of a harness being moved
+// (public/samples/live-demo.webm, `npm run synth:video`), follows it to the end, and the
+// live log is scored frame by frame against the video's truth. Repeated runs, medians.
+//   npm run bench:live [-- --runs N --px-per-d P --out bench-out/live.json]
+
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { chromium } from 'playwright-core';
+import { build } from 'vite';
+import { serveDirectory } from '../../web/src/cli/serve.ts';
+import { runLiveDemo, scoreLive, type LiveScore } from '../helpers/live.ts';
+
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, out: { type: 'string' } } });
+const runs = Number(values.runs ?? 3);
+const root = join(import.meta.dirname, '..', '..');
+const site = join(root, 'bench-out', 'live-site');
+await build({ configFile: join(root, 'vite.config.ts'), mode: 'production', logLevel: 'warn', build: { outDir: site, emptyOutDir: true } });
+const server = await serveDirectory(site);
+const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required'] });
+const scores: LiveScore[] = [];
+try {
+  for (let i = 0; i < runs; i++) {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+    await page.goto(server.url);
+    if (values['px-per-d']) await page.getByTestId('px-per-d').fill(values['px-per-d']);
+    const s = scoreLive(await runLiveDemo(page));
+    scores.push(s);
+    console.log(`run ${i + 1}: ${s.frames} frames, ${s.frames_per_second.toFixed(1)} frames/s, median ${s.median_frame_ms.toFixed(0)} ms per frame, ${(100 * s.accuracy).toFixed(1)} % of cables strictly correct, ok right ${(100 * s.ok_right).toFixed(1)} %, ${s.lost_frames} frames with a cable estimated again`);
+    await page.close();
+  }
+} finally {
+  await browser.close();
+  await server.close();
+}
+const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
+console.log(`median of ${runs}: ${median(scores.map((s) => s.frames_per_second)).toFixed(1)} frames/s, ${median(scores.map((s) => s.median_frame_ms)).toFixed(0)} ms per frame, ${(100 * median(scores.map((s) => s.accuracy))).toFixed(1)} % strictly correct per frame`);
+const out = values.out ?? join(root, 'bench-out', 'live.json');
+mkdirSync(dirname(out), { recursive: true });
+writeFileSync(out, JSON.stringify({ runs, scores }, null, 1));
+console.log(`wrote ${out}`);

@@ -1,0 +1,60 @@
+// Live mode driven in Chromium on the bundled video (issue 17), for the browser test and
+// `bench:live`: the live demo is started, runs to the video's end, and its live log is
+// scored frame by frame against the video's truth (public/samples/live-demo.truth.json).
+
+import { readFileSync } from 'node:fs';
+import type { Page } from 'playwright-core';
+import type { CableResult, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
+import { scoreResult } from '../../web/src/contract/scoring.ts';
+
+export interface LiveLog {
+  frames_per_second: number;
+  frames: { media_time_s: number; at_ms: number; elapsed_ms: number; lost: string[]; cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[] }[];
+}
+
+export interface LiveScore {
+  frames: number;
+  frames_per_second: number;
+  median_frame_ms: number;
+  /** Strictly correct cables over all frames followed, and per frame. */
+  accuracy: number;
+  per_frame: { frame: number; correct: number; cables: number; ok_right: number; ok: number }[];
+  /** Of the cables the live result called ok, the share strictly correct. */
+  ok_right: number;
+  lost_frames: number;
+}
+
+/** Starts the live demo on `page` (the built app, loaded) and returns its live log once the video has ended. */
+export async function runLiveDemo(page: Page, timeout = 60_000): Promise<LiveLog> {
+  await page.getByTestId('live-demo').click();
+  try {
+    await page.waitForFunction(() => document.querySelector('[data-testid="live-status"]')?.textContent?.includes('frozen'), undefined, { timeout, polling: 200 });
+  } catch (e) {
+    throw new Error(`live mode did not stop at the video's end: "${await page.getByTestId('live-status').textContent()}", message "${await page.getByTestId('message').textContent()}" (${(e as Error).message})`);
+  }
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('live-log').click()]);
+  return JSON.parse(readFileSync((await dl.path())!, 'utf8')) as LiveLog;
+}
+
+export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.truth.json'): LiveScore {
+  const truth = JSON.parse(readFileSync(truthFile, 'utf8')) as { fps: number; frames: TruthFile[] };
+  const perFrame = log.frames.map((f) => {
+    const k = Math.min(truth.frames.length - 1, Math.round(f.media_time_s * truth.fps));
+    const t = truth.frames[k]!;
+    const result = { version: 1, image_size: t.image_size, mm_per_px: t.mm_per_px, cables: f.cables, elapsed_ms: f.elapsed_ms } as ResultFile;
+    const s = scoreResult(result, t, (t as TruthFile & { D_px: number }).D_px);
+    const ok = s.cables.filter((c) => c.status === 'ok');
+    return { frame: k, correct: s.correct, cables: s.scored, ok: ok.length, ok_right: ok.filter((c) => c.correct).length };
+  });
+  const sum = (k: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[k], 0);
+  const ms = log.frames.map((f) => f.elapsed_ms).sort((a, b) => a - b);
+  return {
+    frames: log.frames.length,
+    frames_per_second: log.frames_per_second,
+    median_frame_ms: ms[Math.floor(ms.length / 2)] ?? NaN,
+    accuracy: sum('correct') / Math.max(1, sum('cables')),
+    per_frame: perFrame,
+    ok_right: sum('ok_right') / Math.max(1, sum('ok')),
+    lost_frames: log.frames.filter((f) => f.lost.length > 0).length,
+  };
+}

@@ -1,0 +1,182 @@
+// Live mode (issue 17): the annotated harness followed frame after frame from a camera
+// (getUserMedia) or a video file. Each frame on screen is captured, estimated in the worker
+// with the previous frame's curves as priors (engine/live.ts), and drawn with its curves;
+// the frame time and each cable's status show as it runs. Freeze stops on the frame on
+// screen, which then is the photo: its result exports like any other, and Run estimates it
+// again. The live log keeps every frame followed (time, statuses, curves) for export.
+
+import type { AnySpec, CableResult, HarnessSpec } from '../../contract/types.ts';
+import { parseJson, validateSpec } from '../../contract/validate.ts';
+import { fromSpec } from '../annotation.ts';
+import { errorText, type App } from '../context.ts';
+import { $ } from '../dom.ts';
+import { download } from '../exports.ts';
+import { readEstimateSettings, workerOptions } from './estimate-settings.ts';
+
+interface LoggedFrame {
+  /** The frame's time in the video (camera: since live mode started), s. */
+  media_time_s: number;
+  /** When its result was on screen, ms since live mode started. */
+  at_ms: number;
+  /** From capture to result, ms. */
+  elapsed_ms: number;
+  /** Cables estimated again with the critique in this frame. */
+  lost: string[];
+  cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
+}
+
+export function installLive(app: App): { startVideo(url: string, name: string): Promise<void> } {
+  const { state } = app;
+  const video = $<HTMLVideoElement>('live-video');
+  const status = $('live-status');
+  let running = false;
+  let spec: AnySpec | null = null;
+  let previous: CableResult[] | null = null;
+  let log: LoggedFrame[] = [];
+  let started = 0;
+  let camera: MediaStream | null = null;
+  let sourceName = 'live';
+
+  const setRunning = (on: boolean) => {
+    running = on;
+    $<HTMLButtonElement>('live-freeze').disabled = !on;
+    $<HTMLButtonElement>('run').disabled = on;
+    if (on) $<HTMLButtonElement>('live-log').disabled = true;
+  };
+
+  /** Captures the frame on screen as RGBA at the video's own size. */
+  const capture = (): ImageData => {
+    const off = new OffscreenCanvas(video.videoWidth, video.videoHeight);
+    const ctx = off.getContext('2d', { willReadFrequently: true })!;
+    ctx.drawImage(video, 0, 0);
+    return ctx.getImageData(0, 0, off.width, off.height);
+  };
+
+  const step = async (mediaTime: number) => {
+    if (!running || !spec) return;
+    const t0 = performance.now();
+    const image = capture();
+    try {
+      const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
+      const { output, lost } = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous);
+      const elapsed = performance.now() - t0;
+      const bitmap = await createImageBitmap(image);
+      const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
+      state.photo?.bitmap.close();
+      state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
+      state.output = output;
+      state.outputSpec = spec;
+      previous = output.result.cables;
+      log.push({ media_time_s: mediaTime, at_ms: performance.now() - started, elapsed_ms: elapsed, lost, cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })) });
+      if (first) app.fit();
+      app.redraw();
+      app.renderPanel();
+      const span = (performance.now() - started) / 1000;
+      const ok = output.result.cables.filter((c) => c.status === 'ok').length;
+      status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}`;
+      $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
+    } catch (e) {
+      app.say(`live: ${errorText(e)}`, 'error');
+      return stop();
+    }
+    next();
+  };
+
+  let lastMediaTime = -1;
+  const next = () => {
+    if (!running) return;
+    if (video.ended) return stop();
+    const at = (mediaTime: number) => {
+      lastMediaTime = mediaTime;
+      void step(camera ? (performance.now() - started) / 1000 : mediaTime);
+    };
+    // A frame newer than the last one followed is on screen already: at once (after the page
+    // has painted this result); else the next frame presented. Frames shown meanwhile are skipped.
+    if (!camera && video.currentTime > lastMediaTime) setTimeout(() => at(video.currentTime), 0);
+    else video.requestVideoFrameCallback((_now, meta) => at(meta.mediaTime));
+  };
+
+  const start = async (name: string) => {
+    const current = app.currentSpec();
+    if (!current) return; // currentSpec said what is missing
+    spec = current;
+    sourceName = name.replace(/\.[^.]+$/, '');
+    previous = null;
+    log = [];
+    lastMediaTime = -1;
+    setRunning(true);
+    app.setExportsEnabled(false);
+    status.textContent = 'live: starting…';
+    await app.engine.ready;
+    await video.play();
+    started = performance.now();
+    next();
+  };
+
+  /** Stops on the frame on screen; it stays the photo, with its result. */
+  async function stop(): Promise<void> {
+    if (!running) return;
+    setRunning(false);
+    video.pause();
+    camera?.getTracks().forEach((t) => t.stop());
+    camera = null;
+    $<HTMLButtonElement>('live-log').disabled = log.length === 0;
+    const photo = state.photo;
+    if (!photo) return;
+    // The frozen frame as PNG bytes, so that the session keeps it like an opened photo.
+    const off = new OffscreenCanvas(photo.width, photo.height);
+    off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
+    photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+    app.setExportsEnabled(state.output !== null);
+    status.textContent += ' — frozen';
+    app.persist();
+  }
+
+  const startVideo = async (url: string, name: string) => {
+    video.srcObject = null;
+    video.src = url;
+    await start(name);
+  };
+
+  $('live-camera').addEventListener('click', async () => {
+    try {
+      camera = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
+    } catch (e) {
+      return app.say(`camera: ${errorText(e)} (allow the camera for this page, or open a video instead)`, 'error');
+    }
+    video.src = '';
+    video.srcObject = camera;
+    await start('camera');
+  });
+  $<HTMLInputElement>('video-input').addEventListener('change', async (ev) => {
+    const input = ev.target as HTMLInputElement;
+    const f = input.files?.[0];
+    input.value = '';
+    if (!f) return;
+    if (f.type && !f.type.startsWith('video/')) return app.say(`${f.name}: not a video (${f.type})`, 'error');
+    await startVideo(URL.createObjectURL(f), f.name);
+  });
+  $('live-demo').addEventListener('click', async () => {
+    try {
+      const base = import.meta.env.BASE_URL;
+      const res = await fetch(`${base}samples/live-demo.harness.json`);
+      if (!res.ok) throw new Error('the bundled live demo is missing from this site');
+      const demo = validateSpec(parseJson(await res.text(), 'live-demo.harness.json')) as HarnessSpec;
+      app.history.replace(fromSpec(demo));
+      await startVideo(`${base}samples/live-demo.webm`, 'live-demo.webm');
+    } catch (e) {
+      app.say(`live demo: ${errorText(e)}`, 'error');
+    }
+  });
+  $('live-freeze').addEventListener('click', () => void stop());
+  $('live-log').addEventListener('click', () => {
+    const span = log.length > 1 ? (log[log.length - 1]!.at_ms - log[0]!.at_ms) / 1000 : 0;
+    const framesPerSecond = span > 0 ? (log.length - 1) / span : 0;
+    download(`${sourceName}.live.json`, JSON.stringify({ version: 1, spec, frames_per_second: framesPerSecond, frames: log }, null, 1) + '\n', 'application/json');
+  });
+  video.addEventListener('error', () => {
+    app.say(`live: the video could not be played (${video.error?.message || 'unsupported format'})`, 'error');
+    void stop();
+  });
+  return { startVideo };
+}

@@ -1,0 +1,145 @@
+// A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
+// for live mode's demo, its browser test and `bench:live`:
+//   npm run synth:video -- [--out public/samples --name live-demo --frames 45 --fps 15 --seed 5]
+// The connector stays put (clamped to the bench, as in a test rig) while the cables sway:
+// frame k is the harness generator's scene at a bend that swings smoothly with k, so every
+// frame has its own truth. The frames are encoded as VP8 WebM by Chromium's WebCodecs
+// (the Debian chromium the browser tests use) and webm-muxer. Writes NAME.webm,
+// NAME.harness.json (the annotation, valid for every frame) and NAME.truth.json
+// (`{ version, fps, frames: [truth per frame] }`).
+
+import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { chromium } from 'playwright-core';
+import { loadCore } from '../engine/node.ts';
+import { serveDirectory } from './serve.ts';
+
+interface SynthCore {
+  synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
+  encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array;
+}
+
+/** The scene of the video: a 6-cable harness in a 640×400 frame, cables about 6 px wide. */
+export const VIDEO_SCENE = { width: 640, height: 400, n_cables: 6, px_per_mm: 3, cable_diameter_mm: 2, gap_mm: 1.5, noise_sigma: 2, blur_sigma: 0.6 };
+
+/** The bend of frame `k` of `n`: one full swing from gentle to strong and back. */
+export const bendOf = (k: number, n: number) => 0.55 + 0.45 * Math.sin((2 * Math.PI * k) / n);
+
+/** The truth's centrelines with points about D/2 apart, to 0.01 px (the generator samples
+ *  them every 0.1 mm, which for 45 frames makes megabytes to no purpose). */
+function thinTruth(truth: Record<string, unknown>): Record<string, unknown> {
+  const d = truth.D_px as number;
+  const cables = (truth.cables as { polyline: [number, number][] }[]).map((c) => {
+    const kept: [number, number][] = [];
+    for (const p of c.polyline) {
+      const last = kept[kept.length - 1];
+      if (!last || Math.hypot(p[0] - last[0], p[1] - last[1]) >= d / 2) kept.push(p);
+    }
+    const end = c.polyline[c.polyline.length - 1];
+    if (end && kept[kept.length - 1] !== end) kept.push(end);
+    return { ...c, polyline: kept.map(([x, y]) => [Math.round(x * 100) / 100, Math.round(y * 100) / 100]) };
+  });
+  return { ...truth, cables };
+}
+
+export interface VideoFiles {
+  video: string;
+  harness: string;
+  truth: string;
+}
+
+export async function writeVideo(dir: string, name: string, opts: { frames: number; fps: number; seed: number }): Promise<VideoFiles> {
+  const core = (await loadCore()) as unknown as SynthCore;
+  const pngs: string[] = [];
+  const truths: unknown[] = [];
+  let harness: Record<string, unknown> | undefined;
+  let size: [number, number] = [0, 0];
+  for (let k = 0; k < opts.frames; k++) {
+    const scene = core.synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: opts.seed, bend: bendOf(k, opts.frames) }));
+    const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
+    pngs.push(Buffer.from(core.encode_png(scene.width, scene.height, scene.rgb())).toString('base64'));
+    size = [scene.width, scene.height];
+    scene.free();
+    // The annotation does not depend on the bend: the connector and the cables' colours stay.
+    harness ??= { ...desc.harness, image: `${name}.webm` };
+    truths.push({ ...thinTruth(desc.truth), image: `${name}.webm#frame=${k}` });
+  }
+  const bytes = await encodeWebm(pngs, size, opts.fps);
+  mkdirSync(dir, { recursive: true });
+  const files = { video: join(dir, `${name}.webm`), harness: join(dir, `${name}.harness.json`), truth: join(dir, `${name}.truth.json`) };
+  writeFileSync(files.video, bytes);
+  writeFileSync(files.harness, JSON.stringify(harness, null, 1) + '\n');
+  writeFileSync(files.truth, JSON.stringify({ version: 1, fps: opts.fps, frames: truths }) + '\n');
+  return files;
+}
+
+/** Runs in the page (as text: the TypeScript toolchain's helpers do not exist there):
+ *  encodes `window.dloFrames` (PNG, base64) with WebCodecs' VP8 and webm-muxer, frame k at
+ *  k / fps seconds, a key frame every second; returns the WebM as base64. */
+const ENCODE_IN_PAGE = `async (width, height, fps) => {
+  const { Muxer, ArrayBufferTarget } = window.WebMMuxer;
+  const muxer = new Muxer({ target: new ArrayBufferTarget(), video: { codec: 'V_VP8', width, height, frameRate: fps } });
+  let failure = null;
+  const encoder = new VideoEncoder({ output: (chunk, meta) => muxer.addVideoChunk(chunk, meta), error: (e) => { failure = e; } });
+  encoder.configure({ codec: 'vp8', width, height, bitrate: 2000000, framerate: fps });
+  const pngs = window.dloFrames;
+  for (let k = 0; k < pngs.length; k++) {
+    const blob = new Blob([Uint8Array.from(atob(pngs[k]), (c) => c.charCodeAt(0))], { type: 'image/png' });
+    const frame = new VideoFrame(await createImageBitmap(blob), { timestamp: Math.round((k * 1e6) / fps), duration: Math.round(1e6 / fps) });
+    encoder.encode(frame, { keyFrame: k % fps === 0 });
+    frame.close();
+  }
+  await encoder.flush();
+  if (failure) throw failure;
+  muxer.finalize();
+  const out = new Uint8Array(muxer.target.buffer);
+  let s = '';
+  for (let i = 0; i < out.length; i += 0x8000) s += String.fromCharCode(...out.subarray(i, i + 0x8000));
+  return btoa(s);
+}`;
+
+/** Encodes PNG frames (base64) as VP8 WebM in Chromium, frame k at k / fps seconds. */
+async function encodeWebm(pngs: string[], [width, height]: [number, number], fps: number): Promise<Uint8Array> {
+  const site = mkdtempSync(join(tmpdir(), 'dlo-encode-'));
+  writeFileSync(join(site, 'index.html'), '<!doctype html><title>encode</title>');
+  // The package's CommonJS entry is its browser build too (it defines `WebMMuxer`).
+  writeFileSync(join(site, 'webm-muxer.js'), readFileSync(createRequire(import.meta.url).resolve('webm-muxer')));
+  const server = await serveDirectory(site);
+  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage'] });
+  try {
+    const page = await browser.newPage();
+    await page.goto(server.url); // a secure context (127.0.0.1): WebCodecs needs one
+    await page.addScriptTag({ url: 'webm-muxer.js' });
+    await page.evaluate(`window.dloFrames = ${JSON.stringify(pngs)}`);
+    const base64 = (await page.evaluate(`(${ENCODE_IN_PAGE})(${width}, ${height}, ${fps})`)) as string;
+    return new Uint8Array(Buffer.from(base64, 'base64'));
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+}
+
+async function main(argv: string[]): Promise<number> {
+  const { values } = parseArgs({ args: argv, options: { out: { type: 'string' }, name: { type: 'string' }, frames: { type: 'string' }, fps: { type: 'string' }, seed: { type: 'string' } } });
+  const [frames, fps, seed] = [Number(values.frames ?? 45), Number(values.fps ?? 15), Number(values.seed ?? 5)];
+  for (const [field, v, lo, hi] of [['frames', frames, 2, 600], ['fps', fps, 1, 60], ['seed', seed, 0, 2 ** 32]] as const)
+    if (!Number.isInteger(v) || v < lo || v > hi) {
+      console.error(`error: --${field} must be a whole number from ${lo} to ${hi}, got ${String(values[field])}`);
+      return 2;
+    }
+  try {
+    const f = await writeVideo(values.out ?? 'public/samples', values.name ?? 'live-demo', { frames, fps, seed });
+    console.log(`${f.video}, ${f.harness}, ${f.truth}`);
+    return 0;
+  } catch (e) {
+    console.error(`error: ${(e as Error).message}`);
+    return 1;
+  }
+}
+
+if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
+  main(process.argv.slice(2)).then((c) => process.exit(c));
+}
