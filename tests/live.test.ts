@@ -1,0 +1,55 @@
+// Live mode's tracking (engine/live.ts, issue 17): a frame is estimated fast, and only the
+// cables that are not ok or that jumped away from the previous frame's curve get the full
+// critique.
+
+import { describe, expect, it } from 'vitest';
+import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
+import { scoreResult } from '../web/src/contract/scoring.ts';
+import { departure, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
+import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
+import { loadEngine } from '../web/src/engine/node.ts';
+import { bendOf, VIDEO_SCENE } from '../web/src/cli/synth-video.ts';
+
+interface Scene {
+  width: number;
+  height: number;
+  rgb(): Uint8Array;
+  description_json(): string;
+  free(): void;
+}
+
+async function videoFrame(k: number, n = 45): Promise<{ photo: Photo; spec: HarnessSpec; truth: TruthFile & { D_px: number } }> {
+  const deps = await loadEngine();
+  const scene = (deps.core as unknown as { synthesize(j: string): Scene }).synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: 5, bend: bendOf(k, n) }));
+  const desc = JSON.parse(scene.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
+  const photo = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
+  scene.free();
+  return { photo, spec: desc.harness, truth: desc.truth };
+}
+
+describe('live tracking', () => {
+  it('departure: how far a curve left its prior, over the stretch the prior covers', () => {
+    const prior: [number, number][] = [[0, 0], [100, 0]];
+    expect(departure([[0, 0], [50, 3], [100, 0]], prior)).toBeCloseTo(3, 9);
+    // Longer than the prior: the part beyond its length does not count.
+    expect(departure([[0, 0], [100, 0], [150, 40]], prior)).toBeCloseTo(0, 9);
+    expect(departure([], prior)).toBe(Infinity);
+  });
+
+  it('a frame is followed with the fast pass alone, and a cable that jumped away from its prior is estimated again', async () => {
+    const deps = await loadEngine();
+    const { photo, spec, truth } = await videoFrame(30);
+    const first = trackFrame(deps, photo, spec, DEFAULT_OPTIONS, null);
+    expect(first.lost).toEqual([]);
+    expect(first.output.result.critique).toBe(false);
+    expect(scoreResult(first.output.result, truth, truth.D_px).correct).toBe(spec.cables.length);
+    // The same frame with c3's prior moved 10 D away: c3 alone gets the critique, and is still right.
+    const moved = new Map<string, CableResult>(first.output.result.cables.map((c) => [c.id, c]));
+    const c3 = moved.get('c3')!;
+    moved.set('c3', { ...c3, polyline: c3.polyline.map(([x, y]) => [x, y + (MAX_FRAME_MOTION_D + 7) * truth.D_px]) });
+    const again = trackFrame(deps, photo, spec, DEFAULT_OPTIONS, moved);
+    expect(again.lost).toEqual(['c3']);
+    expect(again.output.result.critique).toBe(true);
+    expect(scoreResult(again.output.result, truth, truth.D_px).correct).toBe(spec.cables.length);
+  }, 60_000);
+});
