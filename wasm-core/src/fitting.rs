@@ -150,6 +150,9 @@ pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
         let both_sides = near.iter().any(|(p, _)| p.x < x) && near.iter().any(|(p, _)| p.x > x);
         let order = if both_sides { 2 } else { 1 };
         if near.len() > order + 1 {
+            if let Some(c0) = local_intercept(&near, x, h, order) {
+                return Some(c0);
+            }
             let a = DMatrix::from_fn(near.len(), order + 1, |r, c| {
                 near[r].1.sqrt() * ((near[r].0.x - x) / h).powi(c as i32)
             });
@@ -161,6 +164,38 @@ pub fn local_eval(points: &[Point], x: f64, half_width: f64) -> Option<f64> {
         h *= 1.5;
     }
     None
+}
+
+/// The weighted least-squares line or parabola through `near` (points with weights), in
+/// u = (x' − x) / h, evaluated at u = 0: from the normal equations, a 3×3 solve instead of
+/// an SVD per evaluation (issue 17). None when they are close to singular (the SVD then
+/// answers, as it always did); otherwise the same value to rounding, u lying in (−1, 1).
+fn local_intercept(near: &[(Point, f64)], x: f64, h: f64, order: usize) -> Option<f64> {
+    let n = order + 1;
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for &(p, w) in near {
+        let u = (p.x - x) / h;
+        let basis = [1.0, u, u * u];
+        for r in 0..n {
+            atb[r] += w * basis[r] * p.y;
+            for c in 0..n {
+                ata[(r, c)] += w * basis[r] * basis[c];
+            }
+        }
+    }
+    if n == 2 {
+        let det = ata[(0, 0)] * ata[(1, 1)] - ata[(0, 1)] * ata[(1, 0)];
+        let scale = ata[(0, 0)] * ata[(1, 1)];
+        return (scale > 0.0 && det > 1e-9 * scale).then(|| (atb[0] * ata[(1, 1)] - ata[(0, 1)] * atb[1]) / det);
+    }
+    let lu = ata.lu();
+    let det = lu.determinant();
+    let scale = ata[(0, 0)] * ata[(1, 1)] * ata[(2, 2)];
+    if !(scale > 0.0 && det > 1e-9 * scale) {
+        return None;
+    }
+    lu.solve(&atb).map(|c| c[0])
 }
 
 /// Beyond the paper: the cross-validation of Section 3.1 extended to the model class. Over a

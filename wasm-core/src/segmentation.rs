@@ -99,16 +99,19 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
     let mean =
         samples.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / samples.len() as f64);
     let mut centres = vec![mean];
+    // Each sample's squared distance to its nearest centre, kept up to date as centres are
+    // added (the same minima as measuring all centres again, at one distance per sample).
+    let d2 = |p: &[f64; 3], c: &[f64; 3]| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+    let mut to_nearest: Vec<f64> = samples.iter().map(|p| d2(p, &mean)).collect();
     while centres.len() < K {
-        let far_point = samples
-            .iter()
-            .max_by(|a, b| nearest(&centres, a).1.total_cmp(&nearest(&centres, b).1))
-            .copied()
-            .expect("samples");
-        if nearest(&centres, &far_point).1 < SAME_COLOR_TOLERANCE * SAME_COLOR_TOLERANCE {
+        // The last of equally far samples, as `Iterator::max_by` picks.
+        let far = (0..samples.len()).max_by(|&a, &b| to_nearest[a].total_cmp(&to_nearest[b])).expect("samples");
+        if to_nearest[far] < SAME_COLOR_TOLERANCE * SAME_COLOR_TOLERANCE {
             break;
         }
-        centres.push(far_point);
+        let centre = samples[far];
+        centres.push(centre);
+        to_nearest.iter_mut().zip(&samples).for_each(|(t, p)| *t = t.min(d2(p, &centre)));
     }
     let mut counts = vec![0usize; centres.len()];
     for _ in 0..10 {
