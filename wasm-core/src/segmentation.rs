@@ -206,6 +206,60 @@ impl ColorSegment {
     }
 }
 
+/// Segments four at a time, by component (issue 17): the nearest of many rivals is then
+/// measured four segments per instruction where the target has SIMD, each distance with
+/// exactly [`ColorSegment::d2`]'s arithmetic, so the minimum is the same.
+struct SegmentSet {
+    /// The last quad padded by repeating the last segment (a repeat cannot change a minimum).
+    quads: Vec<SegmentQuad>,
+}
+
+#[derive(Clone, Copy)]
+struct SegmentQuad {
+    a: [[f32; 4]; 3],
+    ab: [[f32; 4]; 3],
+    inv_len2: [f32; 4],
+}
+
+impl SegmentSet {
+    fn new(segments: &[ColorSegment]) -> Self {
+        let quads = (0..segments.len().div_ceil(4))
+            .map(|q| {
+                let s = |l: usize| segments[(4 * q + l).min(segments.len() - 1)];
+                let lanes = |f: &dyn Fn(ColorSegment) -> f32| [f(s(0)), f(s(1)), f(s(2)), f(s(3))];
+                SegmentQuad {
+                    a: [lanes(&|s| s.a[0]), lanes(&|s| s.a[1]), lanes(&|s| s.a[2])],
+                    ab: [lanes(&|s| s.ab[0]), lanes(&|s| s.ab[1]), lanes(&|s| s.ab[2])],
+                    inv_len2: lanes(&|s| s.inv_len2),
+                }
+            })
+            .collect();
+        SegmentSet { quads }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.quads.is_empty()
+    }
+
+    /// The smallest squared distance from `p` to a segment of the set (∞ for none).
+    #[inline]
+    fn nearest(&self, p: [f32; 3]) -> f32 {
+        let mut best = [f32::INFINITY; 4];
+        for q in &self.quads {
+            for l in 0..4 {
+                let ap = [p[0] - q.a[0][l], p[1] - q.a[1][l], p[2] - q.a[2][l]];
+                let t =
+                    ((ap[0] * q.ab[0][l] + ap[1] * q.ab[1][l] + ap[2] * q.ab[2][l]) * q.inv_len2[l]).clamp(0.0, 1.0);
+                let d = [ap[0] - t * q.ab[0][l], ap[1] - t * q.ab[1][l], ap[2] - t * q.ab[2][l]];
+                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                // Not `f32::min`, whose NaN rule keeps the loop scalar; no distance is NaN.
+                best[l] = if d2 < best[l] { d2 } else { best[l] };
+            }
+        }
+        best.into_iter().fold(f32::INFINITY, f32::min)
+    }
+}
+
 /// What a reference colour stands for: the colour itself, or with `shading_rays` its
 /// shading segment from `low` times the colour (a point is a segment of length zero).
 fn reference(c: [u8; 3], shading: bool, low: f32) -> ColorSegment {
@@ -252,7 +306,7 @@ pub fn color_evidence(
     } else {
         vec![]
     };
-    let nearest_of = |set: &[ColorSegment], p: [f32; 3]| set.iter().map(|b| b.d2(p)).fold(f32::INFINITY, f32::min);
+    let (plain, blends) = (SegmentSet::new(&plain), SegmentSet::new(&blends));
     // Which blends were skipped depends on the thr2 limit, so only evidence for the same
     // limit can lend its distances.
     let lender = previous.filter(|ev| ev.thr2_limit == rivals.thr2_limit.unwrap_or(f64::INFINITY));
@@ -283,12 +337,12 @@ pub fn color_evidence(
                 // Integer distances are exact in f32 (< 2^24), so without the refinements this is
                 // Algorithm 1's arithmetic exactly.
                 let d2 = own.d2(pf).round() as u32;
-                let mut nearest = nearest_of(&plain, pf);
+                let mut nearest = plain.nearest(pf);
                 // Rejected for every thr2 up to the limit already, or exactly the colour: blends
                 // cannot change the mask.
                 let decided = d2 == 0 || (nearest.round() as f64) * t2_limit_sq < d2 as f64;
                 if !blends.is_empty() && !decided {
-                    nearest = nearest.min(nearest_of(&blends, pf));
+                    nearest = nearest.min(blends.nearest(pf));
                 }
                 (d2, if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX })
             });
