@@ -246,14 +246,14 @@ impl SegmentSet {
     fn nearest(&self, p: [f32; 3]) -> f32 {
         let mut best = [f32::INFINITY; 4];
         for q in &self.quads {
-            for l in 0..4 {
+            for (l, best) in best.iter_mut().enumerate() {
                 let ap = [p[0] - q.a[0][l], p[1] - q.a[1][l], p[2] - q.a[2][l]];
                 let t =
                     ((ap[0] * q.ab[0][l] + ap[1] * q.ab[1][l] + ap[2] * q.ab[2][l]) * q.inv_len2[l]).clamp(0.0, 1.0);
                 let d = [ap[0] - t * q.ab[0][l], ap[1] - t * q.ab[1][l], ap[2] - t * q.ab[2][l]];
                 let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                 // Not `f32::min`, whose NaN rule keeps the loop scalar; no distance is NaN.
-                best[l] = if d2 < best[l] { d2 } else { best[l] };
+                *best = if d2 < *best { d2 } else { *best };
             }
         }
         best.into_iter().fold(f32::INFINITY, f32::min)
