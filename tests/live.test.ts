@@ -18,7 +18,7 @@ interface Scene {
   free(): void;
 }
 
-async function videoFrame(k: number, n = 45): Promise<{ photo: Photo; spec: HarnessSpec; truth: TruthFile & { D_px: number } }> {
+async function videoFrame(k: number, n = 60): Promise<{ photo: Photo; spec: HarnessSpec; truth: TruthFile & { D_px: number } }> {
   const deps = await loadEngine();
   const scene = (deps.core as unknown as { synthesize(j: string): Scene }).synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: 5, bend: bendOf(k, n) }));
   const desc = JSON.parse(scene.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
@@ -38,7 +38,7 @@ describe('live tracking', () => {
 
   it('a frame is followed with the fast pass alone, and a cable that jumped away from its prior is estimated again', async () => {
     const deps = await loadEngine();
-    const { photo, spec, truth } = await videoFrame(30);
+    const { photo, spec, truth } = await videoFrame(40);
     const first = trackFrame(deps, photo, spec, DEFAULT_OPTIONS, null);
     expect(first.lost).toEqual([]);
     expect(first.output.result.critique).toBe(false);

@@ -1,6 +1,6 @@
 // A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
 // for live mode's demo, its browser test and `bench:live`:
-//   npm run synth:video -- [--out public/samples --name live-demo --frames 45 --fps 15 --seed 5]
+//   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
 // The connector stays put (clamped to the bench, as in a test rig) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
 // frame has its own truth. The frames are encoded as VP8 WebM by Chromium's WebCodecs
@@ -124,7 +124,7 @@ async function encodeWebm(pngs: string[], [width, height]: [number, number], fps
 
 async function main(argv: string[]): Promise<number> {
   const { values } = parseArgs({ args: argv, options: { out: { type: 'string' }, name: { type: 'string' }, frames: { type: 'string' }, fps: { type: 'string' }, seed: { type: 'string' } } });
-  const [frames, fps, seed] = [Number(values.frames ?? 45), Number(values.fps ?? 15), Number(values.seed ?? 5)];
+  const [frames, fps, seed] = [Number(values.frames ?? 60), Number(values.fps ?? 30), Number(values.seed ?? 5)];
   for (const [field, v, lo, hi] of [['frames', frames, 2, 600], ['fps', fps, 1, 60], ['seed', seed, 0, 2 ** 32]] as const)
     if (!Number.isInteger(v) || v < lo || v > hi) {
       console.error(`error: --${field} must be a whole number from ${lo} to ${hi}, got ${String(values[field])}`);

@@ -8,7 +8,9 @@
 import type { AnySpec, CableResult, HarnessSpec } from '../../contract/types.ts';
 import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec } from '../annotation.ts';
+import type { EstimateOutput } from '../../engine/driver.ts';
 import { errorText, type App } from '../context.ts';
+import type { DecodedPhoto } from '../engine-client.ts';
 import { $ } from '../dom.ts';
 import { download } from '../exports.ts';
 import { readEstimateSettings, workerOptions } from './estimate-settings.ts';
@@ -52,48 +54,77 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     return ctx.getImageData(0, 0, off.width, off.height);
   };
 
+  /** A frame is being estimated: the video's end then waits for its result. */
+  let inFlight = false;
   const step = async (mediaTime: number) => {
     if (!running || !spec) return;
+    inFlight = true;
     const t0 = performance.now();
     const image = capture();
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
       const { output, lost } = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous);
       const elapsed = performance.now() - t0;
-      const bitmap = await createImageBitmap(image);
-      const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
-      state.photo?.bitmap.close();
-      state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
-      state.output = output;
-      state.outputSpec = spec;
       previous = output.result.cables;
       log.push({ media_time_s: mediaTime, at_ms: performance.now() - started, elapsed_ms: elapsed, lost, cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })) });
-      if (first) app.fit();
-      app.redraw();
-      app.renderPanel();
-      const span = (performance.now() - started) / 1000;
-      const ok = output.result.cables.filter((c) => c.status === 'ok').length;
-      status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}`;
-      $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
+      // The next frame goes to the worker before this one is drawn: the two overlap.
+      inFlight = false;
+      shown = shown.then(() => show(image, frame, output, lost, elapsed));
+      if (freezePending) return void (await freeze());
+      next();
+      await shown;
     } catch (e) {
       app.say(`live: ${errorText(e)}`, 'error');
+      inFlight = false;
+      if (freezePending) return void (await freeze());
       return stop();
     }
-    next();
+  };
+
+  /** The last frame shown, once drawn (Freeze waits for it). */
+  let shown: Promise<void> = Promise.resolve();
+  const show = async (image: ImageData, frame: DecodedPhoto, output: EstimateOutput, lost: string[], elapsed: number) => {
+    const bitmap = await createImageBitmap(image);
+    const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
+    state.photo?.bitmap.close();
+    state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
+    state.output = output;
+    state.outputSpec = spec;
+    if (first) app.fit();
+    app.redraw();
+    app.renderPanel();
+    const span = (performance.now() - started) / 1000;
+    const ok = output.result.cables.filter((c) => c.status === 'ok').length;
+    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}`;
+    $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
   };
 
   let lastMediaTime = -1;
+  // The newest frame presented (requestVideoFrameCallback, every frame while live), so a
+  // frame is followed once, labelled with its own time.
+  let presented = -1;
+  let waiting: ((mediaTime: number) => void) | null = null;
+  const watch = () =>
+    video.requestVideoFrameCallback((_now, meta) => {
+      presented = camera ? (performance.now() - started) / 1000 : meta.mediaTime;
+      const w = waiting;
+      waiting = null;
+      w?.(presented);
+      if (running) watch();
+    });
   const next = () => {
     if (!running) return;
-    if (video.ended) return stop();
+    if (video.ended) return void stop();
     const at = (mediaTime: number) => {
       lastMediaTime = mediaTime;
-      void step(camera ? (performance.now() - started) / 1000 : mediaTime);
+      void step(mediaTime);
     };
     // A frame newer than the last one followed is on screen already: at once (after the page
-    // has painted this result); else the next frame presented. Frames shown meanwhile are skipped.
-    if (!camera && video.currentTime > lastMediaTime) setTimeout(() => at(video.currentTime), 0);
-    else video.requestVideoFrameCallback((_now, meta) => at(meta.mediaTime));
+    // has painted); else the next one presented. Frames shown meanwhile are skipped.
+    if (presented > lastMediaTime) {
+      const t = presented;
+      setTimeout(() => at(t), 0);
+    } else waiting = at;
   };
 
   const start = async (name: string) => {
@@ -104,22 +135,34 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     previous = null;
     log = [];
     lastMediaTime = -1;
+    presented = -1;
+    waiting = null;
     setRunning(true);
     app.setExportsEnabled(false);
     status.textContent = 'live: starting…';
     await app.engine.ready;
-    await video.play();
     started = performance.now();
+    watch();
+    await video.play();
     next();
   };
 
-  /** Stops on the frame on screen; it stays the photo, with its result. */
+  /** Stops on the frame on screen; it stays the photo, with its result. A frame still being
+   *  estimated is waited for, so that the worker's photo is the one on screen. */
+  let freezePending = false;
   async function stop(): Promise<void> {
     if (!running) return;
     setRunning(false);
     video.pause();
     camera?.getTracks().forEach((t) => t.stop());
     camera = null;
+    if (inFlight) freezePending = true;
+    else await freeze();
+  }
+
+  async function freeze(): Promise<void> {
+    freezePending = false;
+    await shown;
     $<HTMLButtonElement>('live-log').disabled = log.length === 0;
     const photo = state.photo;
     if (!photo) return;
@@ -173,6 +216,10 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     const span = log.length > 1 ? (log[log.length - 1]!.at_ms - log[0]!.at_ms) / 1000 : 0;
     const framesPerSecond = span > 0 ? (log.length - 1) / span : 0;
     download(`${sourceName}.live.json`, JSON.stringify({ version: 1, spec, frames_per_second: framesPerSecond, frames: log }, null, 1) + '\n', 'application/json');
+  });
+  // After the last frame no frame callback comes: the end itself stops live mode.
+  video.addEventListener('ended', () => {
+    if (running) void stop();
   });
   video.addEventListener('error', () => {
     app.say(`live: the video could not be played (${video.error?.message || 'unsupported format'})`, 'error');
