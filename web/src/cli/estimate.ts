@@ -15,7 +15,7 @@ import { checkOptions, PAPER_PIPELINE, REFINEMENTS, decodePhoto, errorMessage, e
 import { loadEngine } from '../engine/node.ts';
 import { contrasting, drawPolyline } from '../engine/raster.ts';
 import { insertViaPoint, mmPerPx, PX_PER_D_MAX, PX_PER_D_MIN } from '../engine/preprocess.ts';
-import { fsMessage, insideFolder, refuseOverwritingInputs, terminalLine, writeFileAtomic } from './files.ts';
+import { fsMessage, insideFolder, refuseOverwritingInputs, runWhenScript, terminalLine, writeFileAtomic } from './files.ts';
 
 export class UsageError extends Error {
   constructor(
@@ -321,6 +321,4 @@ export async function main(argv: string[], rawLog: (s: string) => void = console
   }
 }
 
-if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
-  main(process.argv.slice(2)).then((code) => process.exit(code));
-}
+runWhenScript(import.meta.url, main);

@@ -88,3 +88,20 @@ export function terminalLine(s: string): string {
     return n === 0x09 ? '\\t' : n === 0x0a ? '\\n' : n === 0x0d ? '\\r' : `\\u{${n.toString(16)}}`;
   });
 }
+
+/** Runs `main` with the command line's arguments when the module at `moduleUrl` is the
+ *  script Node was started with (not when it is imported), exiting with main's code. */
+export function runWhenScript(moduleUrl: string, main: (argv: string[]) => Promise<number>): void {
+  if (process.argv[1] && moduleUrl === new URL(`file://${process.argv[1]}`).href) void main(process.argv.slice(2)).then((code) => process.exit(code));
+}
+
+/** A generator's end: the files `write` wrote on one line (exit 0), or its error (exit 1). */
+export async function reportWritten(write: () => Promise<string[]>): Promise<number> {
+  try {
+    console.log((await write()).join(', '));
+    return 0;
+  } catch (e) {
+    console.error(`error: ${(e as Error).message}`);
+    return 1;
+  }
+}

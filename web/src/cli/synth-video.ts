@@ -15,6 +15,7 @@ import { join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 import { loadCore } from '../engine/node.ts';
+import { reportWritten, runWhenScript } from './files.ts';
 import { serveDirectory } from './serve.ts';
 
 interface SynthCore {
@@ -130,16 +131,10 @@ async function main(argv: string[]): Promise<number> {
       console.error(`error: --${field} must be a whole number from ${lo} to ${hi}, got ${String(values[field])}`);
       return 2;
     }
-  try {
+  return reportWritten(async () => {
     const f = await writeVideo(values.out ?? 'public/samples', values.name ?? 'live-demo', { frames, fps, seed });
-    console.log(`${f.video}, ${f.harness}, ${f.truth}`);
-    return 0;
-  } catch (e) {
-    console.error(`error: ${(e as Error).message}`);
-    return 1;
-  }
+    return [f.video, f.harness, f.truth];
+  });
 }
 
-if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
-  main(process.argv.slice(2)).then((c) => process.exit(c));
-}
+runWhenScript(import.meta.url, main);

@@ -7,6 +7,7 @@ import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { loadCore } from '../engine/node.ts';
+import { reportWritten, runWhenScript } from './files.ts';
 
 export interface SceneFiles {
   name: string;
@@ -70,16 +71,11 @@ async function main(argv: string[]): Promise<number> {
   }
   const seed = Number(values.seed ?? config.seed ?? 1);
   const name = values.name ?? `${values.free ? 'free' : 'synthetic'}-${seed}`;
-  try {
-    const f = await writeScene(values.out, name, { ...config, seed }, values.jpeg ? Number(values.jpeg) : undefined, values.free ? 'free' : 'harness');
-    console.log(`${f.image}, ${f.harness}, ${f.truth}`);
-    return 0;
-  } catch (e) {
-    console.error(`error: ${(e as Error).message}`);
-    return 1;
-  }
+  const out = values.out;
+  return reportWritten(async () => {
+    const f = await writeScene(out, name, { ...config, seed }, values.jpeg ? Number(values.jpeg) : undefined, values.free ? 'free' : 'harness');
+    return [f.image, f.harness, f.truth];
+  });
 }
 
-if (process.argv[1] && import.meta.url === new URL(`file://${process.argv[1]}`).href) {
-  main(process.argv.slice(2)).then((c) => process.exit(c));
-}
+runWhenScript(import.meta.url, main);
