@@ -176,12 +176,14 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
   }
 
   const startVideo = async (url: string, name: string) => {
+    if (running) return app.say('live mode is running: Freeze it first', 'error');
     video.srcObject = null;
     video.src = url;
     await start(name);
   };
 
   $('live-camera').addEventListener('click', async () => {
+    if (running) return app.say('live mode is running: Freeze it first', 'error');
     try {
       camera = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
     } catch (e) {
@@ -200,6 +202,7 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     await startVideo(URL.createObjectURL(f), f.name);
   });
   $('live-demo').addEventListener('click', async () => {
+    if (running) return app.say('live mode is running: Freeze it first', 'error');
     try {
       const base = import.meta.env.BASE_URL;
       const res = await fetch(`${base}samples/live-demo.harness.json`);
