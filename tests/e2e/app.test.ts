@@ -525,6 +525,22 @@ describe('browser app', () => {
     await context.close();
   });
 
+  it('live mode refuses to start without an annotation, and a video that cannot play leaves the photo and its result as they were', async () => {
+    const { context, page } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/spec is not complete/);
+    await page.getByTestId('load-demo').click();
+    const before = await waitForResult(page);
+    const result = await downloadText(page, 'export-json');
+    await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/live: the video could not be played/);
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/stopped before any frame/);
+    expect(await summary(page).textContent()).toBe(before);
+    expect(await downloadText(page, 'export-json')).toBe(result);
+    await context.close();
+  });
+
   it('works with the network cut after the first visit (service worker)', async () => {
     const { context, page } = await newPage();
     await page.goto(server.url);

@@ -127,9 +127,12 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     } else waiting = at;
   };
 
-  const start = async (name: string) => {
+  /** Starts on the source `attach` sets, once the annotation is complete. */
+  const start = async (name: string, attach: () => void) => {
+    if (running) return app.say('live mode is running: Freeze it first', 'error');
     const current = app.currentSpec();
     if (!current) return; // currentSpec said what is missing
+    attach();
     spec = current;
     sourceName = name.replace(/\.[^.]+$/, '');
     previous = null;
@@ -143,7 +146,13 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     await app.engine.ready;
     started = performance.now();
     watch();
-    await video.play();
+    try {
+      await video.play();
+    } catch (e) {
+      // The element's error event says why when the file itself is at fault.
+      if (!video.error) app.say(`live: the video could not be played (${errorText(e)})`, 'error');
+      return stop();
+    }
     next();
   };
 
@@ -165,7 +174,12 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     await shown;
     $<HTMLButtonElement>('live-log').disabled = log.length === 0;
     const photo = state.photo;
-    if (!photo) return;
+    // No frame followed (the source failed): the photo and result on screen stay as they were.
+    if (log.length === 0 || !photo) {
+      app.setExportsEnabled(state.output !== null);
+      status.textContent = 'live: stopped before any frame was followed';
+      return;
+    }
     // The frozen frame as PNG bytes, so that the session keeps it like an opened photo.
     const off = new OffscreenCanvas(photo.width, photo.height);
     off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
@@ -175,23 +189,26 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     app.persist();
   }
 
-  const startVideo = async (url: string, name: string) => {
-    if (running) return app.say('live mode is running: Freeze it first', 'error');
-    video.srcObject = null;
-    video.src = url;
-    await start(name);
-  };
+  const startVideo = (url: string, name: string) =>
+    start(name, () => {
+      video.srcObject = null;
+      video.src = url;
+    });
 
   $('live-camera').addEventListener('click', async () => {
     if (running) return app.say('live mode is running: Freeze it first', 'error');
+    if (!app.currentSpec()) return;
+    let stream: MediaStream;
     try {
-      camera = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
+      stream = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
     } catch (e) {
       return app.say(`camera: ${errorText(e)} (allow the camera for this page, or open a video instead)`, 'error');
     }
-    video.src = '';
-    video.srcObject = camera;
-    await start('camera');
+    await start('camera', () => {
+      camera = stream;
+      video.removeAttribute('src');
+      video.srcObject = stream;
+    });
   });
   $<HTMLInputElement>('video-input').addEventListener('change', async (ev) => {
     const input = ev.target as HTMLInputElement;
