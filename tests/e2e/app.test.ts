@@ -43,7 +43,8 @@ beforeAll(async () => {
   browser = await chromium.launch({
     executablePath: CHROMIUM,
     headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--disable-background-networking', '--no-first-run', '--disable-extensions'],
+    // Chromium's own test camera, granted without a prompt, for live mode's camera path.
+    args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--disable-background-networking', '--no-first-run', '--disable-extensions', '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'],
   });
   mkdirSync(SHOTS, { recursive: true });
 }, 180_000);
@@ -538,6 +539,26 @@ describe('browser app', () => {
     await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/stopped before any frame/);
     expect(await summary(page).textContent()).toBe(before);
     expect(await downloadText(page, 'export-json')).toBe(result);
+    await context.close();
+  });
+
+  it('live mode follows a camera until Freeze, which keeps the last frame as the photo', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('load-demo').click();
+    await waitForResult(page);
+    await page.getByTestId('live-camera').click();
+    // Chromium's test camera shows no harness: the frames are followed all the same.
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/live: ([3-9]|\d\d+) frames/);
+    await page.getByTestId('live-freeze').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen$/);
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('live-log').click()]);
+    const log = JSON.parse(readFileSync((await dl.path())!, 'utf8')) as { frames: { cables: unknown[] }[] };
+    expect(log.frames.length).toBeGreaterThanOrEqual(3);
+    expect(log.frames.every((f) => f.cables.length === demoSpec.cables.length)).toBe(true);
+    const frozen = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(frozen.image_size).not.toEqual(JSON.parse(readFileSync('public/samples/demo.truth.json', 'utf8')).image_size);
+    expect(errors).toEqual([]);
     await context.close();
   });
 
