@@ -130,6 +130,25 @@ describe('driver on synthetic scenes', () => {
     expect(d.edges.length).toBe(d.plan.size[0] * d.plan.size[1]);
   });
 
+  it('a photo estimated again reuses its prepared frame, with the same result, and another setting prepares its own', async () => {
+    const sc = await renderScene({ ...easy, exit_angle_deg: 25 });
+    const prepared = new Map();
+    const untimed = (r: ReturnType<typeof estimateHarness>['result']) => r.cables.map(({ elapsed_ms: _t, ...rest }) => rest);
+    const fresh = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4 }).result;
+    const first = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4, prepared }).result;
+    const again = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'fwp', critique: true, pxPerD: 4, prepared, debug: true });
+    expect(prepared.size).toBe(1);
+    expect(first.timings_ms!.resize).toBeGreaterThan(0);
+    expect(again.result.timings_ms!.resize).toBe(0);
+    expect(untimed(first)).toEqual(untimed(fresh));
+    expect(untimed(again.result)).toEqual(untimed(estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'fwp', critique: true, pxPerD: 4 }).result));
+    // The debug edges are a copy: handing them away leaves the kept frame whole.
+    structuredClone(again.debug!.edges, { transfer: [again.debug!.edges.buffer] });
+    expect(untimed(estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'fwp', critique: true, pxPerD: 4, prepared }).result)).toEqual(untimed(again.result));
+    estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 3, prepared });
+    expect(prepared.size).toBe(2);
+  });
+
   it('the same input gives the same result', async () => {
     const sc = await renderScene(easy);
     const a = estimateHarness(deps, sc.photo, sc.spec, { algorithm: 'bwp', critique: true, pxPerD: 4 }).result;

@@ -5,7 +5,7 @@
 
 import { ContractError } from '../contract/validate.ts';
 import { decodePhoto, errorMessage, estimateSpec, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
-import type { OpenCv } from '../engine/cvops.ts';
+import type { OpenCv, PreparedFrames } from '../engine/cvops.ts';
 import { trackFrame } from '../engine/live.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
@@ -47,6 +47,8 @@ const core: Promise<CoreModule> = init({ module_or_path: wasmUrl }).then(() => g
 const deps: Promise<EngineDeps> = Promise.all([core, loadOpenCv()]).then(([core, cv]) => ({ core, cv }));
 
 let photo: Photo | null = null;
+/** The frames prepared for `photo`, so that Run again on it skips opencv.js's work. */
+let prepared: PreparedFrames = new Map();
 
 deps.then(
   () => post({ type: 'ready' }),
@@ -59,10 +61,12 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
     if (msg.type === 'decode') {
       // A photo that fails to decode throws here: the previous one stays loaded.
       photo = decodePhoto(await core, msg.bytes);
+      prepared = new Map();
       const rgba = toRgba(photo);
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
     } else if (msg.type === 'adopt') {
       await core;
+      prepared = new Map();
       photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb: glue.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
       post({ type: 'adopted', job: msg.job });
     } else if (msg.type === 'estimate') {
@@ -71,6 +75,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const total = msg.spec.cables.length - new Set(msg.spec.exclude ?? []).size;
       const output = estimateSpec(engine, photo, msg.spec, {
         ...msg.options,
+        prepared,
         onProgress: (p) => post({ type: 'progress', job: msg.job, ...p }),
         onIteration: (p) => post({ type: 'iteration', job: msg.job, total, ...p }),
       });
@@ -82,6 +87,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const { output, lost } = trackFrame(engine, frame, msg.spec, { ...msg.options, debug: false }, previous);
       // The frame the operator freezes is the one estimated last.
       photo = frame;
+      prepared = new Map();
       post({ type: 'tracked', job: msg.job, output, lost });
     }
   } catch (e) {

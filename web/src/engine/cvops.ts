@@ -53,6 +53,28 @@ export interface PreparedFrame {
   timings: { resize: number; rotation: number; canny: number; distance_map: number; photo_mask: number };
 }
 
+/** Frames prepared for one photo, by how they were made (`preparedOnce`): a caller that
+ *  estimates one photo again (the app's Run, live mode's second pass) keeps one and passes it
+ *  as `EstimateOptions.prepared`. The same inputs give the same frame, so results are as
+ *  without it. */
+export type PreparedFrames = Map<string, PreparedFrame>;
+
+/** At most this many frames per photo are kept (a few px/D or Canny settings tried). */
+const PREPARED_KEPT = 4;
+
+/** `prepareFrame`, or the frame `cache` holds for the same inputs (`key` names how the
+ *  pixels were turned before; the plan and the Canny thresholds complete it). */
+export function preparedOnce(cache: PreparedFrames | undefined, key: string, make: () => PreparedFrame, plan: FramePlan, canny: CannySettings): PreparedFrame {
+  if (!cache) return make();
+  const full = JSON.stringify([key, plan.resized, plan.rotation, plan.size, plan.axisAligned, canny.low, canny.high]);
+  const hit = cache.get(full);
+  if (hit) return { ...hit, timings: { resize: 0, rotation: 0, canny: 0, distance_map: 0, photo_mask: 0 } };
+  const frame = make();
+  if (cache.size >= PREPARED_KEPT) cache.delete(cache.keys().next().value!);
+  cache.set(full, frame);
+  return frame;
+}
+
 /** Runs every per-image operation. All Mats are deleted before returning. */
 export function prepareFrame(cv: OpenCv, rgb: Uint8Array, width: number, height: number, plan: FramePlan, canny: CannySettings = DEFAULT_CANNY): PreparedFrame {
   const mats: Mat[] = [];

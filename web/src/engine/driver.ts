@@ -6,7 +6,7 @@
 import { isFreeSpec, type AnySpec, type CableResult, type FittedModel, type HarnessSpec, type IterationSummary, type ResultFile, type SharedStretch, type Vec2 } from '../contract/types.ts';
 import { estimateFreeCables } from './free.ts';
 import { checkSpecAgainstImage, ContractError } from '../contract/validate.ts';
-import { prepareFrame, type OpenCv } from './cvops.ts';
+import { preparedOnce, prepareFrame, type OpenCv, type PreparedFrames } from './cvops.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type PipelineOptions } from './pipeline-options.generated.ts';
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
 import { applyAffine, composeAffine, densify, flipRows, flipsRows, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quantiseSpecPoints, quarterTurnAffine, quarterTurns, rowFlipAffine, startPoints, type FramePlan } from './preprocess.ts';
@@ -86,6 +86,8 @@ export interface EstimateOptions {
   shouldCancel?: () => boolean;
   /** Count the core's time per stage of the method into `timings_ms` (`bench:speed`). */
   profile?: boolean;
+  /** Frames already prepared for this photo (`cvops.preparedOnce`); filled as it goes. One per photo. */
+  prepared?: PreparedFrames;
 }
 
 /** The pipeline without the named changes (ablation, `--without a,b`): the core's
@@ -385,7 +387,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   const notices = photoNotices(photo, targets, plan.dPx, pxPerD);
 
   const tPre = performance.now();
-  const frame = prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, options.canny ?? DEFAULT_CANNY);
+  const canny = options.canny ?? DEFAULT_CANNY;
+  const frame = preparedOnce(options.prepared, `harness ${turns} ${flipped}`, () => prepareFrame(deps.cv, turnedRgb, tw, th, turnedPlan, canny), turnedPlan, canny);
   const preprocessMs = performance.now() - tPre + orientMs;
 
   // Invariance (our rule `one_harness_one_result`): the engine sees the harness in one
@@ -509,7 +512,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   };
   const evidence = { names: evidenceNames, cables: Object.fromEntries(Object.entries(confidence).map(([id, v]) => [id, v.evidence])) };
   const out: EstimateOutput = { result, evidence, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
-  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
+  // A copy: the worker transfers it, and a kept frame must stay whole.
+  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges.slice() };
   return out;
 }
 

@@ -6,7 +6,7 @@
 
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
-import { prepareFrame } from './cvops.ts';
+import { preparedOnce, prepareFrame } from './cvops.ts';
 import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, stageCalls, stageTimings, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
@@ -58,7 +58,8 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
   if (!spec.mm_per_px) notices.push('the spec gives no mm_per_px: mm_per_px is reported as 1 (lengths in pixels)');
 
   const tPre = performance.now();
-  const frame = prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, options.canny ?? DEFAULT_CANNY);
+  const canny = options.canny ?? DEFAULT_CANNY;
+  const frame = preparedOnce(options.prepared, 'free', () => prepareFrame(deps.cv, photo.rgb, photo.width, photo.height, plan, canny), plan, canny);
   const preprocessMs = performance.now() - tPre;
   const settings = {
     px_per_d: pxPerD,
@@ -142,7 +143,7 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     free_cables: true,
   };
   const out: EstimateOutput = { result, evidence: { names: [], cables: {} }, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
-  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges };
+  if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges.slice() };
   return out;
 }
 

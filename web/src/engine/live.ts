@@ -51,7 +51,9 @@ function diameterPx(out: EstimateOutput): number {
 /** Estimates one frame. `previous` holds the last frame's curves by cable id (none for the
  *  first frame). */
 export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
-  const fast = estimateSpec(deps, frame, spec, { ...options, critique: false });
+  // The second pass reuses the first's preprocessing of this frame.
+  const prepared = new Map();
+  const fast = estimateSpec(deps, frame, spec, { ...options, critique: false, prepared });
   const dPx = diameterPx(fast);
   const lost = fast.result.cables
     .filter((c) => {
@@ -62,7 +64,7 @@ export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, option
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
   const keep = new Set(lost);
   const others = spec.cables.map((c) => c.id).filter((id) => !keep.has(id));
-  const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, options);
+  const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, { ...options, prepared });
   const again = new Map(full.result.cables.map((c) => [c.id, c]));
   const cables = fast.result.cables.map((c) => again.get(c.id) ?? c);
   const result = { ...fast.result, cables, elapsed_ms: fast.result.elapsed_ms + full.result.elapsed_ms, critique: true };
