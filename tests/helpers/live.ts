@@ -27,6 +27,17 @@ export interface LiveScore {
 /** Starts the live demo on `page` (the built app, loaded) and returns its live log once the video has ended. */
 export async function runLiveDemo(page: Page, timeout = 60_000): Promise<LiveLog> {
   await page.getByTestId('live-demo').click();
+  return liveLogAtEnd(page, timeout);
+}
+
+/** Opens `spec` and plays `video` in live mode on `page`; the live log once the video has ended. */
+export async function runLiveVideo(page: Page, video: string, spec: string, timeout = 60_000): Promise<LiveLog> {
+  await page.getByTestId('spec-input').setInputFiles(spec);
+  await page.getByTestId('video-input').setInputFiles(video);
+  return liveLogAtEnd(page, timeout);
+}
+
+async function liveLogAtEnd(page: Page, timeout: number): Promise<LiveLog> {
   try {
     await page.waitForFunction(() => document.querySelector('[data-testid="live-status"]')?.textContent?.includes('frozen'), undefined, { timeout, polling: 200 });
   } catch (e) {

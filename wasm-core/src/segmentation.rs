@@ -315,7 +315,6 @@ pub fn color_evidence(
     let mut dist2 = vec![u32::MAX; n];
     let mut others_dist2 = vec![u32::MAX; n];
     let mut candidates = Vec::new();
-    let mut memo = ColourMemo::new();
     for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
         if frame.edge_dist[i] > edge_limit {
             max_channel_diff.push(u8::MAX); // never within thr1 ≤ 255 of anything that can pass
@@ -332,53 +331,22 @@ pub fn color_evidence(
                 others_dist2[i] = ev.others_dist2[i];
                 continue;
             }
-            (dist2[i], others_dist2[i]) = memo.get_or_insert_with([px[0], px[1], px[2]], || {
-                let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
-                // Integer distances are exact in f32 (< 2^24), so without the refinements this is
-                // Algorithm 1's arithmetic exactly.
-                let d2 = own.d2(pf).round() as u32;
-                let mut nearest = plain.nearest(pf);
-                // Rejected for every thr2 up to the limit already, or exactly the colour: blends
-                // cannot change the mask.
-                let decided = d2 == 0 || (nearest.round() as f64) * t2_limit_sq < d2 as f64;
-                if !blends.is_empty() && !decided {
-                    nearest = nearest.min(blends.nearest(pf));
-                }
-                (d2, if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX })
-            });
+            let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
+            // Integer distances are exact in f32 (< 2^24), so without the refinements this is
+            // Algorithm 1's arithmetic exactly.
+            dist2[i] = own.d2(pf).round() as u32;
+            let mut nearest = plain.nearest(pf);
+            // Rejected for every thr2 up to the limit already, or exactly the colour: blends
+            // cannot change the mask.
+            let decided = dist2[i] == 0 || (nearest.round() as f64) * t2_limit_sq < dist2[i] as f64;
+            if !blends.is_empty() && !decided {
+                nearest = nearest.min(blends.nearest(pf));
+            }
+            others_dist2[i] = if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX };
         }
     }
     let thr2_limit = rivals.thr2_limit.unwrap_or(f64::INFINITY);
     ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit, candidates }
-}
-
-/// The distances of the colours met so far (issue 17, results unchanged): a photo's cable
-/// pixels repeat a limited set of colours, so each is measured once. Direct-mapped: a colour
-/// whose slot another took is measured again, never mistaken for it.
-struct ColourMemo {
-    /// Per slot: the colour (24 bits) with bit 24 set once filled, and its two distances.
-    slots: Vec<(u32, u32, u32)>,
-}
-
-impl ColourMemo {
-    const BITS: u32 = 15;
-
-    fn new() -> Self {
-        ColourMemo { slots: vec![(0, 0, 0); 1 << Self::BITS] }
-    }
-
-    #[inline]
-    fn get_or_insert_with(&mut self, rgb: [u8; 3], measure: impl FnOnce() -> (u32, u32)) -> (u32, u32) {
-        let key = (1 << 24) | (u32::from(rgb[0]) << 16) | (u32::from(rgb[1]) << 8) | u32::from(rgb[2]);
-        let slot = (key.wrapping_mul(0x9E37_79B1) >> (32 - Self::BITS)) as usize;
-        let (k, a, b) = self.slots[slot];
-        if k == key {
-            return (a, b);
-        }
-        let (a, b) = measure();
-        self.slots[slot] = (key, a, b);
-        (a, b)
-    }
 }
 
 /// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the

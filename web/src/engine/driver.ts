@@ -11,9 +11,15 @@ import { BEST_PIPELINE, DEFAULT_CANNY, initialParams, type CannySettings, type P
 export { BEST_PIPELINE, PAPER_PIPELINE, REFINEMENTS, initialParams, type PipelineOptions, type Refinement } from './pipeline-options.generated.ts';
 import { applyAffine, composeAffine, densify, flipRows, flipsRows, invertAffine, mmPerPx, moveSpecPoints, planFrame, PX_PER_D_MAX, PX_PER_D_MIN, quantiseSpecPoints, quarterTurnAffine, quarterTurns, rowFlipAffine, startPoints, type FramePlan } from './preprocess.ts';
 
-/** How many times each stage of the core was entered in a profiled run (`profile.rs`). */
-export function stageCalls(coreStages: string): Record<string, number> {
-  return (JSON.parse(coreStages) as { calls: Record<string, number> }).calls;
+/** What a profiled run's core reports (`profile.rs`): milliseconds and entries per stage. */
+export interface CoreProfile {
+  ms: Record<string, number>;
+  calls: Record<string, number>;
+}
+
+/** The core's profile when the run asked for one (counting stops). */
+export function takeProfile(core: CoreModule, options: Pick<EstimateOptions, 'profile'>): CoreProfile | undefined {
+  return options.profile ? (JSON.parse(core.take_profile()) as CoreProfile) : undefined;
 }
 
 /** The generated wasm-bindgen module (web/src/wasm/pkg/dlo_core.js), as far as the driver uses it. */
@@ -321,10 +327,9 @@ export function estimatedCable(c: { id: string; label?: string }, est: Estimated
 }
 
 /** The result's `timings_ms`: the totals, the preprocessing per operation and, when the run
- *  was profiled, the core's milliseconds per stage of the method (`profile.rs`, JSON). */
-export function stageTimings(preprocessMs: number, preprocessing: Record<string, number>, cablesMs: number, coreStages?: string): Record<string, number> {
-  const stages = coreStages ? (JSON.parse(coreStages) as { ms: Record<string, number> }).ms : {};
-  const all = { preprocess: preprocessMs, cables: cablesMs, ...preprocessing, ...stages };
+ *  was profiled, the core's milliseconds per stage of the method (`profile.rs`). */
+export function stageTimings(preprocessMs: number, preprocessing: Record<string, number>, cablesMs: number, profile?: CoreProfile): Record<string, number> {
+  const all = { preprocess: preprocessMs, cables: cablesMs, ...preprocessing, ...profile?.ms };
   return Object.fromEntries(Object.entries(all).map(([k, v]) => [k, round3v(v)]));
 }
 
@@ -468,7 +473,7 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   } finally {
     engine.free();
   }
-  const coreStages = options.profile ? deps.core.take_profile() : undefined;
+  const profile = takeProfile(deps.core, options);
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
@@ -507,11 +512,11 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     refinements: JSON.parse(deps.core.refinement_flags(JSON.stringify(pipeline))) as Record<string, boolean>,
     pipeline,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
-    timings_ms: stageTimings(preprocessMs, { orient: orientMs, ...frame.timings }, cablesMs, coreStages),
+    timings_ms: stageTimings(preprocessMs, { orient: orientMs, ...frame.timings }, cablesMs, profile),
     notices,
   };
   const evidence = { names: evidenceNames, cables: Object.fromEntries(Object.entries(confidence).map(([id, v]) => [id, v.evidence])) };
-  const out: EstimateOutput = { result, evidence, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
+  const out: EstimateOutput = { result, evidence, ...(profile ? { stageCalls: profile.calls } : {}) };
   // A copy: the worker transfers it, and a kept frame must stay whole.
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges.slice() };
   return out;

@@ -7,7 +7,7 @@
 import type { CableResult, FreeSpec, ResultFile, Vec2 } from '../contract/types.ts';
 import { checkFreeSpecAgainstImage, ContractError } from '../contract/validate.ts';
 import { preparedOnce, prepareFrame } from './cvops.ts';
-import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, stageCalls, stageTimings, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { CancelledError, checkOptions, curveInPhoto, estimatedCable, failedCable, round3, round3v, stageTimings, takeProfile, type IterationDebug, errorMessage, MAX_WORKING_PIXELS, MIN_CABLE_PX, photoNotices, pipelineWithout, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 import { BEST_PIPELINE, DEFAULT_CANNY, initialParams } from './pipeline-options.generated.ts';
 import { applyAffine, invertAffine, PX_PER_D_MAX, PX_PER_D_MIN, type FramePlan } from './preprocess.ts';
 
@@ -110,7 +110,7 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     engine.free();
   }
   const cablesMs = performance.now() - tCables;
-  const coreStages = options.profile ? deps.core.take_profile() : undefined;
+  const profile = takeProfile(deps.core, options);
   for (const c of targets) {
     const est = estimates.get(c.id);
     if (!est) {
@@ -138,11 +138,11 @@ export function estimateFreeCables(deps: EngineDeps, photo: Photo, spec: FreeSpe
     px_per_d: pxPerD,
     pipeline,
     frame: { matrix: plan.toWorking, size: plan.size, px_per_d: pxPerD },
-    timings_ms: stageTimings(preprocessMs, frame.timings, cablesMs, coreStages),
+    timings_ms: stageTimings(preprocessMs, frame.timings, cablesMs, profile),
     notices,
     free_cables: true,
   };
-  const out: EstimateOutput = { result, evidence: { names: [], cables: {} }, ...(coreStages ? { stageCalls: stageCalls(coreStages) } : {}) };
+  const out: EstimateOutput = { result, evidence: { names: [], cables: {} }, ...(profile ? { stageCalls: profile.calls } : {}) };
   if (options.debug) out.debug = { plan, cables: debugCables, edges: frame.edges.slice() };
   return out;
 }

@@ -27,7 +27,7 @@ interface LoggedFrame {
   cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
 }
 
-export function installLive(app: App): { startVideo(url: string, name: string): Promise<void> } {
+export function installLive(app: App): void {
   const { state } = app;
   const video = $<HTMLVideoElement>('live-video');
   const status = $('live-status');
@@ -245,5 +245,4 @@ export function installLive(app: App): { startVideo(url: string, name: string): 
     app.say(`live: the video could not be played (${video.error?.message || 'unsupported format'})`, 'error');
     void stop();
   });
-  return { startVideo };
 }
