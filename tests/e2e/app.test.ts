@@ -14,7 +14,7 @@ import { loadCore } from '../../web/src/engine/node.ts';
 import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
 import { writeScene } from '../../web/src/cli/synth.ts';
-import { runLiveDemo, scoreLive } from '../helpers/live.ts';
+import { runLiveDemo, runLiveVideo, scoreLive } from '../helpers/live.ts';
 import { distanceTo, operatorClick } from '../helpers/operator.ts';
 
 /** Polls for UI states: generous, since the other suites load both cores while these run. */
@@ -522,6 +522,10 @@ describe('browser app', () => {
     expect(frozen.cables.map((c) => c.polyline)).toEqual(last.cables.map((c) => c.polyline));
     expect(frozen.image_size).toEqual([640, 400]);
     await page.screenshot({ path: `${SHOTS}/live-frozen.png` });
+    // The same video opened as a file, with its spec: followed as well.
+    const fromFile = scoreLive(await runLiveVideo(page, 'public/samples/live-demo.webm', 'public/samples/live-demo.harness.json'));
+    expect(fromFile.frames).toBeGreaterThanOrEqual(5);
+    expect(fromFile.accuracy).toBeGreaterThanOrEqual(0.75);
     expect(errors).toEqual([]);
     await context.close();
   });

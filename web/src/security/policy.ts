@@ -1,10 +1,10 @@
 // The app's security policy, one source for the static server's headers (cli/serve.ts)
 // and the meta tag the build writes into index.html (vite.config.ts).
 
-/** The app's Content-Security-Policy: nothing but the site's own scripts, WebAssembly compilation, and images from the site, blobs and data
- *  URLs (the photo on screen, the exports). */
+/** The app's Content-Security-Policy: nothing but the site's own scripts, WebAssembly compilation, images from the site, blobs and data
+ *  URLs (the photo on screen, the exports), and videos from the site and blobs (live mode's video file). */
 export const PAGE_CSP =
-  "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; img-src 'self' blob: data:; worker-src 'self' blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+  "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; img-src 'self' blob: data:; media-src 'self' blob:; worker-src 'self' blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 
 /** The engine worker's policy: the page's plus 'unsafe-eval', because opencv.js's embind
  *  glue builds its wrappers with `new Function` (it cannot start without it). The worker
