@@ -5,7 +5,7 @@
 import { describe, expect, it } from 'vitest';
 import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
-import { departure, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
+import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
 import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { bendOf, VIDEO_SCENE } from '../web/src/cli/synth-video.ts';
@@ -28,12 +28,16 @@ async function videoFrame(k: number, n = 60): Promise<{ photo: Photo; spec: Harn
 }
 
 describe('live tracking', () => {
-  it('departure: how far a curve left its prior, over the stretch the prior covers', () => {
-    const prior: [number, number][] = [[0, 0], [100, 0]];
-    expect(departure([[0, 0], [50, 3], [100, 0]], prior)).toBeCloseTo(3, 9);
+  it('departs: whether a curve left its prior by more than a limit, over the stretch the prior covers', () => {
+    const prior: [number, number][] = [[0, 0], [40, 0], [100, 0]];
+    expect(departs([[0, 0], [50, 3], [100, 0]], prior, 2.9)).toBe(true);
+    expect(departs([[0, 0], [50, 3], [100, 0]], prior, 3.1)).toBe(false);
     // Longer than the prior: the part beyond its length does not count.
-    expect(departure([[0, 0], [100, 0], [150, 40]], prior)).toBeCloseTo(0, 9);
-    expect(departure([], prior)).toBe(Infinity);
+    expect(departs([[0, 0], [100, 0], [150, 40]], prior, 0.5)).toBe(false);
+    // A curve that doubles back is compared with the whole prior, not only the segment near its last point.
+    expect(departs([[90, 1], [10, 1], [95, 1]], prior, 1.5)).toBe(false);
+    expect(departs([[90, 1], [10, 5], [95, 1]], prior, 1.5)).toBe(true);
+    expect(departs([], prior, 10)).toBe(true);
   });
 
   it('a frame is followed with the fast pass alone, and a cable that jumped away from its prior is estimated again', async () => {

@@ -19,27 +19,41 @@ export interface TrackedFrame {
   lost: string[];
 }
 
-/** The largest distance (px) from a point of `curve` to the polyline `prior`, over the
- *  stretch of `curve` the prior covers (both from the start outward). */
-export function departure(curve: Vec2[], prior: Vec2[]): number {
-  if (curve.length === 0 || prior.length < 2) return Infinity;
-  const toSegment = (p: Vec2, a: Vec2, b: Vec2) => {
+/** Whether some point of `curve` lies farther than `limit` (px) from every segment of the
+ *  polyline `prior`, over the stretch of `curve` the prior covers (both from the start
+ *  outward). Each point searches the prior outward from the segment that held the point
+ *  before it and stops at the first one within the limit, so a curve that stayed put costs
+ *  about one segment per point, not the whole prior (every cable, every frame). */
+export function departs(curve: Vec2[], prior: Vec2[], limit: number): boolean {
+  if (curve.length === 0 || prior.length < 2) return true;
+  const segments = prior.slice(1).map((b, k) => {
+    const a = prior[k]!;
     const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
     const l2 = dx * dx + dy * dy;
-    const t = l2 > 0 ? Math.min(1, Math.max(0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2)) : 0;
-    return Math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+    return { ax: a[0], ay: a[1], dx, dy, inv: l2 > 0 ? 1 / l2 : 0, length: Math.sqrt(l2) };
+  });
+  const near = (k: number, px: number, py: number) => {
+    const s = segments[k]!;
+    const [ex, ey] = [px - s.ax, py - s.ay];
+    const t = Math.min(1, Math.max(0, (ex * s.dx + ey * s.dy) * s.inv));
+    return (ex - t * s.dx) ** 2 + (ey - t * s.dy) ** 2 <= limit * limit;
   };
-  const priorLength = prior.slice(1).reduce((s, q, i) => s + Math.hypot(q[0] - prior[i]![0], q[1] - prior[i]![1]), 0);
-  let worst = 0;
+  const priorLength = segments.reduce((sum, s) => sum + s.length, 0);
   let arc = 0;
+  let hint = 0;
   for (let i = 0; i < curve.length; i++) {
-    if (i > 0) arc += Math.hypot(curve[i]![0] - curve[i - 1]![0], curve[i]![1] - curve[i - 1]![1]);
+    const [px, py] = curve[i]!;
+    if (i > 0) arc += Math.sqrt((px - curve[i - 1]![0]) ** 2 + (py - curve[i - 1]![1]) ** 2);
     if (arc > priorLength) break; // beyond the prior's reach: a longer visible cable is not a jump
-    let d = Infinity;
-    for (let k = 1; k < prior.length; k++) d = Math.min(d, toSegment(curve[i]!, prior[k - 1]!, prior[k]!));
-    worst = Math.max(worst, d);
+    let found = -1;
+    for (let r = 0; found < 0 && (hint - r >= 0 || hint + r < segments.length); r++) {
+      if (hint - r >= 0 && near(hint - r, px, py)) found = hint - r;
+      else if (r > 0 && hint + r < segments.length && near(hint + r, px, py)) found = hint + r;
+    }
+    if (found < 0) return true;
+    hint = found;
   }
-  return worst;
+  return false;
 }
 
 /** The cable diameter in the photo's pixels: the working frame's px/D over its scale. */
@@ -58,7 +72,7 @@ export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, option
   const lost = fast.result.cables
     .filter((c) => {
       const prior = previous?.get(c.id);
-      return c.status !== 'ok' || (prior?.status === 'ok' && departure(c.polyline, prior.polyline) > MAX_FRAME_MOTION_D * dPx);
+      return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
     })
     .map((c) => c.id);
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
