@@ -6,7 +6,10 @@
 // node_modules linked, `npm run build:wasm` there), warm BWP-C and FWP-C at 4 px/D run side
 // by side, alternating this code and DIR's in one process, with the ratio of medians.
 // `--profile` adds this code's milliseconds per stage (the core's `profile.rs`).
-// `--only side,stages,configs,cables,cold` runs those sections alone.
+// `live`: live mode's tracking (engine/live.ts) on the frames of the bundled video before
+// encoding (`synth:video`'s scene, seed 5), one after another as the app follows them; ms per
+// frame, and with `--profile` the fast pass's stages.
+// `--only side,stages,configs,cables,live,cold` runs those sections alone.
 //   npm run bench:speed [-- --runs N --paper --profile --against DIR --only … --out bench-out/speed.json]
 
 import { spawnSync } from 'node:child_process';
@@ -17,6 +20,9 @@ import { parseArgs } from 'node:util';
 import { validateHarnessSpec, validateSpec } from '../../web/src/contract/validate.ts';
 import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
+import { trackFrame } from '../../web/src/engine/live.ts';
+import { bendOf, VIDEO_SCENE } from '../../web/src/cli/synth-video.ts';
+import type { CableResult, HarnessSpec } from '../../web/src/contract/types.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' }, profile: { type: 'boolean' }, against: { type: 'string' }, only: { type: 'string' } } });
 const pipeline = values.paper ? PAPER_PIPELINE : BEST_PIPELINE;
@@ -36,7 +42,7 @@ const configs: { label: string; algorithm: Algorithm; critique: boolean }[] = [
 ];
 const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
 
-const SECTIONS = ['side', 'stages', 'configs', 'cables', 'cold'] as const;
+const SECTIONS = ['side', 'stages', 'configs', 'cables', 'live', 'cold'] as const;
 const only = new Set(values.only ? values.only.split(',') : SECTIONS);
 for (const o of only) if (!(SECTIONS as readonly string[]).includes(o)) throw new Error(`--only: unknown section ${o} (known: ${SECTIONS.join(', ')})`);
 const deps = await loadEngine();
@@ -151,6 +157,38 @@ if (only.has('cables')) {
     console.log(`${p.name.padEnd(28)} ${String(n).padStart(6)}  ${(ms / n).toFixed(1).padStart(8)}  ${((ms / px) * 1000).toFixed(1).padStart(8)}`);
   }
 }
+const live: Record<string, unknown> = {};
+if (only.has('live')) {
+  const n = 60;
+  const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
+  let spec: HarnessSpec | undefined;
+  const frames = Array.from({ length: n }, (_, k) => {
+    const scene = synth.synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: 5, bend: bendOf(k, n) }));
+    spec ??= (JSON.parse(scene.description_json()) as { harness: HarnessSpec }).harness;
+    const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
+    scene.free();
+    return frame;
+  });
+  const perFrame: number[] = [];
+  const stages: Record<string, number[]> = {};
+  let again = 0;
+  for (let i = 0; i <= runs; i++) {
+    let previous: Map<string, CableResult> | null = null;
+    for (const frame of frames) {
+      const t = performance.now();
+      const tracked = trackFrame(deps, frame, spec!, { algorithm: 'bwp', critique: true, pxPerD: 4, pipeline, profile: values.profile }, previous);
+      const ms = performance.now() - t;
+      previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      if (i === 0) continue; // the first pass warms up
+      perFrame.push(ms);
+      if (tracked.lost.length) again++;
+      for (const [k, v] of Object.entries(tracked.output.result.timings_ms ?? {})) (stages[k] ??= []).push(v);
+    }
+  }
+  Object.assign(live, { frames: n, ms_per_frame: median(perFrame), frames_with_a_cable_again: again / runs, ...(values.profile ? { fast_pass_stages: Object.fromEntries(Object.entries(stages).map(([k, v]) => [k, median(v)])) } : {}) });
+  console.log(`\nlive tracking in Node, the bundled video's ${n} frames before encoding, BWP-C 4 px/D, ${runs} passes: median ${median(perFrame).toFixed(1)} ms per frame, ${(again / runs).toFixed(0)} frames per pass with a cable estimated again`);
+  if (values.profile) console.log(`  the fast pass per stage (medians over frames, ms): ${Object.entries(live.fast_pass_stages as Record<string, number>).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ')}`);
+}
 // Cold one-shot runs: each a fresh process, so nothing is warm but the OS file cache.
 const cold: Record<string, unknown>[] = [];
 if (only.has('cold')) {
@@ -179,5 +217,5 @@ if (only.has('cold')) {
 }
 const out = values.out ?? join(root, 'bench-out', 'speed.json');
 mkdirSync(dirname(out), { recursive: true });
-writeFileSync(out, JSON.stringify({ runs, node: process.version, side_by_side: sideBySide, stages: stageRows, rows, per_cable: perCable, cold }, null, 1));
+writeFileSync(out, JSON.stringify({ runs, node: process.version, side_by_side: sideBySide, stages: stageRows, rows, per_cable: perCable, live, cold }, null, 1));
 console.log(`wrote ${out}`);
