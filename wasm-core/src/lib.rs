@@ -24,3 +24,5 @@ pub mod segmentation;
 pub mod synthetic;
 #[cfg(test)]
 mod test_support;
+#[cfg(test)]
+mod scratch_bench;

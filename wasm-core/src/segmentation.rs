@@ -82,19 +82,19 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
     const MAX_SAMPLES: usize = 20_000;
     const MIN_SHARE: f64 = 0.03;
     let far = px_per_d as f32;
-    let candidates: Vec<usize> = (0..frame.width * frame.height)
-        .filter(|&i| {
-            i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i])
-        })
-        .collect();
-    if candidates.len() < 100 {
+    let is_background = |i: usize| {
+        i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i])
+    };
+    // Counted first, then every `stride`-th taken: no list of every such pixel (issue 17).
+    let count = (0..frame.width * frame.height).filter(|&i| is_background(i)).count();
+    if count < 100 {
         return vec![];
     }
-    let stride = candidates.len().div_ceil(MAX_SAMPLES);
-    let samples: Vec<[f64; 3]> = candidates
-        .iter()
+    let stride = count.div_ceil(MAX_SAMPLES);
+    let samples: Vec<[f64; 3]> = (0..frame.width * frame.height)
+        .filter(|&i| is_background(i))
         .step_by(stride)
-        .map(|&i| [frame.rgb[3 * i] as f64, frame.rgb[3 * i + 1] as f64, frame.rgb[3 * i + 2] as f64])
+        .map(|i| [frame.rgb[3 * i] as f64, frame.rgb[3 * i + 1] as f64, frame.rgb[3 * i + 2] as f64])
         .collect();
     let mean =
         samples.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / samples.len() as f64);
@@ -122,10 +122,17 @@ pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
             counts[k] += 1;
             (0..3).for_each(|c| sums[k][c] += p[c]);
         }
+        let mut moved = false;
         for (k, c) in centres.iter_mut().enumerate() {
             if counts[k] > 0 {
-                *c = sums[k].map(|v| v / counts[k] as f64);
+                let mean = sums[k].map(|v| v / counts[k] as f64);
+                moved |= mean != *c;
+                *c = mean;
             }
+        }
+        // Converged: every further round would assign the samples as this one did.
+        if !moved {
+            break;
         }
     }
     centres
@@ -149,6 +156,11 @@ fn nearest(centres: &[[f64; 3]], p: &[f64; 3]) -> (usize, f64) {
 /// so critique iterations do not redo the per-pixel colour arithmetic.
 #[derive(Debug, Clone)]
 pub struct ColorEvidence {
+    /// The pixels some thresholds within the limits can let through (right of the connector,
+    /// from the photo, near an edge, within thr1), in increasing order: the only ones a mask
+    /// needs to test. The vectors below hold one value per candidate, not per pixel: the
+    /// other pixels cost neither memory nor a pass (issue 17).
+    pub candidates: Vec<u32>,
     pub max_channel_diff: Vec<u8>,
     /// Squared RGB distance to the reference colour.
     pub dist2: Vec<u32>,
@@ -160,9 +172,6 @@ pub struct ColorEvidence {
     pub edge_limit: f32,
     /// And for thr2 ≤ `thr2_limit` (`Rivals::thr2_limit`).
     pub thr2_limit: f64,
-    /// The pixels some thresholds within the limits can let through (right of the connector,
-    /// from the photo, near an edge, within thr1): the only ones a mask needs to test.
-    pub candidates: Vec<u32>,
 }
 
 /// What thr2 compares a pixel with (Algorithm 1, lines 13–17): the other harness colours
@@ -310,43 +319,54 @@ pub fn color_evidence(
     // Which blends were skipped depends on the thr2 limit, so only evidence for the same
     // limit can lend its distances.
     let lender = previous.filter(|ev| ev.thr2_limit == rivals.thr2_limit.unwrap_or(f64::INFINITY));
-    let n = frame.width * frame.height;
-    let mut max_channel_diff = Vec::with_capacity(n);
-    let mut dist2 = vec![u32::MAX; n];
-    let mut others_dist2 = vec![u32::MAX; n];
     let mut candidates = Vec::new();
-    for (i, px) in frame.rgb.chunks_exact(3).enumerate() {
-        if frame.edge_dist[i] > edge_limit {
-            max_channel_diff.push(u8::MAX); // never within thr1 ≤ 255 of anything that can pass
-            continue;
-        }
-        let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
-        max_channel_diff.push(d);
-        if (d as f64) < thr1_limit {
-            if i % frame.width >= frame.x_min && frame.valid.as_ref().is_none_or(|v| v[i]) {
-                candidates.push(i as u32);
-            }
-            if let Some(ev) = lender.filter(|ev| ev.dist2[i] != u32::MAX) {
-                dist2[i] = ev.dist2[i];
-                others_dist2[i] = ev.others_dist2[i];
+    let mut max_channel_diff = Vec::new();
+    let mut dist2 = Vec::new();
+    let mut others_dist2 = Vec::new();
+    // The lender's candidates are a subset of these (its limits are narrower), in the same
+    // order: one pointer walks them.
+    let mut lent = lender.map(|ev| (ev, 0usize));
+    let valid = frame.valid.as_deref();
+    for y in 0..frame.height {
+        for x in frame.x_min..frame.width {
+            let i = y * frame.width + x;
+            if frame.edge_dist[i] > edge_limit {
                 continue;
+            }
+            let px = &frame.rgb[3 * i..3 * i + 3];
+            let d = (0..3).map(|k| px[k].abs_diff(color[k])).max().unwrap_or(0);
+            if (d as f64) >= thr1_limit || valid.is_some_and(|v| !v[i]) {
+                continue;
+            }
+            candidates.push(i as u32);
+            max_channel_diff.push(d);
+            if let Some((ev, j)) = lent.as_mut() {
+                while *j < ev.candidates.len() && (ev.candidates[*j] as usize) < i {
+                    *j += 1;
+                }
+                if *j < ev.candidates.len() && ev.candidates[*j] as usize == i {
+                    dist2.push(ev.dist2[*j]);
+                    others_dist2.push(ev.others_dist2[*j]);
+                    continue;
+                }
             }
             let pf = [px[0] as f32, px[1] as f32, px[2] as f32];
             // Integer distances are exact in f32 (< 2^24), so without the refinements this is
             // Algorithm 1's arithmetic exactly.
-            dist2[i] = own.d2(pf).round() as u32;
+            let own_d2 = own.d2(pf).round() as u32;
             let mut nearest = plain.nearest(pf);
             // Rejected for every thr2 up to the limit already, or exactly the colour: blends
             // cannot change the mask.
-            let decided = dist2[i] == 0 || (nearest.round() as f64) * t2_limit_sq < dist2[i] as f64;
+            let decided = own_d2 == 0 || (nearest.round() as f64) * t2_limit_sq < own_d2 as f64;
             if !blends.is_empty() && !decided {
                 nearest = nearest.min(blends.nearest(pf));
             }
-            others_dist2[i] = if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX };
+            dist2.push(own_d2);
+            others_dist2.push(if nearest.is_finite() { nearest.round() as u32 } else { u32::MAX });
         }
     }
     let thr2_limit = rivals.thr2_limit.unwrap_or(f64::INFINITY);
-    ColorEvidence { max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit, candidates }
+    ColorEvidence { candidates, max_channel_diff, dist2, others_dist2, thr1_limit, edge_limit, thr2_limit }
 }
 
 /// Algorithm 1 from precomputed evidence: identical to [`segment`] for thr1 below the
@@ -357,11 +377,11 @@ pub fn segment_with(frame: &Frame, ev: &ColorEvidence, thr1: f64, thr2: f64, thr
     let t22 = thr2 * thr2;
     let mut m = Mask::new(frame.width, frame.height);
     // Only the evidence's candidates can pass (x ≥ x_min and the photo's own pixels among them).
-    for &i in &ev.candidates {
+    for (k, &i) in ev.candidates.iter().enumerate() {
         let i = i as usize;
         // cd2 · thr2 ≥ cd for every other colour  ⟺  min(cd2)² · thr2² ≥ cd².
-        m.data[i] = (ev.max_channel_diff[i] as f64) < thr1
-            && (ev.others_dist2[i] == u32::MAX || ev.others_dist2[i] as f64 * t22 >= ev.dist2[i] as f64)
+        m.data[i] = (ev.max_channel_diff[k] as f64) < thr1
+            && (ev.others_dist2[k] == u32::MAX || ev.others_dist2[k] as f64 * t22 >= ev.dist2[k] as f64)
             && frame.edge_dist[i] <= r;
     }
     m
