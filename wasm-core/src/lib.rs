@@ -24,5 +24,3 @@ pub mod segmentation;
 pub mod synthetic;
 #[cfg(test)]
 mod test_support;
-#[cfg(test)]
-mod scratch_bench;
