@@ -5,34 +5,16 @@
 
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { runInNewContext } from 'node:vm';
 import { describe, expect, it } from 'vitest';
 import { validateHarnessSpec } from '../web/src/contract/validate.ts';
-import { prepareFrame, type OpenCv } from '../web/src/engine/cvops.ts';
+import { prepareFrame } from '../web/src/engine/cvops.ts';
 import { decodePhoto } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
-import { MODULE_GLOBAL, splitOpenCv } from '../web/src/engine/opencv-split.ts';
+import { splitOpenCv } from '../web/src/engine/opencv-split.ts';
+import { loadSplit } from './helpers/opencv.ts';
 import { planFrame } from '../web/src/engine/preprocess.ts';
 
 const source = readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/dist/opencv.js'), 'utf8');
-
-/** Evaluates the split script as the worker does: in a global scope of its own, its module
- *  handed over through `instantiateWasm`. */
-async function loadSplit(script: string, wasm: Uint8Array): Promise<OpenCv> {
-  const module = await WebAssembly.compile(wasm as Uint8Array<ArrayBuffer>);
-  const scope: Record<string, unknown> = { WebAssembly, console, performance, setTimeout, clearTimeout, TextDecoder, TextEncoder };
-  scope[MODULE_GLOBAL] = {
-    instantiateWasm(imports: WebAssembly.Imports, receive: (i: WebAssembly.Instance, m: WebAssembly.Module) => void) {
-      void WebAssembly.instantiate(module, imports).then((instance) => receive(instance, module));
-      return {};
-    },
-  };
-  runInNewContext(script, scope);
-  const cv = scope.cv as OpenCv & { Mat?: unknown; onRuntimeInitialized?: () => void; then?: unknown };
-  if (!cv.Mat) await new Promise<void>((resolve) => (cv.onRuntimeInitialized = resolve));
-  delete cv.then;
-  return cv;
-}
 
 describe('opencv.js split for the browser', () => {
   const { script, wasm } = splitOpenCv(source);
