@@ -23,7 +23,7 @@ export async function loadSplit(script: string, wasm: Uint8Array): Promise<OpenC
     delete cv.then;
     return cv as OpenCv;
   }
-  // The package's `cv` is the library, initialised later; a build by a newer emscripten
+  // The package's `cv` is the library, initialised later; a build by another emscripten
   // (scripts/build-opencv-min.sh) gives a promise of it instead.
   return new Promise<OpenCv>((resolve) => {
     const done = (m: Loading) => {
