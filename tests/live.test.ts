@@ -40,6 +40,39 @@ describe('live tracking', () => {
     expect(departs([], prior, 10)).toBe(true);
   });
 
+  it('departs agrees with the definition (the largest distance of a point to the whole prior) on random curves', () => {
+    let seed = 7;
+    const random = () => ((seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31);
+    const walk = (n: number, [x, y]: [number, number]) => Array.from({ length: n }, () => [(x += 4 + 4 * random()), (y += 8 * (random() - 0.5))] as [number, number]);
+    const toSegment = (p: [number, number], a: [number, number], b: [number, number]) => {
+      const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+      const t = Math.min(1, Math.max(0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy || 1)));
+      return Math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+    };
+    const length = (c: [number, number][]) => c.slice(1).reduce((s, q, i) => s + Math.hypot(q[0] - c[i]![0], q[1] - c[i]![1]), 0);
+    const outcomes = { departed: 0, stayed: 0 };
+    for (let k = 0; k < 200; k++) {
+      const prior = walk(10 + Math.floor(30 * random()), [0, 0]);
+      // A curve near the prior (sometimes doubling back on itself), sometimes jumping away in places.
+      const curve = prior.flatMap((p, i) => {
+        const q: [number, number] = [p[0] + 3 * (random() - 0.5), p[1] + 3 * (random() - 0.5) + (random() < 0.05 ? 12 : 0)];
+        return i % 7 === 3 && random() < 0.3 ? [q, prior[Math.max(0, i - 3)]!] : [q];
+      });
+      const limit = 1 + 4 * random();
+      let arc = 0;
+      let worst = 0;
+      for (let i = 0; i < curve.length; i++) {
+        if (i > 0) arc += Math.hypot(curve[i]![0] - curve[i - 1]![0], curve[i]![1] - curve[i - 1]![1]);
+        if (arc > length(prior)) break;
+        worst = Math.max(worst, Math.min(...prior.slice(1).map((b, j) => toSegment(curve[i]!, prior[j]!, b))));
+      }
+      if (Math.abs(worst - limit) < 1e-9) continue;
+      expect(departs(curve, prior, limit)).toBe(worst > limit);
+      outcomes[worst > limit ? 'departed' : 'stayed']++;
+    }
+    expect(Math.min(outcomes.departed, outcomes.stayed)).toBeGreaterThan(40);
+  });
+
   it('a frame is followed with the fast pass alone, and a cable that jumped away from its prior is estimated again', async () => {
     const deps = await loadEngine();
     const { photo, spec, truth } = await videoFrame(40);
