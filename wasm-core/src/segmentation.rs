@@ -161,6 +161,7 @@ pub struct ColorEvidence {
     /// needs to test. The vectors below hold one value per candidate, not per pixel: the
     /// other pixels cost neither memory nor a pass (issue 17).
     pub candidates: Vec<u32>,
+    /// The largest channel difference from the reference colour (tested against thr1).
     pub max_channel_diff: Vec<u8>,
     /// Squared RGB distance to the reference colour.
     pub dist2: Vec<u32>,
@@ -323,8 +324,7 @@ pub fn color_evidence(
     let mut max_channel_diff = Vec::new();
     let mut dist2 = Vec::new();
     let mut others_dist2 = Vec::new();
-    // The lender's candidates are a subset of these (its limits are narrower), in the same
-    // order: one pointer walks them.
+    // Both lists of candidates are in increasing order: one pointer walks the lender's.
     let mut lent = lender.map(|ev| (ev, 0usize));
     let valid = frame.valid.as_deref();
     for y in 0..frame.height {
