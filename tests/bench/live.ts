@@ -34,7 +34,7 @@ try {
     const video = values.video && resolve(values.video);
     const s = video ? scoreLive(await runLiveVideo(page, `${video}.webm`, `${video}.harness.json`), `${video}.truth.json`) : scoreLive(await runLiveDemo(page));
     scores.push(s);
-    console.log(`run ${i + 1}: ${s.frames} frames, ${s.frames_per_second.toFixed(1)} frames/s, median ${s.median_frame_ms.toFixed(0)} ms per frame, ${(100 * s.accuracy).toFixed(1)} % of cables strictly correct, ok right ${(100 * s.ok_right).toFixed(1)} %, ${s.lost_frames} frames with a cable estimated again`);
+    console.log(`run ${i + 1}: ${s.frames} frames, ${s.frames_per_second.toFixed(1)} frames/s, median ${s.median_frame_ms.toFixed(0)} ms per frame (the engine ${s.median_engine_ms.toFixed(0)}), ${(100 * s.accuracy).toFixed(1)} % of cables strictly correct, ok right ${(100 * s.ok_right).toFixed(1)} %, ${s.lost_frames} frames with a cable estimated again`);
     await page.close();
   }
 } finally {
@@ -42,7 +42,7 @@ try {
   await server.close();
 }
 const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
-console.log(`median of ${runs}: ${median(scores.map((s) => s.frames_per_second)).toFixed(1)} frames/s, ${median(scores.map((s) => s.median_frame_ms)).toFixed(0)} ms per frame, ${(100 * median(scores.map((s) => s.accuracy))).toFixed(1)} % strictly correct per frame`);
+console.log(`median of ${runs}: ${median(scores.map((s) => s.frames_per_second)).toFixed(1)} frames/s, ${median(scores.map((s) => s.median_frame_ms)).toFixed(0)} ms per frame (the engine ${median(scores.map((s) => s.median_engine_ms)).toFixed(0)}), ${(100 * median(scores.map((s) => s.accuracy))).toFixed(1)} % strictly correct per frame`);
 const out = values.out ?? join(root, 'bench-out', 'live.json');
 mkdirSync(dirname(out), { recursive: true });
 writeFileSync(out, JSON.stringify({ runs, scores }, null, 1));

@@ -513,6 +513,8 @@ describe('browser app', () => {
     expect(score.frames, 'frames followed').toBeGreaterThanOrEqual(5);
     const times = log.frames.map((f) => f.media_time_s);
     expect(times.every((t, i) => i === 0 || t >= times[i - 1]!), 'frames in the order of the video').toBe(true);
+    // Each frame's time splits into the engine's and the rest (capture, the way to the worker and back).
+    expect(log.frames.every((f) => f.engine_ms > 0 && f.engine_ms <= f.elapsed_ms), 'engine time within the frame time').toBe(true);
     expect(score.accuracy, JSON.stringify(score.per_frame)).toBeGreaterThanOrEqual(0.75);
     expect(score.ok_right).toBeGreaterThanOrEqual(0.8);
     await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frames\/s.*frozen/);

@@ -9,13 +9,15 @@ import { scoreResult } from '../../web/src/contract/scoring.ts';
 
 export interface LiveLog {
   frames_per_second: number;
-  frames: { media_time_s: number; at_ms: number; elapsed_ms: number; lost: string[]; cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[] }[];
+  frames: { media_time_s: number; at_ms: number; elapsed_ms: number; engine_ms: number; lost: string[]; cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[] }[];
 }
 
 export interface LiveScore {
   frames: number;
   frames_per_second: number;
   median_frame_ms: number;
+  /** Of it, the engine in the worker. */
+  median_engine_ms: number;
   /** Strictly correct cables over all frames followed, and per frame. */
   accuracy: number;
   per_frame: { frame: number; correct: number; cables: number; ok_right: number; ok: number }[];
@@ -59,10 +61,12 @@ export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.tr
   });
   const sum = (k: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[k], 0);
   const ms = log.frames.map((f) => f.elapsed_ms).sort((a, b) => a - b);
+  const engine = log.frames.map((f) => f.engine_ms).sort((a, b) => a - b);
   return {
     frames: log.frames.length,
     frames_per_second: log.frames_per_second,
     median_frame_ms: ms[Math.floor(ms.length / 2)] ?? NaN,
+    median_engine_ms: engine[Math.floor(engine.length / 2)] ?? NaN,
     accuracy: sum('correct') / Math.max(1, sum('cables')),
     per_frame: perFrame,
     ok_right: sum('ok_right') / Math.max(1, sum('ok')),

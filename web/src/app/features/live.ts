@@ -22,6 +22,8 @@ interface LoggedFrame {
   at_ms: number;
   /** From capture to result, ms. */
   elapsed_ms: number;
+  /** Of which the engine's estimation in the worker (the result's `elapsed_ms`), ms. */
+  engine_ms: number;
   /** Cables estimated again with the critique in this frame. */
   lost: string[];
   cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
@@ -46,12 +48,14 @@ export function installLive(app: App): void {
     if (on) $<HTMLButtonElement>('live-log').disabled = true;
   };
 
-  /** Captures the frame on screen as RGBA at the video's own size. */
+  /** Captures the frame on screen as RGBA at the video's own size, on one canvas kept while
+   *  the size stays. */
+  let canvas: OffscreenCanvasRenderingContext2D | null = null;
   const capture = (): ImageData => {
-    const off = new OffscreenCanvas(video.videoWidth, video.videoHeight);
-    const ctx = off.getContext('2d', { willReadFrequently: true })!;
-    ctx.drawImage(video, 0, 0);
-    return ctx.getImageData(0, 0, off.width, off.height);
+    if (canvas?.canvas.width !== video.videoWidth || canvas.canvas.height !== video.videoHeight)
+      canvas = new OffscreenCanvas(video.videoWidth, video.videoHeight).getContext('2d', { willReadFrequently: true })!;
+    canvas.drawImage(video, 0, 0);
+    return canvas.getImageData(0, 0, canvas.canvas.width, canvas.canvas.height);
   };
 
   /** A frame is being estimated: the video's end then waits for its result. */
@@ -66,7 +70,7 @@ export function installLive(app: App): void {
       const { output, lost } = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous);
       const elapsed = performance.now() - t0;
       previous = output.result.cables;
-      log.push({ media_time_s: mediaTime, at_ms: performance.now() - started, elapsed_ms: elapsed, lost, cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })) });
+      log.push({ media_time_s: mediaTime, at_ms: performance.now() - started, elapsed_ms: elapsed, engine_ms: output.result.elapsed_ms, lost, cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })) });
       // The next frame goes to the worker before this one is drawn: the two overlap.
       inFlight = false;
       shown = shown.then(() => show(image, frame, output, lost, elapsed));
