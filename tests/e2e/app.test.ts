@@ -69,6 +69,19 @@ async function waitForResult(page: Page, timeout = 90_000): Promise<string> {
   return (await summary(page).textContent())!;
 }
 
+/** Loads the bundled demo and waits for its result; returns the summary line. */
+async function loadDemo(page: Page): Promise<string> {
+  await page.getByTestId('load-demo').click();
+  return waitForResult(page);
+}
+
+/** A fresh page on the app with the demo loaded and estimated. */
+async function openDemo(): Promise<{ context: BrowserContext; page: Page; errors: string[]; shown: string }> {
+  const opened = await newPage();
+  await opened.page.goto(server.url);
+  return { ...opened, shown: await loadDemo(opened.page) };
+}
+
 async function downloadText(page: Page, testid: string): Promise<string> {
   const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId(testid).click()]);
   return readFileSync((await dl.path())!, 'utf8');
@@ -95,10 +108,7 @@ function comparable(r: ResultFile) {
 
 describe('browser app', () => {
   it('load demo → run: every cable gets a curve and the result equals the command line', async () => {
-    const { context, page, errors } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    const text = await waitForResult(page);
+    const { context, page, errors, shown: text } = await openDemo();
     expect(await page.getByTestId('cable-row').count()).toBe(demoSpec.cables.length);
     await page.screenshot({ path: `${SHOTS}/demo-result.png` });
 
@@ -148,10 +158,7 @@ describe('browser app', () => {
   });
 
   it('fix a cable with a click: the wrong cable goes through the point, the point is in the saved spec, the others stay', async () => {
-    const { context, page, errors } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    const { context, page, errors } = await openDemo();
     // The paper's method gets one of the demo's two black cables wrong (they share a curve).
     await page.locator('summary', { hasText: 'Advanced' }).click();
     await page.getByTestId('paper').check();
@@ -306,10 +313,7 @@ describe('browser app', () => {
   });
 
   it('the spec library keeps a harness type in the browser and applies it again', async () => {
-    const { context, page, errors } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    const { context, page, errors } = await openDemo();
     page.once('dialog', (d) => void d.accept('demo harness'));
     await page.getByTestId('library-save').click();
     await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('kept "demo harness" in the library');
@@ -330,10 +334,7 @@ describe('browser app', () => {
   });
 
   it('bad input gets a specific message and nothing entered is lost', async () => {
-    const { context, page } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    const { context, page } = await openDemo();
     const before = await downloadText(page, 'save-spec');
     const message = () => page.getByTestId('message').textContent();
 
@@ -368,8 +369,7 @@ describe('browser app', () => {
     const violations: string[] = [];
     page.on('console', (m) => /Content.Security.Policy|Refused to/i.test(m.text()) && violations.push(m.text()));
     await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    await loadDemo(page);
     const payloads = [
       '"><img src=x onerror="window.__pwned=1">',
       '<script>window.__pwned=2</script>',
@@ -408,10 +408,7 @@ describe('browser app', () => {
   });
 
   it('a truncated photo is refused and leaves the photo, the annotation and the result as they were', async () => {
-    const { context, page } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    const { context, page } = await openDemo();
     const specBefore = await downloadText(page, 'save-spec');
     const resultBefore = await downloadText(page, 'export-json');
     const core = await loadCore();
@@ -499,8 +496,7 @@ describe('browser app', () => {
     await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/demo\.png: \d+ × \d+ px/);
     expect(held, 'the module was requested and is still held').toBe(1);
     release();
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    await loadDemo(page);
     await context.close();
   });
 
@@ -537,8 +533,7 @@ describe('browser app', () => {
     await page.goto(server.url);
     await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
     await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/spec is not complete/);
-    await page.getByTestId('load-demo').click();
-    const before = await waitForResult(page);
+    const before = await loadDemo(page);
     const result = await downloadText(page, 'export-json');
     await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
     await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/live: the video could not be played/);
@@ -549,10 +544,7 @@ describe('browser app', () => {
   });
 
   it('live mode follows a camera until Freeze, which keeps the last frame as the photo', async () => {
-    const { context, page, errors } = await newPage();
-    await page.goto(server.url);
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    const { context, page, errors } = await openDemo();
     await page.getByTestId('live-camera').click();
     // Chromium's test camera shows no harness: the frames are followed all the same.
     await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/live: ([3-9]|\d\d+) frames/);
@@ -576,8 +568,7 @@ describe('browser app', () => {
     await expect.poll(() => page.evaluate(() => navigator.serviceWorker.controller !== null), { timeout: 30_000 }).toBe(true);
     await context.setOffline(true);
     await page.reload();
-    await page.getByTestId('load-demo').click();
-    await waitForResult(page);
+    await loadDemo(page);
     await page.screenshot({ path: `${SHOTS}/offline.png` });
     await context.close();
   });
