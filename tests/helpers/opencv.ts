@@ -3,19 +3,14 @@
 
 import { runInNewContext } from 'node:vm';
 import type { OpenCv } from '../../web/src/engine/cvops.ts';
-import { MODULE_GLOBAL } from '../../web/src/engine/opencv-split.ts';
+import { MODULE_GLOBAL, moduleSupplying } from '../../web/src/engine/opencv-split.ts';
 
 /** Evaluates the split script as the worker does: in a global scope of its own, its module
  *  handed over through `instantiateWasm`. */
 export async function loadSplit(script: string, wasm: Uint8Array): Promise<OpenCv> {
   const module = await WebAssembly.compile(wasm as Uint8Array<ArrayBuffer>);
   const scope: Record<string, unknown> = { WebAssembly, console, performance, setTimeout, clearTimeout, TextDecoder, TextEncoder };
-  scope[MODULE_GLOBAL] = {
-    instantiateWasm(imports: WebAssembly.Imports, receive: (i: WebAssembly.Instance, m: WebAssembly.Module) => void) {
-      void WebAssembly.instantiate(module, imports).then((instance) => receive(instance, module));
-      return {};
-    },
-  };
+  scope[MODULE_GLOBAL] = moduleSupplying(module);
   runInNewContext(script, scope);
   type Loading = OpenCv & { Mat?: unknown; onRuntimeInitialized?: () => void; then?: (ready: (m?: Loading) => void) => void };
   const cv = scope.cv as Loading;

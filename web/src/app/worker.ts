@@ -11,7 +11,7 @@ import type { FromWorker, ToWorker } from './protocol.ts';
 import init, * as glue from '../wasm/pkg/dlo_core.js';
 import wasmUrl from '../wasm/pkg/dlo_core_bg.wasm?url';
 import { scriptUrl as opencvScriptUrl, wasmUrl as opencvWasmUrl } from 'virtual:opencv';
-import { MODULE_GLOBAL } from '../engine/opencv-split.ts';
+import { MODULE_GLOBAL, moduleSupplying } from '../engine/opencv-split.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (m: FromWorker, transfer: Transferable[] = []) => scope.postMessage(m, transfer);
@@ -24,12 +24,7 @@ async function loadOpenCv(): Promise<OpenCv> {
   const compiled = WebAssembly.compileStreaming(fetch(opencvWasmUrl));
   const source = await (await fetch(opencvScriptUrl)).text();
   const module = await compiled;
-  (scope as unknown as Record<string, unknown>)[MODULE_GLOBAL] = {
-    instantiateWasm(imports: WebAssembly.Imports, receive: (instance: WebAssembly.Instance, module: WebAssembly.Module) => void) {
-      WebAssembly.instantiate(module, imports).then((instance) => receive(instance, module));
-      return {};
-    },
-  };
+  (scope as unknown as Record<string, unknown>)[MODULE_GLOBAL] = moduleSupplying(module);
   (0, eval)(source);
   const g = scope as unknown as { cv?: OpenCv & { then?: unknown; onRuntimeInitialized?: () => void; Mat?: unknown } };
   let mod = g.cv;

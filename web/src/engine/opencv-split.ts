@@ -9,6 +9,17 @@
  *  `instantiateWasm` hook): the package's UMD wrapper always starts from an empty one. */
 export const MODULE_GLOBAL = 'dloOpenCvModule';
 
+/** The `Module` to set as `MODULE_GLOBAL` before the split script runs: it hands opencv.js
+ *  the module compiled already (emscripten's `instantiateWasm` hook). */
+export function moduleSupplying(module: WebAssembly.Module): { instantiateWasm: (imports: WebAssembly.Imports, receive: (instance: WebAssembly.Instance, module: WebAssembly.Module) => void) => object } {
+  return {
+    instantiateWasm(imports, receive) {
+      void WebAssembly.instantiate(module, imports).then((instance) => receive(instance, module));
+      return {};
+    },
+  };
+}
+
 const WASM_START = 'wasmBinaryFile="data:application/octet-stream;base64,';
 const MODULE_CALL = 'return cv(Module);';
 
