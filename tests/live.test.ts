@@ -8,7 +8,7 @@ import { scoreResult } from '../web/src/contract/scoring.ts';
 import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
 import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
-import { bendOf, VIDEO_SCENE } from '../web/src/cli/synth-video.ts';
+import { frameScene } from '../web/src/cli/synth-video.ts';
 
 interface Scene {
   width: number;
@@ -20,7 +20,7 @@ interface Scene {
 
 async function videoFrame(k: number, n = 60): Promise<{ photo: Photo; spec: HarnessSpec; truth: TruthFile & { D_px: number } }> {
   const deps = await loadEngine();
-  const scene = (deps.core as unknown as { synthesize(j: string): Scene }).synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: 5, bend: bendOf(k, n) }));
+  const scene = (deps.core as unknown as { synthesize(j: string): Scene }).synthesize(JSON.stringify({ ...frameScene({}, k, n), seed: 5 }));
   const desc = JSON.parse(scene.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
   const photo = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
   scene.free();

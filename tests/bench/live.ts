@@ -4,19 +4,55 @@
 // live log is scored frame by frame against the video's truth. Repeated runs, medians.
 // `--video DIR/NAME` plays another video from `npm run synth:video -- --out DIR --name NAME`
 // (its .webm, .harness.json and .truth.json); `--paper` runs the paper's method.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --out bench-out/live.json]
+// `--node` follows every frame of the video as rendered before encoding (each frame's truth
+// names its scene), in Node, one after another: the accuracy without the browser's timing
+// (which frames get taken) and without the codec, the same in every run.
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node --out bench-out/live.json]
 
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
-import { runLiveDemo, runLiveVideo, scoreLive, type LiveScore } from '../helpers/live.ts';
+import { readVideoTruth, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE } from '../../web/src/engine/driver.ts';
+import { trackFrame } from '../../web/src/engine/live.ts';
+import { loadEngine } from '../../web/src/engine/node.ts';
+import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
+import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
+if (values.node) {
+  await followInNode(values.video ? resolve(values.video) : join(root, 'public', 'samples', 'live-demo'));
+  process.exit(0);
+}
+
+/** `--node`: every frame re-rendered from its truth's scene and followed in order. */
+async function followInNode(video: string): Promise<void> {
+  const deps = await loadEngine();
+  const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; free(): void } };
+  const truth = readVideoTruth(`${video}.truth.json`);
+  const spec = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
+  const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE };
+  let previous: Map<string, CableResult> | null = null;
+  const perFrame: ReturnType<typeof scoreFrame>[] = [];
+  let lostFrames = 0;
+  for (let k = 0; k < truth.frames.length; k++) {
+    const scene = synth.synthesize(JSON.stringify(truth.frames[k]!.scene));
+    const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
+    scene.free();
+    const tracked = trackFrame(deps, frame, spec, options, previous);
+    previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+    if (tracked.lost.length) lostFrames++;
+    perFrame.push(scoreFrame(tracked.output.result.cables, truth, k));
+  }
+  const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
+  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again`);
+  console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
+}
 const site = join(root, 'bench-out', 'live-site');
 await build({ configFile: join(root, 'vite.config.ts'), mode: 'production', logLevel: 'warn', build: { outDir: site, emptyOutDir: true } });
 const server = await serveDirectory(site);

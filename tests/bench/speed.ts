@@ -21,7 +21,7 @@ import { validateHarnessSpec, validateSpec } from '../../web/src/contract/valida
 import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { trackFrame } from '../../web/src/engine/live.ts';
-import { bendOf, VIDEO_SCENE } from '../../web/src/cli/synth-video.ts';
+import { frameScene } from '../../web/src/cli/synth-video.ts';
 import type { CableResult, HarnessSpec } from '../../web/src/contract/types.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' }, profile: { type: 'boolean' }, against: { type: 'string' }, only: { type: 'string' } } });
@@ -163,7 +163,7 @@ if (only.has('live')) {
   const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
   let spec: HarnessSpec | undefined;
   const frames = Array.from({ length: n }, (_, k) => {
-    const scene = synth.synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: 5, bend: bendOf(k, n) }));
+    const scene = synth.synthesize(JSON.stringify({ ...frameScene({}, k, n), seed: 5 }));
     spec ??= (JSON.parse(scene.description_json()) as { harness: HarnessSpec }).harness;
     const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
     scene.free();

@@ -49,16 +49,25 @@ async function liveLogAtEnd(page: Page, timeout: number): Promise<LiveLog> {
   return JSON.parse(readFileSync((await dl.path())!, 'utf8')) as LiveLog;
 }
 
+export interface VideoTruth {
+  fps: number;
+  frames: (TruthFile & { D_px: number; scene: Record<string, unknown> })[];
+}
+
+export const readVideoTruth = (file: string) => JSON.parse(readFileSync(file, 'utf8')) as VideoTruth;
+
+/** Frame `k`'s cables scored against its truth (`scoreResult`, strictly correct per cable). */
+export function scoreFrame(cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[], truth: VideoTruth, k: number, elapsedMs = 0) {
+  const t = truth.frames[k]!;
+  const result = { version: 1, image_size: t.image_size, mm_per_px: t.mm_per_px, cables, elapsed_ms: elapsedMs } as ResultFile;
+  const s = scoreResult(result, t, t.D_px);
+  const ok = s.cables.filter((c) => c.status === 'ok');
+  return { frame: k, correct: s.correct, cables: s.scored, ok: ok.length, ok_right: ok.filter((c) => c.correct).length };
+}
+
 export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.truth.json'): LiveScore {
-  const truth = JSON.parse(readFileSync(truthFile, 'utf8')) as { fps: number; frames: TruthFile[] };
-  const perFrame = log.frames.map((f) => {
-    const k = Math.min(truth.frames.length - 1, Math.round(f.media_time_s * truth.fps));
-    const t = truth.frames[k]!;
-    const result = { version: 1, image_size: t.image_size, mm_per_px: t.mm_per_px, cables: f.cables, elapsed_ms: f.elapsed_ms } as ResultFile;
-    const s = scoreResult(result, t, (t as TruthFile & { D_px: number }).D_px);
-    const ok = s.cables.filter((c) => c.status === 'ok');
-    return { frame: k, correct: s.correct, cables: s.scored, ok: ok.length, ok_right: ok.filter((c) => c.correct).length };
-  });
+  const truth = readVideoTruth(truthFile);
+  const perFrame = log.frames.map((f) => scoreFrame(f.cables, truth, Math.min(truth.frames.length - 1, Math.round(f.media_time_s * truth.fps)), f.elapsed_ms));
   const sum = (k: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[k], 0);
   const ms = log.frames.map((f) => f.elapsed_ms).sort((a, b) => a - b);
   const engine = log.frames.map((f) => f.engine_ms).sort((a, b) => a - b);

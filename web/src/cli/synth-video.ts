@@ -1,6 +1,7 @@
 // A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
 // for live mode's demo, its browser test and `bench:live`:
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
+//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6}']
 // The connector stays put (clamped to the bench, as in a test rig) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
 // frame has its own truth. The frames are encoded as VP8 WebM by Chromium's WebCodecs
@@ -29,6 +30,19 @@ export const VIDEO_SCENE = { width: 640, height: 400, n_cables: 6, px_per_mm: 3,
 /** The bend of frame `k` of `n`: one full swing from gentle to strong and back. */
 export const bendOf = (k: number, n: number) => 0.55 + 0.45 * Math.sin((2 * Math.PI * k) / n);
 
+/** How fast the swing is at frame `k` of `n`, 0 (turning) to 1 (fastest): `bendOf`'s slope. */
+export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Math.PI * k) / n));
+
+/** The generator's scene of frame `k` of `n`: `config` (the harness generator's options
+ *  over `VIDEO_SCENE`) at that frame's bend. `sway_blur_px` (the video's own option, not
+ *  the generator's) blurs each frame along the cables' sway, across the run, by that many
+ *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
+export function frameScene(config: Record<string, unknown>, k: number, n: number): Record<string, unknown> {
+  const { sway_blur_px: swayBlur = 0, ...scene } = { ...VIDEO_SCENE, ...config };
+  const blur = Number(swayBlur) * swingSpeedOf(k, n);
+  return { ...scene, bend: bendOf(k, n), ...(blur > 0 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}) };
+}
+
 /** The truth's centrelines with points about D/2 apart, to 0.01 px (the generator samples
  *  them every 0.1 mm, which for 45 frames makes megabytes to no purpose). */
 function thinTruth(truth: Record<string, unknown>): Record<string, unknown> {
@@ -52,14 +66,14 @@ export interface VideoFiles {
   truth: string;
 }
 
-export async function writeVideo(dir: string, name: string, opts: { frames: number; fps: number; seed: number }): Promise<VideoFiles> {
+export async function writeVideo(dir: string, name: string, opts: { frames: number; fps: number; seed: number; config?: Record<string, unknown> }): Promise<VideoFiles> {
   const core = (await loadCore()) as unknown as SynthCore;
   const pngs: string[] = [];
   const truths: unknown[] = [];
   let harness: Record<string, unknown> | undefined;
   let size: [number, number] = [0, 0];
   for (let k = 0; k < opts.frames; k++) {
-    const scene = core.synthesize(JSON.stringify({ ...VIDEO_SCENE, seed: opts.seed, bend: bendOf(k, opts.frames) }));
+    const scene = core.synthesize(JSON.stringify({ ...frameScene(opts.config ?? {}, k, opts.frames), seed: opts.seed }));
     const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
     pngs.push(Buffer.from(core.encode_png(scene.width, scene.height, scene.rgb())).toString('base64'));
     size = [scene.width, scene.height];
@@ -124,15 +138,32 @@ async function encodeWebm(pngs: string[], [width, height]: [number, number], fps
 }
 
 async function main(argv: string[]): Promise<number> {
-  const { values } = parseArgs({ args: argv, options: { out: { type: 'string' }, name: { type: 'string' }, frames: { type: 'string' }, fps: { type: 'string' }, seed: { type: 'string' } } });
+  const { values } = parseArgs({
+    args: argv,
+    options: { out: { type: 'string' }, name: { type: 'string' }, frames: { type: 'string' }, fps: { type: 'string' }, seed: { type: 'string' }, config: { type: 'string' } },
+  });
   const [frames, fps, seed] = [Number(values.frames ?? 60), Number(values.fps ?? 30), Number(values.seed ?? 5)];
   for (const [field, v, lo, hi] of [['frames', frames, 2, 600], ['fps', fps, 1, 60], ['seed', seed, 0, 2 ** 32]] as const)
     if (!Number.isInteger(v) || v < lo || v > hi) {
       console.error(`error: --${field} must be a whole number from ${lo} to ${hi}, got ${String(values[field])}`);
       return 2;
     }
+  let config: Record<string, unknown> = {};
+  try {
+    const parsed: unknown = values.config ? JSON.parse(values.config) : {};
+    if (typeof parsed !== 'object' || parsed === null || Array.isArray(parsed)) throw new Error('it must be a JSON object of the generator\'s options');
+    config = parsed as Record<string, unknown>;
+  } catch (e) {
+    console.error(`error: --config is not usable: ${(e as Error).message}`);
+    return 2;
+  }
+  const swayBlur = config.sway_blur_px ?? 0;
+  if (typeof swayBlur !== 'number' || !(swayBlur >= 0 && swayBlur <= 50)) {
+    console.error(`error: --config sway_blur_px must be a number of pixels from 0 to 50, got ${JSON.stringify(swayBlur)}`);
+    return 2;
+  }
   return reportWritten(async () => {
-    const f = await writeVideo(values.out ?? 'public/samples', values.name ?? 'live-demo', { frames, fps, seed });
+    const f = await writeVideo(values.out ?? 'public/samples', values.name ?? 'live-demo', { frames, fps, seed, config });
     return [f.video, f.harness, f.truth];
   });
 }
