@@ -7,7 +7,7 @@
 // `--node` follows every frame of the video as rendered before encoding (each frame's truth
 // names its scene), in Node, one after another: the accuracy without the browser's timing
 // (which frames get taken) and without the codec, the same in every run.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node --out bench-out/live.json]
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--verbose --without a,b] --out bench-out/live.json]
 
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -22,7 +22,7 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
@@ -36,21 +36,26 @@ async function followInNode(video: string): Promise<void> {
   const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; free(): void } };
   const truth = readVideoTruth(`${video}.truth.json`);
   const spec = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
-  const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE };
+  const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE, without: values.without?.split(',') ?? [] };
   let previous: Map<string, CableResult> | null = null;
   const perFrame: ReturnType<typeof scoreFrame>[] = [];
+  const ms: number[] = [];
   let lostFrames = 0;
   for (let k = 0; k < truth.frames.length; k++) {
     const scene = synth.synthesize(JSON.stringify(truth.frames[k]!.scene));
     const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
     scene.free();
+    const t = performance.now();
     const tracked = trackFrame(deps, frame, spec, options, previous);
+    ms.push(performance.now() - t);
     previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
     if (tracked.lost.length) lostFrames++;
-    perFrame.push(scoreFrame(tracked.output.result.cables, truth, k));
+    const score = scoreFrame(tracked.output.result.cables, truth, k);
+    perFrame.push(score);
+    if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again`);
+  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
 }
 const site = join(root, 'bench-out', 'live-site');

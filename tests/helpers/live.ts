@@ -62,7 +62,7 @@ export function scoreFrame(cables: Pick<CableResult, 'id' | 'status' | 'polyline
   const result = { version: 1, image_size: t.image_size, mm_per_px: t.mm_per_px, cables, elapsed_ms: elapsedMs } as ResultFile;
   const s = scoreResult(result, t, t.D_px);
   const ok = s.cables.filter((c) => c.status === 'ok');
-  return { frame: k, correct: s.correct, cables: s.scored, ok: ok.length, ok_right: ok.filter((c) => c.correct).length };
+  return { frame: k, correct: s.correct, cables: s.scored, ok: ok.length, ok_right: ok.filter((c) => c.correct).length, wrong: s.cables.filter((c) => !c.correct).map((c) => c.id) };
 }
 
 export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.truth.json'): LiveScore {
