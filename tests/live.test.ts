@@ -9,6 +9,11 @@ import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.
 import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
+import { readVideoTruth } from './helpers/live.ts';
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, readdirSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 
 interface Scene {
   width: number;
@@ -88,5 +93,35 @@ describe('live tracking', () => {
     expect(again.lost).toEqual(['c3']);
     expect(again.output.result.critique).toBe(true);
     expect(scoreResult(again.output.result, truth, truth.D_px).correct).toBe(spec.cables.length);
+  }, 60_000);
+});
+
+describe('the rendered video (npm run synth:video)', () => {
+  it('names each frame\'s scene in its truth, the one its frame was rendered from, so that --node follows the very frames the video holds', () => {
+    const truth = readVideoTruth('public/samples/live-demo.truth.json');
+    expect(truth.frames).toHaveLength(60);
+    for (const k of [0, 17, 59]) {
+      const named = truth.frames[k]!.scene;
+      const rendered = { ...frameScene({}, k, 60), seed: 5 };
+      for (const [key, value] of Object.entries(rendered)) expect(named[key], `frame ${k}: ${key}`).toEqual(value);
+    }
+  });
+
+  it('blurs a frame along the sway by sway_blur_px at the fastest swing and not at all where the swing turns', () => {
+    const n = 60;
+    expect(frameScene({ sway_blur_px: 6 }, 0, n)).toMatchObject({ motion_blur_px: 6, motion_blur_deg: 90, n_cables: 6 });
+    expect(frameScene({ sway_blur_px: 6 }, n / 4, n).motion_blur_px).toBeUndefined();
+    expect(frameScene({ sway_blur_px: 6, n_cables: 8 }, n / 8, n)).toMatchObject({ motion_blur_px: expect.closeTo(6 * Math.SQRT1_2, 9), n_cables: 8 });
+    expect(frameScene({ sway_blur_px: 6 }, 3, n)).not.toHaveProperty('sway_blur_px');
+  });
+
+  it('refuses a --config that is not an object of options, or a blur out of range, with the field named and exit 2, writing nothing', () => {
+    const dir = mkdtempSync(join(tmpdir(), 'dlo-video-'));
+    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{nope', '--config is not usable']] as const) {
+      const r = spawnSync(join('node_modules', '.bin', 'tsx'), ['web/src/cli/synth-video.ts', '--out', dir, '--config', config], { encoding: 'utf8' });
+      expect(r.status, config).toBe(2);
+      expect(r.stderr).toContain(says);
+    }
+    expect(readdirSync(dir)).toEqual([]);
   }, 60_000);
 });

@@ -40,7 +40,8 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
 export function frameScene(config: Record<string, unknown>, k: number, n: number): Record<string, unknown> {
   const { sway_blur_px: swayBlur = 0, ...scene } = { ...VIDEO_SCENE, ...config };
   const blur = Number(swayBlur) * swingSpeedOf(k, n);
-  return { ...scene, bend: bendOf(k, n), ...(blur > 0 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}) };
+  // Under a twentieth of a pixel (where the swing turns) is no blur.
+  return { ...scene, bend: bendOf(k, n), ...(blur >= 0.05 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}) };
 }
 
 /** The truth's centrelines with points about D/2 apart, to 0.01 px (the generator samples
