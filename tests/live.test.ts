@@ -6,7 +6,7 @@ import { describe, expect, it } from 'vitest';
 import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
-import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
+import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
 import { readVideoTruth } from './helpers/live.ts';
@@ -77,6 +77,28 @@ describe('live tracking', () => {
     }
     expect(Math.min(outcomes.departed, outcomes.stayed)).toBeGreaterThan(40);
   });
+
+  it('the second pass over a frame takes over the first pass\'s memo: no colour evidence or palette again, the same curves as without it', async () => {
+    const deps = await loadEngine();
+    const { photo, spec } = await videoFrame(12);
+    const kept: EngineKept = {};
+    try {
+      const options = { ...DEFAULT_OPTIONS, profile: true, prepared: new Map() };
+      estimateSpec(deps, photo, spec, { ...options, critique: false, kept });
+      const again = estimateSpec(deps, photo, { ...spec, exclude: ['c1', 'c2', 'c4', 'c5', 'c6'] }, { ...options, kept });
+      expect(again.stageCalls?.colour_evidence ?? 0).toBe(0);
+      expect(again.stageCalls?.background_palette ?? 0).toBe(0);
+      const fresh = estimateSpec(deps, photo, { ...spec, exclude: ['c1', 'c2', 'c4', 'c5', 'c6'] }, { ...DEFAULT_OPTIONS, profile: true });
+      expect(fresh.stageCalls?.colour_evidence).toBeGreaterThan(0);
+      expect(again.result.cables.map((c) => [c.id, c.status, c.polyline])).toEqual(fresh.result.cables.map((c) => [c.id, c.status, c.polyline]));
+      // Another photo's engine does not hand its memo over.
+      const other = await videoFrame(40);
+      const elsewhere = estimateSpec(deps, other.photo, spec, { ...DEFAULT_OPTIONS, profile: true, kept });
+      expect(elsewhere.stageCalls?.colour_evidence).toBeGreaterThan(0);
+    } finally {
+      kept.engine?.free();
+    }
+  }, 60_000);
 
   it('a frame is followed with the fast pass alone, and a cable that jumped away from its prior is estimated again', async () => {
     const deps = await loadEngine();

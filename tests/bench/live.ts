@@ -6,8 +6,9 @@
 // (its .webm, .harness.json and .truth.json); `--paper` runs the paper's method.
 // `--node` follows every frame of the video as rendered before encoding (each frame's truth
 // names its scene), in Node, one after another: the accuracy without the browser's timing
-// (which frames get taken) and without the codec, the same in every run.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--verbose --without a,b] --out bench-out/live.json]
+// (which frames get taken) and without the codec, the same in every run. `--independent`
+// estimates every frame on its own with the full critique instead (no priors), for comparison.
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--verbose --without a,b --independent --save FILE] --out bench-out/live.json]
 
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -16,13 +17,13 @@ import { chromium } from 'playwright-core';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
 import { readVideoTruth, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
-import { BEST_PIPELINE, PAPER_PIPELINE } from '../../web/src/engine/driver.ts';
-import { trackFrame } from '../../web/src/engine/live.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
+import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
@@ -40,23 +41,27 @@ async function followInNode(video: string): Promise<void> {
   let previous: Map<string, CableResult> | null = null;
   const perFrame: ReturnType<typeof scoreFrame>[] = [];
   const ms: number[] = [];
+  const saved: unknown[] = [];
   let lostFrames = 0;
   for (let k = 0; k < truth.frames.length; k++) {
     const scene = synth.synthesize(JSON.stringify(truth.frames[k]!.scene));
     const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
     scene.free();
     const t = performance.now();
-    const tracked = trackFrame(deps, frame, spec, options, previous);
+    const tracked: TrackedFrame = values.independent ? { output: estimateSpec(deps, frame, spec, options), lost: [] } : trackFrame(deps, frame, spec, options, previous);
     ms.push(performance.now() - t);
     previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
     if (tracked.lost.length) lostFrames++;
     const score = scoreFrame(tracked.output.result.cables, truth, k);
+    if (values.save) saved.push({ lost: tracked.lost, cables: tracked.output.result.cables.map(({ id, status, polyline, confidence }) => ({ id, status, polyline, confidence })) });
     perFrame.push(score);
     if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
+  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
+  // Every frame's curves, to compare two versions of the code (`cmp`).
+  if (values.save) writeFileSync(values.save, JSON.stringify(saved));
 }
 const site = join(root, 'bench-out', 'live-site');
 await build({ configFile: join(root, 'vite.config.ts'), mode: 'production', logLevel: 'warn', build: { outDir: site, emptyOutDir: true } });

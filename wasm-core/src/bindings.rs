@@ -169,6 +169,19 @@ impl Engine {
         Ok(Engine { frame, settings, cache: Cache::default(), harness: Vec::new(), free: Vec::new() })
     }
 
+    /// Takes over `donor`'s memo of colour evidence, masks and BWP lines (`pipeline::Cache`)
+    /// when both engines hold the same frame under settings that fill it alike: live mode's
+    /// second pass over a frame, which differs from the first only in running the critique.
+    /// True when taken; the donor keeps an empty memo. The results are those of a fresh one.
+    pub fn adopt_cache(&mut self, donor: &mut Engine) -> bool {
+        let _stage = profile::enter(Stage::Other);
+        if !(self.frame.same_as(&donor.frame) && self.settings.fill_caches_alike(&donor.settings)) {
+            return false;
+        }
+        self.cache = std::mem::take(&mut donor.cache);
+        true
+    }
+
     /// Estimates one cable; returns the `CableEstimate` as JSON. `progress`, when given, is
     /// told about each critique iteration as it ends.
     pub fn estimate_cable(&mut self, cable_json: &str, progress: Option<IterationSink>) -> Result<String, JsError> {

@@ -269,3 +269,28 @@ fn a_curve_the_second_propagation_leaves_is_trusted_less() {
     let wrong_odds = |p: f64| (1.0 - p) / p;
     assert!(wrong_odds(p_leaves) > 5.0 * wrong_odds(p_agrees), "{p_leaves} against {p_agrees}");
 }
+
+#[test]
+fn a_memo_serves_the_same_frame_under_settings_that_differ_only_in_the_critique() {
+    let settings = EngineSettings {
+        px_per_d: 4.0,
+        px_per_mm: 4.0,
+        algorithm: Algorithm::Bwp,
+        critique: false,
+        all_colors: vec![[200, 0, 0], [0, 0, 200]],
+        debug: false,
+        initial: None,
+        pipeline: PipelineOptions::best(),
+    };
+    let full = EngineSettings { critique: true, debug: true, ..settings.clone() };
+    assert!(settings.fill_caches_alike(&full));
+    assert!(!settings.fill_caches_alike(&EngineSettings { pipeline: PipelineOptions::paper(), ..full.clone() }));
+    assert!(!settings.fill_caches_alike(&EngineSettings { all_colors: vec![[200, 0, 0]], ..full.clone() }));
+    assert!(!settings.fill_caches_alike(&EngineSettings { px_per_d: 5.0, ..full }));
+    let frame = Frame { width: 2, height: 1, rgb: vec![1; 6], edge_dist: vec![0.5, 1.0], valid: None, x_min: 0 };
+    assert!(frame.same_as(&frame.clone()));
+    assert!(!frame.same_as(&Frame { edge_dist: vec![0.5, 1.5], ..frame.clone() }));
+    assert!(!frame.same_as(&Frame { rgb: vec![1, 1, 1, 1, 1, 2], ..frame.clone() }));
+    assert!(!frame.same_as(&Frame { valid: Some(vec![true, false]), ..frame.clone() }));
+    assert!(!frame.same_as(&Frame { x_min: 1, ..frame.clone() }));
+}

@@ -51,7 +51,17 @@ export interface CoreEngine {
   finish_free_cables(): string;
   /** The harness-level pass over every cable estimated so far (`pipeline::harness`). */
   finish_harness(): string;
+  /** Takes over `donor`'s memo when both hold the same frame under settings that fill it
+   *  alike (`bindings::Engine::adopt_cache`); true when taken. */
+  adopt_cache(donor: CoreEngine): boolean;
   free(): void;
+}
+
+/** The core's engine of a harness estimate, kept by the caller for the next estimate of the
+ *  same photo (live mode's second pass), whose engine then takes over its memo of colour
+ *  evidence, masks and BWP lines. The caller frees `engine` when done. */
+export interface EngineKept {
+  engine?: CoreEngine;
 }
 
 export interface EngineDeps {
@@ -94,6 +104,8 @@ export interface EstimateOptions {
   profile?: boolean;
   /** Frames already prepared for this photo (`cvops.preparedOnce`); filled as it goes. One per photo. */
   prepared?: PreparedFrames;
+  /** Keeps the core's engine for the next estimate of this photo (`EngineKept`). One per photo. */
+  kept?: EngineKept;
 }
 
 /** The pipeline without the named changes (ablation, `--without a,b`): the core's
@@ -424,6 +436,11 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
   };
   const xMin = Math.max(0, Math.floor(plan.xConnector) - 1);
   const engine = new deps.core.Engine(frame.width, frame.height, frame.rgb, frame.edgeDist, frame.valid, xMin, JSON.stringify(settings));
+  if (options.kept?.engine) {
+    engine.adopt_cache(options.kept.engine);
+    options.kept.engine.free();
+    delete options.kept.engine;
+  }
   const toOriginal = invertAffine(plan.toWorking);
   const cables: CableResult[] = [];
   const debugCables: CableDebug[] = [];
@@ -471,7 +488,8 @@ export function estimateHarness(deps: EngineDeps, photo: Photo, spec: HarnessSpe
     confidence = pass.confidence;
     evidenceNames = pass.evidence_names;
   } finally {
-    engine.free();
+    if (options.kept) options.kept.engine = engine;
+    else engine.free();
   }
   const profile = takeProfile(deps.core, options);
   for (const c of targets) {

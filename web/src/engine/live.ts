@@ -6,7 +6,7 @@
 // Not the paper's method (it estimates one photo); our mechanism `live_tracking`.
 
 import type { AnySpec, CableResult, Vec2 } from '../contract/types.ts';
-import { estimateSpec, type EngineDeps, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
+import { estimateSpec, type EngineDeps, type EngineKept, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 
 /** How far (diameters) any point of a cable's curve may move between two frames and still be
  *  the same cable followed the same way; beyond it the fast curve is checked by the full
@@ -65,9 +65,18 @@ function diameterPx(out: EstimateOutput): number {
 /** Estimates one frame. `previous` holds the last frame's curves by cable id (none for the
  *  first frame). */
 export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
-  // The second pass reuses the first's preprocessing of this frame.
+  // The second pass reuses the first's preprocessing of this frame, and its engine's memo.
   const prepared = new Map();
-  const fast = estimateSpec(deps, frame, spec, { ...options, critique: false, prepared });
+  const kept: EngineKept = {};
+  try {
+    return trackWith(deps, frame, spec, { ...options, prepared, kept }, previous);
+  } finally {
+    kept.engine?.free();
+  }
+}
+
+function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
+  const fast = estimateSpec(deps, frame, spec, { ...options, critique: false });
   const dPx = diameterPx(fast);
   const lost = fast.result.cables
     .filter((c) => {
@@ -78,7 +87,7 @@ export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, option
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
   const keep = new Set(lost);
   const others = spec.cables.map((c) => c.id).filter((id) => !keep.has(id));
-  const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, { ...options, prepared });
+  const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, options);
   const again = new Map(full.result.cables.map((c) => [c.id, c]));
   const cables = fast.result.cables.map((c) => again.get(c.id) ?? c);
   const result = { ...fast.result, cables, elapsed_ms: fast.result.elapsed_ms + full.result.elapsed_ms, critique: true };
