@@ -115,6 +115,17 @@ describe('live tracking', () => {
     expect(again.lost).toEqual(['c3']);
     expect(again.output.result.critique).toBe(true);
     expect(scoreResult(again.output.result, truth, truth.D_px).correct).toBe(spec.cables.length);
+    // A cable the frame before left uncertain stays lost: straight to the full estimation,
+    // the others fast, every cable in the result in the spec's order.
+    const unsure = new Map(moved);
+    unsure.set('c3', { ...c3, status: 'uncertain' });
+    const straight = trackFrame(deps, photo, spec, DEFAULT_OPTIONS, unsure);
+    expect(straight.lost).toEqual(['c3']);
+    expect(straight.output.result.cables.map((c) => c.id)).toEqual(spec.cables.map((c) => c.id));
+    expect(straight.output.result.cables.find((c) => c.id === 'c3')!.status).toBe('ok');
+    expect(scoreResult(straight.output.result, truth, truth.D_px).correct).toBe(spec.cables.length);
+    // Without the critique nothing is estimated again.
+    expect(trackFrame(deps, photo, spec, { ...DEFAULT_OPTIONS, critique: false }, unsure).lost).toEqual([]);
   }, 60_000);
 });
 

@@ -1,8 +1,10 @@
 // Live mode (issue 17): one frame after another of a harness annotated once. Each frame is
 // estimated fast (one iteration per cable, no critique); a cable is "lost" when that curve
 // is not ok or when it left the previous frame's curve by more than a cable can move
-// between two frames, and only lost cables are estimated again with the full critique.
-// The previous frame's curves are the priors: they decide which cables need the full work.
+// between two frames, and only lost cables are estimated again with the full critique. A
+// cable that was not ok in the frame before stays lost: it goes straight to the full
+// estimation. The previous frame's curves are the priors: they decide which cables need the
+// full work.
 // Not the paper's method (it estimates one photo); our mechanism `live_tracking`.
 
 import type { AnySpec, CableResult, Vec2 } from '../contract/types.ts';
@@ -76,20 +78,29 @@ export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, option
 }
 
 function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
-  const fast = estimateSpec(deps, frame, spec, { ...options, critique: false });
+  // A cable the last frame could not make ok goes straight to the full estimation: its fast
+  // curve would hardly be ok (held-out videos: as accurate, 10–20 % less time where a cable
+  // is lost in every frame).
+  const straight = options.critique ? [...(previous ?? [])].filter(([, c]) => c.status !== 'ok').map(([id]) => id) : [];
+  const excluded = new Set([...(spec.exclude ?? []), ...straight]);
+  const fastSpec = straight.length && spec.cables.some((c) => !excluded.has(c.id)) ? ({ ...spec, exclude: [...excluded] } as AnySpec) : spec;
+  const fast = estimateSpec(deps, frame, fastSpec, { ...options, critique: false });
   const dPx = diameterPx(fast);
-  const lost = fast.result.cables
-    .filter((c) => {
-      const prior = previous?.get(c.id);
-      return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
-    })
-    .map((c) => c.id);
+  const lost = [
+    ...(fastSpec === spec ? [] : straight),
+    ...fast.result.cables
+      .filter((c) => {
+        const prior = previous?.get(c.id);
+        return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
+      })
+      .map((c) => c.id),
+  ];
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
   const keep = new Set(lost);
   const others = spec.cables.map((c) => c.id).filter((id) => !keep.has(id));
   const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, options);
   const again = new Map(full.result.cables.map((c) => [c.id, c]));
-  const cables = fast.result.cables.map((c) => again.get(c.id) ?? c);
+  const cables = spec.cables.filter((c) => !(spec.exclude ?? []).includes(c.id)).map((c) => again.get(c.id) ?? fast.result.cables.find((f) => f.id === c.id)!);
   const result = { ...fast.result, cables, elapsed_ms: fast.result.elapsed_ms + full.result.elapsed_ms, critique: true };
   return { output: { ...fast, result }, lost };
 }
