@@ -86,21 +86,20 @@ function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: Estim
   const fastSpec = straight.length && spec.cables.some((c) => !excluded.has(c.id)) ? ({ ...spec, exclude: [...excluded] } as AnySpec) : spec;
   const fast = estimateSpec(deps, frame, fastSpec, { ...options, critique: false });
   const dPx = diameterPx(fast);
-  const lost = [
-    ...(fastSpec === spec ? [] : straight),
-    ...fast.result.cables
-      .filter((c) => {
-        const prior = previous?.get(c.id);
-        return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
-      })
-      .map((c) => c.id),
-  ];
+  const lostFast = fast.result.cables.filter((c) => {
+    const prior = previous?.get(c.id);
+    return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
+  });
+  const lostSet = new Set([...(fastSpec === spec ? [] : straight), ...lostFast.map((c) => c.id)]);
+  // The cables estimated, in the spec's order (as the status line names the lost ones).
+  const targets = spec.cables.map((c) => c.id).filter((id) => !(spec.exclude ?? []).includes(id));
+  const lost = targets.filter((id) => lostSet.has(id));
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
   const keep = new Set(lost);
   const others = spec.cables.map((c) => c.id).filter((id) => !keep.has(id));
   const full = estimateSpec(deps, frame, { ...spec, exclude: [...new Set([...(spec.exclude ?? []), ...others])] } as AnySpec, options);
   const again = new Map(full.result.cables.map((c) => [c.id, c]));
-  const cables = spec.cables.filter((c) => !(spec.exclude ?? []).includes(c.id)).map((c) => again.get(c.id) ?? fast.result.cables.find((f) => f.id === c.id)!);
+  const cables = targets.map((id) => again.get(id) ?? fast.result.cables.find((f) => f.id === id)!);
   const result = { ...fast.result, cables, elapsed_ms: fast.result.elapsed_ms + full.result.elapsed_ms, critique: true };
   return { output: { ...fast, result }, lost };
 }
