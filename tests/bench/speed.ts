@@ -9,7 +9,9 @@
 // `live`: live mode's tracking (engine/live.ts) on the frames of the bundled video before
 // encoding (`synth:video`'s scene, seed 5), one after another as the app follows them; ms per
 // frame, and with `--profile` the fast pass's stages.
-// `--only side,stages,configs,cables,live,cold` runs those sections alone.
+// `rerun`: Run again on one photo as the app does, its frame prepared once, with a fresh
+// engine against one that takes over the last run's memo.
+// `--only side,stages,configs,cables,rerun,live,cold` runs those sections alone.
 //   npm run bench:speed [-- --runs N --paper --profile --against DIR --only … --out bench-out/speed.json]
 
 import { spawnSync } from 'node:child_process';
@@ -18,7 +20,7 @@ import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import { validateHarnessSpec, validateSpec } from '../../web/src/contract/validate.ts';
-import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm } from '../../web/src/engine/driver.ts';
+import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm, type EngineKept, type EstimateOptions } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { trackFrame } from '../../web/src/engine/live.ts';
 import { frameScene } from '../../web/src/cli/synth-video.ts';
@@ -42,7 +44,7 @@ const configs: { label: string; algorithm: Algorithm; critique: boolean }[] = [
 ];
 const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
 
-const SECTIONS = ['side', 'stages', 'configs', 'cables', 'live', 'cold'] as const;
+const SECTIONS = ['side', 'stages', 'configs', 'cables', 'rerun', 'live', 'cold'] as const;
 const only = new Set(values.only ? values.only.split(',') : SECTIONS);
 for (const o of only) if (!(SECTIONS as readonly string[]).includes(o)) throw new Error(`--only: unknown section ${o} (known: ${SECTIONS.join(', ')})`);
 const deps = await loadEngine();
@@ -157,6 +159,34 @@ if (only.has('cables')) {
     console.log(`${p.name.padEnd(28)} ${String(n).padStart(6)}  ${(ms / n).toFixed(1).padStart(8)}  ${((ms / px) * 1000).toFixed(1).padStart(8)}`);
   }
 }
+// Run again on one photo, as the app's worker does: its prepared frame reused, and with it
+// or without the last run's engine, whose memo the new one takes over (`EngineKept`).
+const rerun: Record<string, unknown>[] = [];
+if (only.has('rerun')) {
+  console.log(`\nrun again on the same photo, BWP-C 4 px/D, the frame prepared once; median of ${runs}, ms`);
+  console.log(`${'photo'.padEnd(28)} ${'fresh engine'.padStart(14)} ${'memo taken over'.padStart(16)}`);
+  for (const p of photos) {
+    const photo = decodePhoto(deps.core, readFileSync(p.image));
+    const spec = validateHarnessSpec(JSON.parse(readFileSync(p.spec, 'utf8')));
+    const opts: EstimateOptions = { ...warm[0]!, prepared: new Map() };
+    const kept: EngineKept = {};
+    const time = (o: EstimateOptions) => {
+      const t = performance.now();
+      estimateHarness(deps, photo, spec, o);
+      return performance.now() - t;
+    };
+    time({ ...opts, kept }); // prepares the frame and fills the first memo
+    const fresh: number[] = [];
+    const taken: number[] = [];
+    for (let i = 0; i < runs; i++) {
+      fresh.push(time(opts));
+      taken.push(time({ ...opts, kept }));
+    }
+    kept.engine?.free();
+    rerun.push({ photo: p.name, fresh_ms: median(fresh), memo_ms: median(taken) });
+    console.log(`${p.name.padEnd(28)} ${median(fresh).toFixed(1).padStart(14)} ${median(taken).toFixed(1).padStart(16)}`);
+  }
+}
 const live: Record<string, unknown> = {};
 if (only.has('live')) {
   const n = 60;
@@ -217,5 +247,5 @@ if (only.has('cold')) {
 }
 const out = values.out ?? join(root, 'bench-out', 'speed.json');
 mkdirSync(dirname(out), { recursive: true });
-writeFileSync(out, JSON.stringify({ runs, node: process.version, side_by_side: sideBySide, stages: stageRows, rows, per_cable: perCable, live, cold }, null, 1));
+writeFileSync(out, JSON.stringify({ runs, node: process.version, side_by_side: sideBySide, stages: stageRows, rows, per_cable: perCable, rerun, live, cold }, null, 1));
 console.log(`wrote ${out}`);

@@ -4,7 +4,7 @@
 // page's thread. Cancelling terminates the worker; the page starts a fresh one.
 
 import { ContractError } from '../contract/validate.ts';
-import { decodePhoto, errorMessage, estimateSpec, type CoreModule, type EngineDeps, type Photo } from '../engine/driver.ts';
+import { decodePhoto, errorMessage, estimateSpec, type CoreModule, type EngineDeps, type EngineKept, type Photo } from '../engine/driver.ts';
 import type { OpenCv, PreparedFrames } from '../engine/cvops.ts';
 import { trackFrame } from '../engine/live.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
@@ -44,6 +44,16 @@ const deps: Promise<EngineDeps> = Promise.all([core, loadOpenCv()]).then(([core,
 let photo: Photo | null = null;
 /** The frames prepared for `photo`, so that Run again on it skips opencv.js's work. */
 let prepared: PreparedFrames = new Map();
+/** The last estimate's engine on `photo`: Run again on it takes over its memo of colour
+ *  evidence, masks and BWP lines when the settings fill it alike (`EngineKept`). */
+let kept: EngineKept = {};
+
+/** A new photo: nothing prepared for the last one serves it. */
+function forgetPhoto(): void {
+  prepared = new Map();
+  kept.engine?.free();
+  kept = {};
+}
 
 deps.then(
   () => post({ type: 'ready' }),
@@ -56,12 +66,12 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
     if (msg.type === 'decode') {
       // A photo that fails to decode throws here: the previous one stays loaded.
       photo = decodePhoto(await core, msg.bytes);
-      prepared = new Map();
+      forgetPhoto();
       const rgba = toRgba(photo);
       post({ type: 'decoded', job: msg.job, width: photo.width, height: photo.height, orientation: photo.orientation, rgba }, [rgba.buffer]);
     } else if (msg.type === 'adopt') {
       await core;
-      prepared = new Map();
+      forgetPhoto();
       photo = { width: msg.width, height: msg.height, orientation: msg.orientation, rgb: glue.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
       post({ type: 'adopted', job: msg.job });
     } else if (msg.type === 'estimate') {
@@ -71,6 +81,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const output = estimateSpec(engine, photo, msg.spec, {
         ...msg.options,
         prepared,
+        kept,
         onProgress: (p) => post({ type: 'progress', job: msg.job, ...p }),
         onIteration: (p) => post({ type: 'iteration', job: msg.job, total, ...p }),
       });
@@ -82,7 +93,7 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const { output, lost } = trackFrame(engine, frame, msg.spec, { ...msg.options, debug: false }, previous);
       // The frame the operator freezes is the one estimated last.
       photo = frame;
-      prepared = new Map();
+      forgetPhoto();
       post({ type: 'tracked', job: msg.job, output, lost });
     }
   } catch (e) {
