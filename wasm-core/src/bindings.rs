@@ -175,7 +175,7 @@ impl Engine {
     /// True when taken; the donor keeps an empty memo. The results are those of a fresh one.
     pub fn adopt_cache(&mut self, donor: &mut Engine) -> bool {
         let _stage = profile::enter(Stage::Other);
-        if !(self.frame.same_as(&donor.frame) && self.settings.fill_caches_alike(&donor.settings)) {
+        if !(self.frame == donor.frame && self.settings.fill_caches_alike(&donor.settings)) {
             return false;
         }
         self.cache = std::mem::take(&mut donor.cache);

@@ -6,7 +6,7 @@ use crate::mask::Mask;
 use crate::options::{Shading, DEEP_SHADOW_LOW, SHADING_RANGE};
 
 /// The per-image inputs of segmentation, in the working frame.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     pub width: usize,
     pub height: usize,

@@ -39,27 +39,11 @@ pub(super) fn mask_key(color: [u8; 3], p: &Params) -> (ColorKey, [u64; 3]) {
 }
 
 impl EngineSettings {
-    /// Whether a `Cache` filled under `self` serves `other` as it is: every setting its contents
-    /// depend on is equal (whether the critique runs, and the debug output, are not among them).
+    /// Whether a `Cache` filled under `self` serves `other` as it is: everything but whether
+    /// the critique runs and the debug output is equal (neither changes what the memo holds;
+    /// any setting added later counts until said otherwise here).
     pub fn fill_caches_alike(&self, other: &EngineSettings) -> bool {
-        self.px_per_d == other.px_per_d
-            && self.px_per_mm == other.px_per_mm
-            && self.algorithm == other.algorithm
-            && self.all_colors == other.all_colors
-            && self.initial == other.initial
-            && self.pipeline == other.pipeline
-    }
-}
-
-impl Frame {
-    /// The same working frame: pixels, edge distances, photo pixels and connector column.
-    pub fn same_as(&self, other: &Frame) -> bool {
-        self.width == other.width
-            && self.height == other.height
-            && self.x_min == other.x_min
-            && self.rgb == other.rgb
-            && self.valid == other.valid
-            && self.edge_dist.iter().map(|v| v.to_bits()).eq(other.edge_dist.iter().map(|v| v.to_bits()))
+        EngineSettings { critique: other.critique, debug: other.debug, ..self.clone() } == *other
     }
 }
 

@@ -38,7 +38,7 @@ use second_opinions::*;
 pub use shared::*;
 pub use via::*;
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineSettings {
     pub px_per_d: f64,

@@ -288,9 +288,9 @@ fn a_memo_serves_the_same_frame_under_settings_that_differ_only_in_the_critique(
     assert!(!settings.fill_caches_alike(&EngineSettings { all_colors: vec![[200, 0, 0]], ..full.clone() }));
     assert!(!settings.fill_caches_alike(&EngineSettings { px_per_d: 5.0, ..full }));
     let frame = Frame { width: 2, height: 1, rgb: vec![1; 6], edge_dist: vec![0.5, 1.0], valid: None, x_min: 0 };
-    assert!(frame.same_as(&frame.clone()));
-    assert!(!frame.same_as(&Frame { edge_dist: vec![0.5, 1.5], ..frame.clone() }));
-    assert!(!frame.same_as(&Frame { rgb: vec![1, 1, 1, 1, 1, 2], ..frame.clone() }));
-    assert!(!frame.same_as(&Frame { valid: Some(vec![true, false]), ..frame.clone() }));
-    assert!(!frame.same_as(&Frame { x_min: 1, ..frame.clone() }));
+    assert!(frame == frame.clone());
+    assert!(frame != Frame { edge_dist: vec![0.5, 1.5], ..frame.clone() });
+    assert!(frame != Frame { rgb: vec![1, 1, 1, 1, 1, 2], ..frame.clone() });
+    assert!(frame != Frame { valid: Some(vec![true, false]), ..frame.clone() });
+    assert!(frame != Frame { x_min: 1, ..frame.clone() });
 }
