@@ -81,18 +81,18 @@ function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: Estim
   // A cable the last frame could not make ok goes straight to the full estimation: its fast
   // curve would hardly be ok (held-out videos: as accurate, 10–20 % less time where a cable
   // is lost in every frame).
-  const straight = options.critique ? [...(previous ?? [])].filter(([, c]) => c.status !== 'ok').map(([id]) => id) : [];
-  const excluded = new Set([...(spec.exclude ?? []), ...straight]);
-  const fastSpec = straight.length && spec.cables.some((c) => !excluded.has(c.id)) ? ({ ...spec, exclude: [...excluded] } as AnySpec) : spec;
-  const fast = estimateSpec(deps, frame, fastSpec, { ...options, critique: false });
+  const targets = spec.cables.map((c) => c.id).filter((id) => !(spec.exclude ?? []).includes(id));
+  const wasLost = options.critique ? targets.filter((id) => previous?.get(id) && previous.get(id)!.status !== 'ok') : [];
+  // When every cable was lost, the fast pass has them all (the spec needs one to estimate).
+  const straight = wasLost.length < targets.length ? wasLost : [];
+  const fast = estimateSpec(deps, frame, straight.length ? ({ ...spec, exclude: [...(spec.exclude ?? []), ...straight] } as AnySpec) : spec, { ...options, critique: false });
   const dPx = diameterPx(fast);
   const lostFast = fast.result.cables.filter((c) => {
     const prior = previous?.get(c.id);
     return c.status !== 'ok' || (prior?.status === 'ok' && departs(c.polyline, prior.polyline, MAX_FRAME_MOTION_D * dPx));
   });
-  const lostSet = new Set([...(fastSpec === spec ? [] : straight), ...lostFast.map((c) => c.id)]);
-  // The cables estimated, in the spec's order (as the status line names the lost ones).
-  const targets = spec.cables.map((c) => c.id).filter((id) => !(spec.exclude ?? []).includes(id));
+  // In the spec's order, as the status line names them.
+  const lostSet = new Set([...straight, ...lostFast.map((c) => c.id)]);
   const lost = targets.filter((id) => lostSet.has(id));
   if (lost.length === 0 || !options.critique) return { output: fast, lost: [] };
   const keep = new Set(lost);
