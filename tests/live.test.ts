@@ -9,27 +9,15 @@ import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.
 import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
-import { readVideoTruth } from './helpers/live.ts';
+import { readVideoTruth, renderFrame } from './helpers/live.ts';
 import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 
-interface Scene {
-  width: number;
-  height: number;
-  rgb(): Uint8Array;
-  description_json(): string;
-  free(): void;
-}
-
 async function videoFrame(k: number, n = 60): Promise<{ photo: Photo; spec: HarnessSpec; truth: TruthFile & { D_px: number } }> {
-  const deps = await loadEngine();
-  const scene = (deps.core as unknown as { synthesize(j: string): Scene }).synthesize(JSON.stringify({ ...frameScene({}, k, n), seed: 5 }));
-  const desc = JSON.parse(scene.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
-  const photo = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
-  scene.free();
-  return { photo, spec: desc.harness, truth: desc.truth };
+  const { photo, harness, truth } = renderFrame((await loadEngine()).core, { ...frameScene({}, k, n), seed: 5 });
+  return { photo, spec: harness, truth };
 }
 
 describe('live tracking', () => {

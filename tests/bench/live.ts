@@ -16,7 +16,7 @@ import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
-import { readVideoTruth, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
+import { readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
 import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
 import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
@@ -34,7 +34,6 @@ if (values.node) {
 /** `--node`: every frame re-rendered from its truth's scene and followed in order. */
 async function followInNode(video: string): Promise<void> {
   const deps = await loadEngine();
-  const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; free(): void } };
   const truth = readVideoTruth(`${video}.truth.json`);
   const spec = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
   const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE, without: values.without?.split(',') ?? [] };
@@ -44,9 +43,7 @@ async function followInNode(video: string): Promise<void> {
   const saved: unknown[] = [];
   let lostFrames = 0;
   for (let k = 0; k < truth.frames.length; k++) {
-    const scene = synth.synthesize(JSON.stringify(truth.frames[k]!.scene));
-    const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
-    scene.free();
+    const frame = renderFrame(deps.core, truth.frames[k]!.scene).photo;
     const t = performance.now();
     const tracked: TrackedFrame = values.independent ? { output: estimateSpec(deps, frame, spec, options), lost: [] } : trackFrame(deps, frame, spec, options, previous);
     ms.push(performance.now() - t);

@@ -24,6 +24,7 @@ import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSp
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { trackFrame } from '../../web/src/engine/live.ts';
 import { frameScene } from '../../web/src/cli/synth-video.ts';
+import { renderFrame } from '../helpers/live.ts';
 import type { CableResult, HarnessSpec } from '../../web/src/contract/types.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, out: { type: 'string' }, paper: { type: 'boolean' }, profile: { type: 'boolean' }, against: { type: 'string' }, only: { type: 'string' } } });
@@ -190,14 +191,11 @@ if (only.has('rerun')) {
 const live: Record<string, unknown> = {};
 if (only.has('live')) {
   const n = 60;
-  const synth = deps.core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
   let spec: HarnessSpec | undefined;
   const frames = Array.from({ length: n }, (_, k) => {
-    const scene = synth.synthesize(JSON.stringify({ ...frameScene({}, k, n), seed: 5 }));
-    spec ??= (JSON.parse(scene.description_json()) as { harness: HarnessSpec }).harness;
-    const frame = { width: scene.width, height: scene.height, orientation: 1, rgb: scene.rgb() };
-    scene.free();
-    return frame;
+    const { photo, harness } = renderFrame(deps.core, { ...frameScene({}, k, n), seed: 5 });
+    spec ??= harness;
+    return photo;
   });
   const perFrame: number[] = [];
   const stages: Record<string, number[]> = {};

@@ -4,7 +4,8 @@
 
 import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
-import type { CableResult, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
+import type { CableResult, HarnessSpec, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
+import type { CoreModule, Photo } from '../../web/src/engine/driver.ts';
 import { scoreResult } from '../../web/src/contract/scoring.ts';
 
 export interface LiveLog {
@@ -55,6 +56,17 @@ export interface VideoTruth {
 }
 
 export const readVideoTruth = (file: string) => JSON.parse(readFileSync(file, 'utf8')) as VideoTruth;
+
+/** A video frame rendered from its scene (a truth frame's `scene`, or `frameScene`'s) as the
+ *  video was before encoding, with the spec and truth the generator describes it by. */
+export function renderFrame(core: CoreModule, scene: Record<string, unknown>): { photo: Photo; harness: HarnessSpec; truth: TruthFile & { D_px: number } } {
+  const synth = core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
+  const rendered = synth.synthesize(JSON.stringify(scene));
+  const { harness, truth } = JSON.parse(rendered.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
+  const photo = { width: rendered.width, height: rendered.height, orientation: 1, rgb: rendered.rgb() };
+  rendered.free();
+  return { photo, harness, truth };
+}
 
 /** Frame `k`'s cables scored against its truth (`scoreResult`, strictly correct per cable). */
 export function scoreFrame(cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[], truth: VideoTruth, k: number, elapsedMs = 0) {
