@@ -6,6 +6,7 @@ import { describe, expect, it } from 'vitest';
 import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
+import { followConnector, startConnectorTrack } from '../web/src/engine/connector-track.ts';
 import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
@@ -117,6 +118,56 @@ describe('live tracking', () => {
   }, 60_000);
 });
 
+describe('following the connector (connector-track.ts)', () => {
+  const n = 60;
+  const slid = async (k: number) => renderFrame((await loadEngine()).core, { ...frameScene({ slide_mm: 16 }, k, n), seed: 5 });
+
+  it('finds the slid connector in every frame within a tenth of a diameter, and a static one where it was annotated', async () => {
+    const deps = await loadEngine();
+    const first = await slid(0);
+    let track = startConnectorTrack(first.photo, first.harness)!;
+    expect(track.shift).toEqual([0, 0]);
+    for (let k = 1; k <= 20; k++) {
+      const { photo, harness } = await slid(k);
+      track = followConnector(deps.cv, photo, track, first.harness);
+      const truth = [0, 1].map((i) => harness.connector.first_corner[i]! - first.harness.connector.first_corner[i]!);
+      expect(track.found, `frame ${k}`).toBe(true);
+      // Within a tenth of a diameter (D is 6 px here).
+      expect(Math.hypot(track.shift[0] - truth[0]!, track.shift[1] - truth[1]!), `frame ${k}: ${track.shift} against ${truth}`).toBeLessThan(0.6);
+    }
+    // The bundled video's connector stays put, while its cables sway: it stays put.
+    const still = await videoFrame(0);
+    let fixed = startConnectorTrack(still.photo, still.spec)!;
+    for (const k of [10, 25, 40]) {
+      fixed = followConnector(deps.cv, (await videoFrame(k)).photo, fixed, still.spec);
+      expect(Math.hypot(...fixed.shift)).toBeLessThan(0.05);
+    }
+    // A frame without the connector (the template's patch painted over): not found, the last shift kept.
+    const blank = { ...still.photo, rgb: new Uint8Array(still.photo.rgb.length).fill(128) };
+    const lost = followConnector(deps.cv, blank, { ...fixed, shift: [3, -2] }, still.spec);
+    expect(lost).toMatchObject({ found: false, shift: [3, -2] });
+  }, 60_000);
+
+  it('keeps the cables right on a frame of a slid harness, which the annotated corners get wrong', async () => {
+    const deps = await loadEngine();
+    const first = await slid(0);
+    let previous = new Map<string, CableResult>();
+    let tracked = trackFrame(deps, first.photo, first.harness, DEFAULT_OPTIONS, null);
+    // Frame by frame to the one slid farthest along the connector (n / 4: 8 mm).
+    for (let k = 1; k <= n / 4; k++) {
+      previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      tracked = trackFrame(deps, (await slid(k)).photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector);
+    }
+    const { photo, harness, truth } = await slid(n / 4);
+    const corner = (s: typeof tracked.spec) => (s as HarnessSpec).connector.first_corner;
+    expect(Math.hypot(corner(tracked.spec)[0] - corner(harness)[0], corner(tracked.spec)[1] - corner(harness)[1])).toBeLessThan(0.1 * truth.D_px);
+    // All cables but at most one right; with the corners where they were annotated, most wrong.
+    expect(scoreResult(tracked.output.result, truth, truth.D_px).correct).toBeGreaterThanOrEqual(harness.cables.length - 1);
+    const annotated = estimateSpec(deps, photo, first.harness, DEFAULT_OPTIONS);
+    expect(scoreResult(annotated.result, truth, truth.D_px).correct).toBeLessThan(harness.cables.length / 2);
+  }, 120_000);
+});
+
 describe('the rendered video (npm run synth:video)', () => {
   it('names each frame\'s scene in its truth, the one its frame was rendered from, so that --node follows the very frames the video holds', () => {
     const truth = readVideoTruth('public/samples/live-demo.truth.json');
@@ -136,9 +187,17 @@ describe('the rendered video (npm run synth:video)', () => {
     expect(frameScene({ sway_blur_px: 6 }, 3, n)).not.toHaveProperty('sway_blur_px');
   });
 
-  it('refuses a --config that is not an object of options, or a blur out of range, with the field named and exit 2, writing nothing', () => {
+  it('slides the connector by slide_mm over the video, from where frame 0 has it (the annotation) and back', () => {
+    const n = 60;
+    expect(frameScene({ slide_mm: 16 }, 0, n)).not.toHaveProperty('connector_shift_mm');
+    expect(frameScene({ slide_mm: 16 }, n / 4, n).connector_shift_mm).toEqual([expect.closeTo(4, 9), expect.closeTo(8, 9)]);
+    expect(frameScene({ slide_mm: 16 }, n / 2, n).connector_shift_mm).toEqual([expect.closeTo(8, 9), expect.closeTo(0, 9)]);
+    expect(frameScene({ slide_mm: 16 }, 1, n)).not.toHaveProperty('slide_mm');
+  });
+
+  it('refuses a --config that is not an object of options, or a blur or slide out of range, with the field named and exit 2, writing nothing', () => {
     const dir = mkdtempSync(join(tmpdir(), 'dlo-video-'));
-    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{nope', '--config is not usable']] as const) {
+    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{nope', '--config is not usable']] as const) {
       const r = spawnSync(join('node_modules', '.bin', 'tsx'), ['web/src/cli/synth-video.ts', '--out', dir, '--config', config], { encoding: 'utf8' });
       expect(r.status, config).toBe(2);
       expect(r.stderr).toContain(says);

@@ -14,7 +14,8 @@ import { loadCore } from '../../web/src/engine/node.ts';
 import { medianColor, type Viewport, imageToScreen } from '../../web/src/app/viewport.ts';
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
 import { writeScene } from '../../web/src/cli/synth.ts';
-import { runLiveDemo, runLiveVideo, scoreLive } from '../helpers/live.ts';
+import { readVideoTruth, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveLog } from '../helpers/live.ts';
+import { writeVideo } from '../../web/src/cli/synth-video.ts';
 import { distanceTo, operatorClick } from '../helpers/operator.ts';
 
 /** Polls for UI states: generous, since the other suites load both cores while these run. */
@@ -527,6 +528,46 @@ describe('browser app', () => {
     expect(errors).toEqual([]);
     await context.close();
   });
+
+  it('live mode follows a harness slid on the bench, connector and all, and a frozen frame keeps the corners where the connector went', async () => {
+    // A video whose connector slides 8 mm along itself and back over 2 s (`slide_mm`).
+    const dir = mkdtempSync(join(tmpdir(), 'dlo-slide-'));
+    const files = await writeVideo(dir, 'slide', { frames: 60, fps: 30, seed: 5, config: { slide_mm: 16 } });
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('spec-input').setInputFiles(files.harness);
+    await page.getByTestId('video-input').setInputFiles(files.video);
+    // Frozen once the connector has gone 10 px (1.7 D) from its annotated place.
+    const moved = (text: string | null) => {
+      const m = /connector moved by (-?\d+), (-?\d+) px/.exec(text ?? '');
+      return m ? Math.hypot(Number(m[1]), Number(m[2])) : 0;
+    };
+    await expect.poll(async () => moved(await page.getByTestId('live-status').textContent()), { timeout: 60_000, interval: 50 }).toBeGreaterThanOrEqual(10);
+    await page.getByTestId('live-freeze').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen/);
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('live-log').click()]);
+    const log = JSON.parse(readFileSync((await dl.path())!, 'utf8')) as LiveLog;
+    const score = scoreLive(log, files.truth);
+    expect(score.accuracy, JSON.stringify(score.per_frame)).toBeGreaterThanOrEqual(0.75);
+    expect(log.frames.every((f) => f.connector_found === true)).toBe(true);
+    // The frozen frame's annotation has the corners where the connector went, and Run on it
+    // gets its cables right.
+    const last = log.frames[log.frames.length - 1]!;
+    const shift = last.connector_shift_px!;
+    expect(Math.hypot(...shift)).toBeGreaterThanOrEqual(9.5);
+    const annotated = JSON.parse(readFileSync(files.harness, 'utf8')) as HarnessSpec;
+    const saved = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
+    for (const c of ['first_corner', 'second_corner'] as const)
+      for (const i of [0, 1]) expect(saved.connector[c][i]).toBeCloseTo(annotated.connector[c][i]! + shift[i]!, 6);
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    const again = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    const truth = readVideoTruth(files.truth);
+    const k = Math.min(truth.frames.length - 1, Math.round(last.media_time_s * truth.fps));
+    expect(scoreFrame(again.cables, truth, k).correct, `frame ${k}`).toBeGreaterThanOrEqual(again.cables.length - 1);
+    expect(errors).toEqual([]);
+    await context.close();
+  }, 120_000);
 
   it('live mode refuses to start without an annotation, and a video that cannot play leaves the photo and its result as they were', async () => {
     const { context, page } = await newPage();

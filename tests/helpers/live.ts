@@ -10,7 +10,16 @@ import { scoreResult } from '../../web/src/contract/scoring.ts';
 
 export interface LiveLog {
   frames_per_second: number;
-  frames: { media_time_s: number; at_ms: number; elapsed_ms: number; engine_ms: number; lost: string[]; cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[] }[];
+  frames: {
+    media_time_s: number;
+    at_ms: number;
+    elapsed_ms: number;
+    engine_ms: number;
+    lost: string[];
+    connector_shift_px: [number, number] | null;
+    connector_found: boolean | null;
+    cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
+  }[];
 }
 
 export interface LiveScore {

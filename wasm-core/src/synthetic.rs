@@ -41,6 +41,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     if !(0.0..=0.5).contains(&cfg.diameter_spread) {
         return Err(format!("diameter_spread must be 0–0.5, got {}", cfg.diameter_spread));
     }
+    if cfg.connector_shift_mm.iter().any(|v| !v.is_finite() || v.abs() > 200.0) {
+        return Err(format!("connector_shift_mm must be two finite mm within ±200, got {:?}", cfg.connector_shift_mm));
+    }
     if !(0.0..=1.0).contains(&cfg.free_tails) {
         return Err(format!("free_tails must be 0–1, got {}", cfg.free_tails));
     }
@@ -82,7 +85,11 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             hi = t;
         }
     }
-    let mid = Point::new(w as f64 / 2.0 - n_dir.0 * lo, h as f64 / 2.0 - n_dir.1 * lo);
+    let [su, sv] = cfg.connector_shift_mm;
+    let mid = Point::new(
+        w as f64 / 2.0 - n_dir.0 * lo + (su * n_dir.0 + sv * v_dir.0) * ppm,
+        h as f64 / 2.0 - n_dir.1 * lo + (su * n_dir.1 + sv * v_dir.1) * ppm,
+    );
     let to_image = |u_mm: f64, v_mm: f64| {
         Point::new(mid.x + (u_mm * n_dir.0 + v_mm * v_dir.0) * ppm, mid.y + (u_mm * n_dir.1 + v_mm * v_dir.1) * ppm)
     };

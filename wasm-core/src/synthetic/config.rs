@@ -97,6 +97,16 @@ pub struct SceneConfig {
     /// `scene` when 0, so that scenes without it are written as they were.
     #[serde(skip_serializing_if = "is_zero")]
     pub free_tails: f64,
+    /// The connector and its cables slid over the background by (u, v) mm from where the
+    /// generator puts them: u along the exit direction (into the photo), v along the
+    /// connector (issue 17: a harness moved on the bench under a camera). Left out of the
+    /// truth's `scene` when zero, so that scenes without it are written as they were.
+    #[serde(skip_serializing_if = "is_zero_pair")]
+    pub connector_shift_mm: [f64; 2],
+}
+
+fn is_zero_pair(v: &[f64; 2]) -> bool {
+    v[0] == 0.0 && v[1] == 0.0
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -136,6 +146,7 @@ impl Default for SceneConfig {
             background_rgb: None,
             from_second_corner: false,
             free_tails: 0.0,
+            connector_shift_mm: [0.0, 0.0],
         }
     }
 }

@@ -166,3 +166,31 @@ fn same_colour_followers_touch_their_neighbour_and_part_after_the_touching_share
     let late = inside[inside.len() * 9 / 10];
     assert!(near(late, &lines[0].1) > 2.0 * d_px, "{} px from the leader", near(late, &lines[0].1));
 }
+
+#[test]
+fn a_shifted_connector_moves_its_corners_and_cables_by_the_shift() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, bend: 0.5, ..Default::default() };
+    let a = render(&cfg).unwrap();
+    // Exit direction 0°: u is +x, v is +y (mm, 4 px each).
+    let b = render(&SceneConfig { connector_shift_mm: [3.0, -2.0], ..cfg.clone() }).unwrap();
+    let corner = |s: &Scene, k: &str| -> Vec<f64> {
+        serde_json::from_value(s.description["harness"]["connector"][k].clone()).unwrap()
+    };
+    for k in ["first_corner", "second_corner"] {
+        let (p, q) = (corner(&a, k), corner(&b, k));
+        assert!((q[0] - p[0] - 12.0).abs() < 1e-9 && (q[1] - p[1] + 8.0).abs() < 1e-9, "{k}: {p:?} → {q:?}");
+    }
+    let start = |s: &Scene| -> Vec<f64> {
+        serde_json::from_value(s.description["truth"]["cables"][0]["polyline"][0].clone()).unwrap()
+    };
+    let (p, q) = (start(&a), start(&b));
+    assert!((q[0] - p[0] - 12.0).abs() < 1e-9 && (q[1] - p[1] + 8.0).abs() < 1e-9);
+    // The background stays where it was: a corner of the photo far from the harness is unchanged.
+    assert_eq!(a.rgb[(299 * 400 + 399) * 3], b.rgb[(299 * 400 + 399) * 3]);
+    assert!(a.rgb != b.rgb);
+    // Without the shift the truth's scene is written as before.
+    assert!(a.description["truth"]["scene"].get("connector_shift_mm").is_none_or(|v| v.is_null()));
+    assert!(render(&SceneConfig { connector_shift_mm: [f64::NAN, 0.0], ..cfg })
+        .unwrap_err()
+        .contains("connector_shift_mm"));
+}

@@ -1,12 +1,13 @@
 // A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
 // for live mode's demo, its browser test and `bench:live`:
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
-//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6}']
-// The connector stays put (clamped to the bench, as in a test rig) while the cables sway:
+//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12}']
+// The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
 // frame has its own truth. The frames are encoded as VP8 WebM by Chromium's WebCodecs
 // (the Debian chromium the browser tests use) and webm-muxer. Writes NAME.webm,
-// NAME.harness.json (the annotation, valid for every frame) and NAME.truth.json
+// NAME.harness.json (frame 0's annotation, valid for every frame unless the connector
+// slides) and NAME.truth.json
 // (`{ version, fps, frames: [truth per frame] }`).
 
 import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
@@ -38,10 +39,25 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
 export function frameScene(config: Record<string, unknown>, k: number, n: number): Record<string, unknown> {
-  const { sway_blur_px: swayBlur = 0, ...scene } = { ...VIDEO_SCENE, ...config };
+  const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, ...scene } = { ...VIDEO_SCENE, ...config };
   const blur = Number(swayBlur) * swingSpeedOf(k, n);
+  const shift = connectorShiftOf(Number(slide), k, n);
   // Under a twentieth of a pixel (where the swing turns) is no blur.
-  return { ...scene, bend: bendOf(k, n), ...(blur >= 0.05 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}) };
+  return {
+    ...scene,
+    bend: bendOf(k, n),
+    ...(blur >= 0.05 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}),
+    ...(shift[0] !== 0 || shift[1] !== 0 ? { connector_shift_mm: shift } : {}),
+  };
+}
+
+/** `slide_mm` (the video's own option): the harness, connector and all, slides over the
+ *  bench in one loop over the video, from where it was annotated in frame 0 and back:
+ *  `slide_mm` / 2 either way along the connector and up to `slide_mm` / 2 into the picture
+ *  (the generator's `connector_shift_mm`: along the exit direction, along the connector). */
+export function connectorShiftOf(slideMm: number, k: number, n: number): [number, number] {
+  const a = (2 * Math.PI * k) / n;
+  return [(slideMm / 4) * (1 - Math.cos(a)), (slideMm / 2) * Math.sin(a)];
 }
 
 /** The truth's centrelines with points about D/2 apart, to 0.01 px (the generator samples
@@ -79,7 +95,8 @@ export async function writeVideo(dir: string, name: string, opts: { frames: numb
     pngs.push(Buffer.from(core.encode_png(scene.width, scene.height, scene.rgb())).toString('base64'));
     size = [scene.width, scene.height];
     scene.free();
-    // The annotation does not depend on the bend: the connector and the cables' colours stay.
+    // Frame 0's annotation: the bend does not change it; with `slide_mm` the connector moves
+    // from there (live mode follows it).
     harness ??= { ...desc.harness, image: `${name}.webm` };
     truths.push({ ...thinTruth(desc.truth), image: `${name}.webm#frame=${k}` });
   }
@@ -161,6 +178,11 @@ async function main(argv: string[]): Promise<number> {
   const swayBlur = config.sway_blur_px ?? 0;
   if (typeof swayBlur !== 'number' || !(swayBlur >= 0 && swayBlur <= 50)) {
     console.error(`error: --config sway_blur_px must be a number of pixels from 0 to 50, got ${JSON.stringify(swayBlur)}`);
+    return 2;
+  }
+  const slide = config.slide_mm ?? 0;
+  if (typeof slide !== 'number' || !(slide >= 0 && slide <= 100)) {
+    console.error(`error: --config slide_mm must be a number of millimetres from 0 to 100, got ${JSON.stringify(slide)}`);
     return 2;
   }
   return reportWritten(async () => {

@@ -7,7 +7,8 @@
 // full work.
 // Not the paper's method (it estimates one photo); our mechanism `live_tracking`.
 
-import type { AnySpec, CableResult, Vec2 } from '../contract/types.ts';
+import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../contract/types.ts';
+import { followConnector, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
 import { estimateSpec, type EngineDeps, type EngineKept, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 
 /** How far (diameters) any point of a cable's curve may move between two frames and still be
@@ -19,6 +20,11 @@ export interface TrackedFrame {
   output: EstimateOutput;
   /** Cables estimated again with the critique in this frame. */
   lost: string[];
+  /** The connector followed (`connector-track.ts`), to pass to the next frame; null for free
+   *  cables, or when the caller did not pass the last frame's. */
+  connector: ConnectorTrack | null;
+  /** The spec the frame was estimated with: the connector's corners where it was found. */
+  spec: AnySpec;
 }
 
 /** Whether some point of `curve` lies farther than `limit` (px) from every segment of the
@@ -65,19 +71,37 @@ function diameterPx(out: EstimateOutput): number {
 }
 
 /** Estimates one frame. `previous` holds the last frame's curves by cable id (none for the
- *  first frame). */
-export function trackFrame(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
+ *  first frame), `connector` the last frame's `TrackedFrame.connector`: the first frame
+ *  starts following the connector, and each frame given the last one's follows it. */
+export function trackFrame(
+  deps: EngineDeps,
+  frame: Photo,
+  spec: AnySpec,
+  options: EstimateOptions,
+  previous: Map<string, CableResult> | null,
+  connector: ConnectorTrack | null = null,
+): TrackedFrame {
+  const before = connector?.shift ?? [0, 0];
+  const track = previous === null ? startConnectorTrack(frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
+  const shift = track?.shift ?? [0, 0];
+  const moved = shiftedSpec(spec, shift);
+  // The priors move with the connector.
+  const [dx, dy] = [shift[0] - before[0], shift[1] - before[1]];
+  const priors =
+    previous && (dx !== 0 || dy !== 0)
+      ? new Map([...previous].map(([id, c]) => [id, { ...c, polyline: c.polyline.map(([x, y]): Vec2 => [x + dx, y + dy]) }]))
+      : previous;
   // The second pass reuses the first's preprocessing of this frame, and its engine's memo.
   const prepared = new Map();
   const kept: EngineKept = {};
   try {
-    return trackWith(deps, frame, spec, { ...options, prepared, kept }, previous);
+    return { ...trackWith(deps, frame, moved, { ...options, prepared, kept }, priors), connector: track ?? null, spec: moved };
   } finally {
     kept.engine?.free();
   }
 }
 
-function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): TrackedFrame {
+function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): Pick<TrackedFrame, 'output' | 'lost'> {
   // A cable the last frame could not make ok goes straight to the full estimation: its fast
   // curve would hardly be ok (held-out videos: as accurate, 10–20 % less time where a cable
   // is lost in every frame).

@@ -3,9 +3,13 @@
 // with the previous frame's curves as priors (engine/live.ts), and drawn with its curves;
 // the frame time and each cable's status show as it runs. Freeze stops on the frame on
 // screen, which then is the photo: its result exports like any other, and Run estimates it
-// again. The live log keeps every frame followed (time, statuses, curves) for export.
+// again. The live log keeps every frame followed (time, statuses, curves) for export. The
+// connector is followed too (engine/connector-track.ts): a harness slid on the bench keeps
+// its curves, the status line says where the connector went, and a frozen frame keeps the
+// corners where the connector was found (one undoable step).
 
-import type { AnySpec, CableResult, HarnessSpec } from '../../contract/types.ts';
+import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../../contract/types.ts';
+import type { ConnectorTrack } from '../../engine/connector-track.ts';
 import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec } from '../annotation.ts';
 import type { EstimateOutput } from '../../engine/driver.ts';
@@ -26,6 +30,9 @@ interface LoggedFrame {
   engine_ms: number;
   /** Cables estimated again with the critique in this frame. */
   lost: string[];
+  /** The connector's shift from the first frame, px, and whether this frame found it. */
+  connector_shift_px: Vec2 | null;
+  connector_found: boolean | null;
   cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
 }
 
@@ -36,6 +43,9 @@ export function installLive(app: App): void {
   let running = false;
   let spec: AnySpec | null = null;
   let previous: CableResult[] | null = null;
+  let connector: ConnectorTrack | null = null;
+  /** The spec the last frame was estimated with (its corners where the connector was found). */
+  let tracked: AnySpec | null = null;
   let log: LoggedFrame[] = [];
   let started = 0;
   let camera: MediaStream | null = null;
@@ -67,10 +77,22 @@ export function installLive(app: App): void {
     const image = capture();
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
-      const { output, lost } = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous);
+      const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector);
+      const { output, lost } = answer;
       const elapsed = performance.now() - t0;
       previous = output.result.cables;
-      log.push({ media_time_s: mediaTime, at_ms: performance.now() - started, elapsed_ms: elapsed, engine_ms: output.result.elapsed_ms, lost, cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })) });
+      connector = answer.connector;
+      tracked = answer.spec;
+      log.push({
+        media_time_s: mediaTime,
+        at_ms: performance.now() - started,
+        elapsed_ms: elapsed,
+        engine_ms: output.result.elapsed_ms,
+        lost,
+        connector_shift_px: connector?.shift ?? null,
+        connector_found: connector?.found ?? null,
+        cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })),
+      });
       // The next frame goes to the worker before this one is drawn: the two overlap.
       inFlight = false;
       shown = shown.then(() => show(image, frame, output, lost, elapsed));
@@ -93,14 +115,22 @@ export function installLive(app: App): void {
     state.photo?.bitmap.close();
     state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
     state.output = output;
-    state.outputSpec = spec;
+    state.outputSpec = tracked ?? spec;
     if (first) app.fit();
     app.redraw();
     app.renderPanel();
     const span = (performance.now() - started) / 1000;
     const ok = output.result.cables.filter((c) => c.status === 'ok').length;
-    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}`;
+    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}`;
     $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
+  };
+
+  /** Where the connector is, for the status line: nothing while it stays put. */
+  const connectorNote = (): string => {
+    if (!connector) return '';
+    if (!connector.found) return '; connector not found (its last place kept)';
+    const [dx, dy] = connector.shift;
+    return Math.hypot(dx, dy) >= 0.5 ? `; connector moved by ${dx.toFixed(0)}, ${dy.toFixed(0)} px` : '';
   };
 
   let lastMediaTime = -1;
@@ -140,6 +170,8 @@ export function installLive(app: App): void {
     spec = current;
     sourceName = name.replace(/\.[^.]+$/, '');
     previous = null;
+    connector = null;
+    tracked = null;
     log = [];
     lastMediaTime = -1;
     presented = -1;
@@ -188,6 +220,12 @@ export function installLive(app: App): void {
     const off = new OffscreenCanvas(photo.width, photo.height);
     off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
     photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+    // The frozen frame's annotation: the corners where the connector was found, so that Run
+    // and the exports use them (undo puts the annotated ones back).
+    if (tracked && tracked !== spec && 'connector' in tracked && tracked.connector) {
+      const { first_corner, second_corner } = tracked.connector;
+      app.history.apply((a) => ({ ...a, first_corner, second_corner }));
+    }
     app.setExportsEnabled(state.output !== null);
     status.textContent += ' — frozen';
     app.persist();
