@@ -8,7 +8,8 @@
 // `--profile` adds this code's milliseconds per stage (the core's `profile.rs`).
 // `live`: live mode's tracking (engine/live.ts) on the frames of the bundled video before
 // encoding (`synth:video`'s scene, seed 5), one after another as the app follows them; ms per
-// frame, and with `--profile` the fast pass's stages.
+// frame, and with `--profile` the fast pass's stages; then following the connector alone
+// (engine/connector-track.ts) on the same harness slid on the bench.
 // `rerun`: Run again on one photo as the app does, its frame prepared once, with a fresh
 // engine against one that takes over the last run's memo.
 // `--only side,stages,configs,cables,rerun,live,cold` runs those sections alone.
@@ -23,6 +24,7 @@ import { validateHarnessSpec, validateSpec } from '../../web/src/contract/valida
 import { BEST_PIPELINE, PAPER_PIPELINE, decodePhoto, estimateHarness, estimateSpec, type Algorithm, type EngineKept, type EstimateOptions } from '../../web/src/engine/driver.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
 import { trackFrame } from '../../web/src/engine/live.ts';
+import { followConnector, startConnectorTrack, type ConnectorTrack } from '../../web/src/engine/connector-track.ts';
 import { frameScene } from '../../web/src/cli/synth-video.ts';
 import { renderFrame } from '../helpers/live.ts';
 import type { CableResult, HarnessSpec } from '../../web/src/contract/types.ts';
@@ -202,11 +204,13 @@ if (only.has('live')) {
   let again = 0;
   for (let i = 0; i <= runs; i++) {
     let previous: Map<string, CableResult> | null = null;
+    let connector: ConnectorTrack | null = null;
     for (const frame of frames) {
       const t = performance.now();
-      const tracked = trackFrame(deps, frame, spec!, { algorithm: 'bwp', critique: true, pxPerD: 4, pipeline, profile: values.profile }, previous);
+      const tracked = trackFrame(deps, frame, spec!, { algorithm: 'bwp', critique: true, pxPerD: 4, pipeline, profile: values.profile }, previous, connector);
       const ms = performance.now() - t;
       previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      connector = tracked.connector;
       if (i === 0) continue; // the first pass warms up
       perFrame.push(ms);
       if (tracked.lost.length) again++;
@@ -216,6 +220,19 @@ if (only.has('live')) {
   Object.assign(live, { frames: n, ms_per_frame: median(perFrame), frames_with_a_cable_again: again / runs, ...(values.profile ? { fast_pass_stages: Object.fromEntries(Object.entries(stages).map(([k, v]) => [k, median(v)])) } : {}) });
   console.log(`\nlive tracking in Node, the bundled video's ${n} frames before encoding, BWP-C 4 px/D, ${runs} passes: median ${median(perFrame).toFixed(1)} ms per frame, ${(again / runs).toFixed(0)} frames per pass with a cable estimated again`);
   if (values.profile) console.log(`  the fast pass per stage (medians over frames, ms): ${Object.entries(live.fast_pass_stages as Record<string, number>).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ')}`);
+  // Following the connector alone, on the same harness slid on the bench (`slide_mm` 16).
+  const slid = Array.from({ length: n }, (_, k) => renderFrame(deps.core, { ...frameScene({ slide_mm: 16 }, k, n), seed: 5 }));
+  const follow: number[] = [];
+  for (let i = 0; i <= runs; i++) {
+    let track = startConnectorTrack(slid[0]!.photo, slid[0]!.harness)!;
+    for (const { photo } of slid.slice(1)) {
+      const t = performance.now();
+      track = followConnector(deps.cv, photo, track, slid[0]!.harness);
+      if (i > 0) follow.push(performance.now() - t);
+    }
+  }
+  live.connector_follow_ms = median(follow);
+  console.log(`  following the connector alone (the same harness slid 16 mm over the video): median ${median(follow).toFixed(2)} ms per frame`);
 }
 // Cold one-shot runs: each a fresh process, so nothing is warm but the OS file cache.
 const cold: Record<string, unknown>[] = [];
