@@ -187,17 +187,22 @@ describe('the rendered video (npm run synth:video)', () => {
     expect(frameScene({ sway_blur_px: 6 }, 3, n)).not.toHaveProperty('sway_blur_px');
   });
 
-  it('slides the connector by slide_mm over the video, from where frame 0 has it (the annotation) and back', () => {
+  it('slides the connector by slide_mm and turns it by turn_deg over the video, from where frame 0 has it (the annotation) and back', () => {
     const n = 60;
     expect(frameScene({ slide_mm: 16 }, 0, n)).not.toHaveProperty('connector_shift_mm');
     expect(frameScene({ slide_mm: 16 }, n / 4, n).connector_shift_mm).toEqual([expect.closeTo(4, 9), expect.closeTo(8, 9)]);
     expect(frameScene({ slide_mm: 16 }, n / 2, n).connector_shift_mm).toEqual([expect.closeTo(8, 9), expect.closeTo(0, 9)]);
     expect(frameScene({ slide_mm: 16 }, 1, n)).not.toHaveProperty('slide_mm');
+    // turn_deg: turned turn_deg / 2 either way about the connector's middle and back.
+    expect(frameScene({ turn_deg: 20 }, 0, n)).not.toHaveProperty('connector_turn_deg');
+    expect(frameScene({ turn_deg: 20 }, n / 4, n).connector_turn_deg).toBeCloseTo(10, 9);
+    expect(frameScene({ turn_deg: 20 }, (3 * n) / 4, n).connector_turn_deg).toBeCloseTo(-10, 9);
+    expect(frameScene({ turn_deg: 20 }, 1, n)).not.toHaveProperty('turn_deg');
   });
 
-  it('refuses a --config that is not an object of options, or a blur or slide out of range, with the field named and exit 2, writing nothing', () => {
+  it('refuses a --config that is not an object of options, or a blur, slide or turn out of range, with the field named and exit 2, writing nothing', () => {
     const dir = mkdtempSync(join(tmpdir(), 'dlo-video-'));
-    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{nope', '--config is not usable']] as const) {
+    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{"turn_deg":91}', '--config turn_deg must be a number of degrees from 0 to 90'], ['{nope', '--config is not usable']] as const) {
       const r = spawnSync(join('node_modules', '.bin', 'tsx'), ['web/src/cli/synth-video.ts', '--out', dir, '--config', config], { encoding: 'utf8' });
       expect(r.status, config).toBe(2);
       expect(r.stderr).toContain(says);

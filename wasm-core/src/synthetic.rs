@@ -44,6 +44,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     if cfg.connector_shift_mm.iter().any(|v| !v.is_finite() || v.abs() > 200.0) {
         return Err(format!("connector_shift_mm must be two finite mm within ±200, got {:?}", cfg.connector_shift_mm));
     }
+    if !(cfg.connector_turn_deg.is_finite() && cfg.connector_turn_deg.abs() <= 90.0) {
+        return Err(format!("connector_turn_deg must be within ±90, got {}", cfg.connector_turn_deg));
+    }
     if !(0.0..=1.0).contains(&cfg.free_tails) {
         return Err(format!("free_tails must be 0–1, got {}", cfg.free_tails));
     }
@@ -90,6 +93,13 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
         w as f64 / 2.0 - n_dir.0 * lo + (su * n_dir.0 + sv * v_dir.0) * ppm,
         h as f64 / 2.0 - n_dir.1 * lo + (su * n_dir.1 + sv * v_dir.1) * ppm,
     );
+    // Turned about its middle, once its place is decided.
+    let (n_dir, v_dir) = if cfg.connector_turn_deg == 0.0 {
+        (n_dir, v_dir)
+    } else {
+        let a = (cfg.exit_angle_deg + cfg.connector_turn_deg).to_radians();
+        ((a.cos(), a.sin()), (-a.sin(), a.cos()))
+    };
     let to_image = |u_mm: f64, v_mm: f64| {
         Point::new(mid.x + (u_mm * n_dir.0 + v_mm * v_dir.0) * ppm, mid.y + (u_mm * n_dir.1 + v_mm * v_dir.1) * ppm)
     };

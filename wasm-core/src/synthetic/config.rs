@@ -103,6 +103,11 @@ pub struct SceneConfig {
     /// truth's `scene` when zero, so that scenes without it are written as they were.
     #[serde(skip_serializing_if = "is_zero_pair")]
     pub connector_shift_mm: [f64; 2],
+    /// The connector and its cables turned by this many degrees about the connector's middle
+    /// (after `connector_shift_mm`), the background left as it is: a harness turned on the
+    /// bench. Left out of the truth's `scene` when zero.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub connector_turn_deg: f64,
 }
 
 fn is_zero_pair(v: &[f64; 2]) -> bool {
@@ -147,6 +152,7 @@ impl Default for SceneConfig {
             from_second_corner: false,
             free_tails: 0.0,
             connector_shift_mm: [0.0, 0.0],
+            connector_turn_deg: 0.0,
         }
     }
 }

@@ -194,3 +194,19 @@ fn a_shifted_connector_moves_its_corners_and_cables_by_the_shift() {
         .unwrap_err()
         .contains("connector_shift_mm"));
 }
+
+#[test]
+fn a_turned_connector_turns_its_corners_about_its_middle() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+    let a = render(&cfg).unwrap();
+    let b = render(&SceneConfig { connector_turn_deg: 12.0, ..cfg.clone() }).unwrap();
+    let corners = |s: &Scene| -> [Vec<f64>; 2] {
+        ["first_corner", "second_corner"].map(|k| serde_json::from_value(s.description["harness"]["connector"][k].clone()).unwrap())
+    };
+    let ([p1, p2], [q1, q2]) = (corners(&a), corners(&b));
+    // The same middle; the edge from one corner to the other turned by 12°.
+    assert!(((p1[0] + p2[0]) - (q1[0] + q2[0])).abs() < 1e-9 && ((p1[1] + p2[1]) - (q1[1] + q2[1])).abs() < 1e-9);
+    let turn = (q2[1] - q1[1]).atan2(q2[0] - q1[0]) - (p2[1] - p1[1]).atan2(p2[0] - p1[0]);
+    assert!((turn.to_degrees() - 12.0).abs() < 1e-9, "{}", turn.to_degrees());
+    assert!(render(&SceneConfig { connector_turn_deg: 91.0, ..cfg }).unwrap_err().contains("connector_turn_deg"));
+}

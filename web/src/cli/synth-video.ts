@@ -1,8 +1,9 @@
 // A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
 // for live mode's demo, its browser test and `bench:live`:
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
-//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12}']
-// The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it) while the cables sway:
+//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12,"turn_deg":20}']
+// The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it,
+// `turn_deg` turns it) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
 // frame has its own truth. The frames are encoded as VP8 WebM by Chromium's WebCodecs
 // (the Debian chromium the browser tests use) and webm-muxer. Writes NAME.webm,
@@ -39,15 +40,19 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
 export function frameScene(config: Record<string, unknown>, k: number, n: number): Record<string, unknown> {
-  const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, ...scene } = { ...VIDEO_SCENE, ...config };
+  const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, turn_deg: turn = 0, ...scene } = { ...VIDEO_SCENE, ...config };
   const blur = Number(swayBlur) * swingSpeedOf(k, n);
   const shift = connectorShiftOf(Number(slide), k, n);
+  // `turn_deg` (the video's own option): the harness turned on the bench, `turn_deg` / 2
+  // either way about the connector's middle and back, in one loop over the video.
+  const turned = (Number(turn) / 2) * Math.sin((2 * Math.PI * k) / n);
   // Under a twentieth of a pixel (where the swing turns) is no blur.
   return {
     ...scene,
     bend: bendOf(k, n),
     ...(blur >= 0.05 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}),
     ...(shift[0] !== 0 || shift[1] !== 0 ? { connector_shift_mm: shift } : {}),
+    ...(turned !== 0 ? { connector_turn_deg: turned } : {}),
   };
 }
 
@@ -183,6 +188,11 @@ async function main(argv: string[]): Promise<number> {
   const slide = config.slide_mm ?? 0;
   if (typeof slide !== 'number' || !(slide >= 0 && slide <= 100)) {
     console.error(`error: --config slide_mm must be a number of millimetres from 0 to 100, got ${JSON.stringify(slide)}`);
+    return 2;
+  }
+  const turn = config.turn_deg ?? 0;
+  if (typeof turn !== 'number' || !(turn >= 0 && turn <= 90)) {
+    console.error(`error: --config turn_deg must be a number of degrees from 0 to 90, got ${JSON.stringify(turn)}`);
     return 2;
   }
   return reportWritten(async () => {
