@@ -201,7 +201,8 @@ fn a_turned_connector_turns_its_corners_about_its_middle() {
     let a = render(&cfg).unwrap();
     let b = render(&SceneConfig { connector_turn_deg: 12.0, ..cfg.clone() }).unwrap();
     let corners = |s: &Scene| -> [Vec<f64>; 2] {
-        ["first_corner", "second_corner"].map(|k| serde_json::from_value(s.description["harness"]["connector"][k].clone()).unwrap())
+        ["first_corner", "second_corner"]
+            .map(|k| serde_json::from_value(s.description["harness"]["connector"][k].clone()).unwrap())
     };
     let ([p1, p2], [q1, q2]) = (corners(&a), corners(&b));
     // The same middle; the edge from one corner to the other turned by 12°.
