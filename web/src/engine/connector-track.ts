@@ -35,7 +35,7 @@ export interface ConnectorTrack {
   template: Uint8Array;
   /** Where that patch lies in the first frame: x, y, width, height (px). */
   box: [number, number, number, number];
-  /** The connector's shift from the first frame, whole pixels. */
+  /** The connector's shift from the first frame, px (to a fraction of a pixel). */
   shift: Vec2;
   /** The best match in the last frame (normalised cross-correlation). */
   score: number;
@@ -136,8 +136,7 @@ function bestMatch(cv: CvForTracking, image: Uint8Array, w: number, h: number, t
 
 /** Step 2: where the connector is in `frame`: coarse to fine, the search and the template
  *  first averaged down so that the template's shorter side is `COARSE_SIDE`, then the best
- *  coarse place refined in whole pixels within one coarse step (a tenth of the work of
- *  matching at full size over the whole reach). */
+ *  coarse place refined at full size within one coarse step, to a fraction of a pixel. */
 export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack, spec: HarnessSpec): ConnectorTrack {
   const ocv = cv as CvForTracking;
   const [bx, by, bw, bh] = track.box;
@@ -157,7 +156,7 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
   }
   // The fine window: one coarse step around the coarse place, within the search.
   const [fx, fy] = [Math.max(0, x0 - f), Math.max(0, y0 - f)];
-  const [fw, fh] = [Math.min(search[2] - fx, bw + 2 * f + f), Math.min(search[3] - fy, bh + 2 * f + f)];
+  const [fw, fh] = [Math.min(search[2] - fx, bw + 3 * f), Math.min(search[3] - fy, bh + 3 * f)];
   const window = new Uint8Array(fw * fh);
   for (let r = 0; r < fh; r++) window.set(image.subarray((fy + r) * search[2] + fx, (fy + r) * search[2] + fx + fw), r * fw);
   const fine = bestMatch(ocv, window, fw, fh, track.template, bw, bh);
