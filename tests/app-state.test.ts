@@ -6,6 +6,7 @@ import {
   AnnotationHistory,
   addCable,
   displayedStarts,
+  withLiveCorners,
   EMPTY_ANNOTATION,
   flipExitSide,
   fromSpec,
@@ -83,6 +84,15 @@ describe('annotation state', () => {
     expect(h.state.cables.map((c) => c.id)).toEqual(['c1', 'c2', 'c3']);
     h.apply(moveCable(7, 0));
     expect(h.state.cables.map((c) => c.id)).toEqual(['c1', 'c2', 'c3']);
+  });
+
+  it('live mode draws the corners where the connector was found, and the starts with them; the annotation keeps its own', () => {
+    const h = annotated();
+    expect(withLiveCorners(h.state, null)).toBe(h.state);
+    const drawn = withLiveCorners(h.state, [[15, 102], [15, 42]]);
+    expect(displayedStarts(drawn).get('c2')).toEqual([15, 72]);
+    expect(displayedStarts(h.state).get('c2')).toEqual([10, 60]);
+    expect(h.state.first_corner).toEqual([10, 100]);
   });
 
   it('new cable ids never collide after removals', () => {

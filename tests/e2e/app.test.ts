@@ -515,6 +515,7 @@ describe('browser app', () => {
     expect(score.accuracy, JSON.stringify(score.per_frame)).toBeGreaterThanOrEqual(0.75);
     expect(score.ok_right).toBeGreaterThanOrEqual(0.8);
     await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frames\/s.*frozen/);
+    expect(await page.locator('#drop-hint').isHidden(), 'the empty-canvas hint is gone under the frames').toBe(true);
     // The frozen frame is the photo: its result exports, with the last frame's curves.
     const frozen = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
     const last = log.frames[log.frames.length - 1]!;
@@ -544,6 +545,7 @@ describe('browser app', () => {
     };
     await expect.poll(async () => moved(await page.getByTestId('live-status').textContent()), { timeout: 60_000, interval: 50 }).toBeGreaterThanOrEqual(10);
     await page.getByTestId('live-freeze').click();
+    await page.screenshot({ path: `${SHOTS}/live-slid.png` });
     await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen/);
     const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('live-log').click()]);
     const log = JSON.parse(readFileSync((await dl.path())!, 'utf8')) as LiveLog;

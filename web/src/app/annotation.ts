@@ -271,6 +271,12 @@ export function fromSpec(spec: AnySpec): Annotation {
   };
 }
 
+/** The annotation as drawn while live mode follows a connector that moved: its corners
+ *  where the connector was found (the annotation itself takes them only at Freeze). */
+export function withLiveCorners(a: Annotation, corners: [Vec2, Vec2] | null): Annotation {
+  return corners && a.kind !== 'free' ? { ...a, first_corner: corners[0], second_corner: corners[1] } : a;
+}
+
 /** Where each cable starts (override or computed), or an empty map while corners are missing. */
 export function displayedStarts(a: Annotation): Map<string, Vec2> {
   if (a.kind === 'free') return new Map(a.cables.filter((c) => c.start_px).map((c) => [c.id, c.start_px!]));

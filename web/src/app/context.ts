@@ -3,7 +3,7 @@
 // asks of another. Each feature module owns its DOM and listeners and fills in the actions
 // it provides; `main.ts` creates the context and installs the features.
 
-import type { AnySpec } from '../contract/types.ts';
+import type { AnySpec, Vec2 } from '../contract/types.ts';
 import { ContractError } from '../contract/validate.ts';
 import { errorMessage, type EstimateOutput } from '../engine/driver.ts';
 import { AnnotationHistory, EMPTY_ANNOTATION } from './annotation.ts';
@@ -27,6 +27,9 @@ export interface AppState {
   /** The last estimation and the spec it was made for. */
   output: EstimateOutput | null;
   outputSpec: AnySpec | null;
+  /** While live mode follows a connector that moved: its corners, drawn instead of the
+   *  annotation's (`withLiveCorners`). */
+  liveCorners: [Vec2, Vec2] | null;
   selected: string | null;
   layers: Layers;
   mode: Mode;
@@ -73,6 +76,7 @@ export function createApp(): App {
     view: { scale: 1, offsetX: 0, offsetY: 0 },
     output: null,
     outputSpec: null,
+    liveCorners: null,
     selected: null,
     layers: { ...DEFAULT_LAYERS },
     mode: 'idle',

@@ -2,7 +2,7 @@
 // zooming the view, and the layer switches.
 
 import type { Vec2 } from '../../contract/types.ts';
-import { displayedStarts } from '../annotation.ts';
+import { displayedStarts, withLiveCorners } from '../annotation.ts';
 import type { App } from '../context.ts';
 import { $, el } from '../dom.ts';
 import { drawScene, type Layers } from '../overlay.ts';
@@ -10,8 +10,8 @@ import { fitToView, zoomAt } from '../viewport.ts';
 
 /** What the overlay renderer draws, from the app's state. */
 export function sceneOf(app: App) {
-  const { photo, output, selected, layers } = app.state;
-  const a = app.history.state;
+  const { photo, output, selected, layers, liveCorners } = app.state;
+  const a = withLiveCorners(app.history.state, liveCorners);
   return {
     image: photo?.bitmap ?? null,
     imageSize: (photo ? [photo.width, photo.height] : [0, 0]) as Vec2,

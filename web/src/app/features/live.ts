@@ -116,7 +116,10 @@ export function installLive(app: App): void {
     state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
     state.output = output;
     state.outputSpec = tracked ?? spec;
+    state.liveCorners = tracked && tracked !== spec && 'connector' in tracked && tracked.connector ? [tracked.connector.first_corner, tracked.connector.second_corner] : null;
     if (first) app.fit();
+    // The frame is the photo now: the hint for an empty canvas goes.
+    $('drop-hint').hidden = true;
     app.redraw();
     app.renderPanel();
     const span = (performance.now() - started) / 1000;
@@ -222,6 +225,7 @@ export function installLive(app: App): void {
     photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
     // The frozen frame's annotation: the corners where the connector was found, so that Run
     // and the exports use them (undo puts the annotated ones back).
+    state.liveCorners = null;
     if (tracked && tracked !== spec && 'connector' in tracked && tracked.connector) {
       const { first_corner, second_corner } = tracked.connector;
       app.history.apply((a) => ({ ...a, first_corner, second_corner }));

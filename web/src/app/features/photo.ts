@@ -36,6 +36,7 @@ export function installPhoto(app: App): { openFile(file: File): Promise<void>; l
     state.photo = { ...decoded, name, bytes, bitmap };
     state.output = null;
     state.outputSpec = null;
+    state.liveCorners = null;
     app.setExportsEnabled(false);
     $('result-summary').textContent = '';
     $('drop-hint').hidden = true;
