@@ -4,8 +4,10 @@
 // between two frames, and only lost cables are estimated again with the full critique. A
 // cable that was not ok in the frame before stays lost: it goes straight to the full
 // estimation. The previous frame's curves are the priors: they decide which cables need the
-// full work.
-// Not the paper's method (it estimates one photo); our mechanism `live_tracking`.
+// full work. The connector is followed as well (`connector-track.ts`): each frame is
+// estimated with the corners where the connector was found, and the priors move with it.
+// Not the paper's method (it estimates one photo); our mechanisms `live_tracking` and
+// `connector_tracking`.
 
 import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../contract/types.ts';
 import { followConnector, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
