@@ -125,7 +125,7 @@ describe('following the connector (connector-track.ts)', () => {
   it('finds the slid connector in every frame within a tenth of a diameter, and a static one where it was annotated', async () => {
     const deps = await loadEngine();
     const first = await slid(0);
-    let track = startConnectorTrack(first.photo, first.harness)!;
+    let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
     expect(track.shift).toEqual([0, 0]);
     for (let k = 1; k <= 20; k++) {
       const { photo, harness } = await slid(k);
@@ -137,7 +137,7 @@ describe('following the connector (connector-track.ts)', () => {
     }
     // The bundled video's connector stays put, while its cables sway: it stays put.
     const still = await videoFrame(0);
-    let fixed = startConnectorTrack(still.photo, still.spec)!;
+    let fixed = startConnectorTrack(deps.cv, still.photo, still.spec)!;
     for (const k of [10, 25, 40]) {
       fixed = followConnector(deps.cv, (await videoFrame(k)).photo, fixed, still.spec);
       expect(Math.hypot(...fixed.shift)).toBeLessThan(0.05);

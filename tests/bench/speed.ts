@@ -224,7 +224,7 @@ if (only.has('live')) {
   const slid = Array.from({ length: n }, (_, k) => renderFrame(deps.core, { ...frameScene({ slide_mm: 16 }, k, n), seed: 5 }));
   const follow: number[] = [];
   for (let i = 0; i <= runs; i++) {
-    let track = startConnectorTrack(slid[0]!.photo, slid[0]!.harness)!;
+    let track = startConnectorTrack(deps.cv, slid[0]!.photo, slid[0]!.harness)!;
     for (const { photo } of slid.slice(1)) {
       const t = performance.now();
       track = followConnector(deps.cv, photo, track, slid[0]!.harness);

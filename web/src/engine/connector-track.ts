@@ -34,7 +34,7 @@ export interface ConnectorTrack {
   /** The first frame's patch around the connector, grey, row by row. */
   template: Uint8Array;
   /** Where that patch lies in the first frame: x, y, width, height (px). */
-  box: [number, number, number, number];
+  box: Box;
   /** The connector's shift from the first frame, px (to a fraction of a pixel). */
   shift: Vec2;
   /** The best match in the last frame (normalised cross-correlation). */
@@ -46,24 +46,32 @@ export interface ConnectorTrack {
 type CvForTracking = OpenCv & {
   matchTemplate(image: Mat, templ: Mat, result: Mat, method: number): void;
   minMaxLoc(src: Mat): { maxVal: number; maxLoc: { x: number; y: number } };
+  cvtColor(src: Mat, dst: Mat, code: number): void;
+  Rect: new (x: number, y: number, w: number, h: number) => unknown;
   TM_CCOEFF_NORMED: number;
+  COLOR_RGB2GRAY: number;
 };
 
 const isHarness = (spec: AnySpec): spec is HarnessSpec => 'connector' in spec && spec.connector !== undefined;
 
-/** The grey values (BT.601 weights) of the frame's pixels in the box x, y, w, h. */
-function grey(frame: Photo, [x, y, w, h]: [number, number, number, number]): Uint8Array {
-  const out = new Uint8Array(w * h);
-  for (let r = 0; r < h; r++)
-    for (let c = 0; c < w; c++) {
-      const i = 3 * ((y + r) * frame.width + x + c);
-      out[r * w + c] = (77 * frame.rgb[i]! + 150 * frame.rgb[i + 1]! + 29 * frame.rgb[i + 2]!) >> 8;
-    }
-  return out;
+/** The frame's pixels in the box x, y, w, h as a grey Mat (opencv.js's RGB to grey); the
+ *  caller deletes it. */
+function greyMat(cv: CvForTracking, frame: Photo, [x, y, w, h]: Box): Mat {
+  const rgb = new cv.Mat(h, w, cv.CV_8UC3);
+  try {
+    for (let r = 0; r < h; r++) rgb.data.set(frame.rgb.subarray(3 * ((y + r) * frame.width + x), 3 * ((y + r) * frame.width + x + w)), 3 * r * w);
+    const grey = new cv.Mat();
+    cv.cvtColor(rgb, grey, cv.COLOR_RGB2GRAY);
+    return grey;
+  } finally {
+    rgb.delete();
+  }
 }
 
+type Box = [number, number, number, number];
+
 /** The box x0..x1 × y0..y1 clipped to the frame, as x, y, width, height in whole pixels. */
-function clipped(frame: Photo, x0: number, y0: number, x1: number, y1: number): [number, number, number, number] {
+function clipped(frame: Photo, x0: number, y0: number, x1: number, y1: number): Box {
   const [a, b] = [Math.max(0, Math.floor(x0)), Math.max(0, Math.floor(y0))];
   const [c, d] = [Math.min(frame.width, Math.ceil(x1)), Math.min(frame.height, Math.ceil(y1))];
   return [a, b, Math.max(0, c - a), Math.max(0, d - b)];
@@ -71,7 +79,7 @@ function clipped(frame: Photo, x0: number, y0: number, x1: number, y1: number): 
 
 /** Step 1: the template from the annotated frame; null for a spec without a connector (free
  *  cables) or a connector too close to the border to hold a patch. */
-export function startConnectorTrack(frame: Photo, spec: AnySpec): ConnectorTrack | null {
+export function startConnectorTrack(cv: OpenCv, frame: Photo, spec: AnySpec): ConnectorTrack | null {
   if (!isHarness(spec)) return null;
   const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
   const l = Math.hypot(b[0] - a[0], b[1] - a[1]);
@@ -83,44 +91,44 @@ export function startConnectorTrack(frame: Photo, spec: AnySpec): ConnectorTrack
   const ys = corners.map((p) => p[1]!);
   const box = clipped(frame, Math.min(...xs), Math.min(...ys), Math.max(...xs) + 1, Math.max(...ys) + 1);
   if (box[2] < 8 || box[3] < 8) return null;
-  return { template: grey(frame, box), box, shift: [0, 0], score: 1, found: true };
+  const grey = greyMat(cv as CvForTracking, frame, box);
+  try {
+    return { template: new Uint8Array(grey.data), box, shift: [0, 0], score: 1, found: true };
+  } finally {
+    grey.delete();
+  }
 }
 
 /** The template's shorter side at the coarse level of the search, px. */
 const COARSE_SIDE = 12;
 
-/** `pixels` (w × h) averaged over blocks of f × f, the partial blocks at the edges dropped. */
-function shrunk(pixels: Uint8Array, w: number, h: number, f: number): { data: Uint8Array; w: number; h: number } {
-  const [cw, ch] = [Math.floor(w / f), Math.floor(h / f)];
-  const data = new Uint8Array(cw * ch);
-  for (let r = 0; r < ch; r++)
-    for (let c = 0; c < cw; c++) {
-      let sum = 0;
-      for (let i = 0; i < f; i++) for (let j = 0; j < f; j++) sum += pixels[(r * f + i) * w + c * f + j]!;
-      data[r * cw + c] = Math.round(sum / (f * f));
-    }
-  return { data, w: cw, h: ch };
+/** `m` averaged over blocks of f × f (opencv.js's INTER_AREA at a whole factor), the partial
+ *  blocks at the edges dropped; the caller deletes it. */
+function shrunk(cv: CvForTracking, m: Mat, f: number): Mat {
+  const [w, h] = [Math.floor(m.cols / f), Math.floor(m.rows / f)];
+  const whole = m.roi(new cv.Rect(0, 0, w * f, h * f));
+  try {
+    const out = new cv.Mat();
+    cv.resize(whole, out, new cv.Size(w, h), 0, 0, cv.INTER_AREA);
+    return out;
+  } finally {
+    whole.delete();
+  }
 }
 
-/** The best match of `templ` (tw × th) in `image` (w × h): its top-left corner in whole
- *  pixels, the sub-pixel offset from there, and its score. */
-function bestMatch(cv: CvForTracking, image: Uint8Array, w: number, h: number, templ: Uint8Array, tw: number, th: number): { x: number; y: number; sub: Vec2; score: number } {
-  const mats: Mat[] = [];
-  const keep = <T extends Mat>(m: T): T => (mats.push(m), m);
+/** The best match of `templ` in `image`: its top-left corner in whole pixels, the sub-pixel
+ *  offset from there, and its score. */
+function bestMatch(cv: CvForTracking, image: Mat, templ: Mat): { x: number; y: number; sub: Vec2; score: number } {
+  const result = new cv.Mat();
   try {
-    const a = keep(new cv.Mat(h, w, cv.CV_8UC1));
-    a.data.set(image);
-    const t = keep(new cv.Mat(th, tw, cv.CV_8UC1));
-    t.data.set(templ);
-    const result = keep(new cv.Mat());
-    cv.matchTemplate(a, t, result, cv.TM_CCOEFF_NORMED);
+    cv.matchTemplate(image, templ, result, cv.TM_CCOEFF_NORMED);
     const { maxVal, maxLoc } = cv.minMaxLoc(result);
     // A flat patch (no texture) has no correlation: NaN, never the connector.
     if (!Number.isFinite(maxVal)) return { x: maxLoc.x, y: maxLoc.y, sub: [0, 0], score: 0 };
     // Sub-pixel: the vertex of the parabola through the best match and its two neighbours,
     // along x and along y.
     const r = result.data32F;
-    const [rw, rh] = [w - tw + 1, h - th + 1];
+    const [rw, rh] = [result.cols, result.rows];
     const at = (x: number, y: number) => r[y * rw + x]!;
     const vertex = (lo: number, mid: number, hi: number) => {
       const curve = lo - 2 * mid + hi;
@@ -130,7 +138,7 @@ function bestMatch(cv: CvForTracking, image: Uint8Array, w: number, h: number, t
     const dy = maxLoc.y > 0 && maxLoc.y < rh - 1 ? vertex(at(maxLoc.x, maxLoc.y - 1), maxVal, at(maxLoc.x, maxLoc.y + 1)) : 0;
     return { x: maxLoc.x, y: maxLoc.y, sub: [dx, dy], score: maxVal };
   } finally {
-    for (const m of mats) m.delete();
+    result.delete();
   }
 }
 
@@ -146,22 +154,27 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
   const search = clipped(frame, bx + sx - reach, by + sy - reach, bx + sx + bw + reach, by + sy + bh + reach);
   // The template no longer fits in the frame there (the connector left the picture).
   if (search[2] < bw || search[3] < bh) return { ...track, score: 0, found: false };
-  const image = grey(frame, search);
-  const f = Math.max(1, Math.floor(Math.min(bw, bh) / COARSE_SIDE));
-  let [x0, y0] = [0, 0];
-  if (f > 1) {
-    const [ci, ct] = [shrunk(image, search[2], search[3], f), shrunk(track.template, bw, bh, f)];
-    const coarse = bestMatch(ocv, ci.data, ci.w, ci.h, ct.data, ct.w, ct.h);
-    [x0, y0] = [coarse.x * f, coarse.y * f];
+  const mats: Mat[] = [];
+  const keep = <T extends Mat>(m: T): T => (mats.push(m), m);
+  try {
+    const image = keep(greyMat(ocv, frame, search));
+    const templ = keep(new ocv.Mat(bh, bw, ocv.CV_8UC1));
+    templ.data.set(track.template);
+    const f = Math.max(1, Math.floor(Math.min(bw, bh) / COARSE_SIDE));
+    let [x0, y0] = [0, 0];
+    if (f > 1) {
+      const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)));
+      [x0, y0] = [coarse.x * f, coarse.y * f];
+    }
+    // The fine window: one coarse step around the coarse place, within the search.
+    const [fx, fy] = [Math.max(0, x0 - f), Math.max(0, y0 - f)];
+    const [fw, fh] = [Math.min(search[2] - fx, bw + 3 * f), Math.min(search[3] - fy, bh + 3 * f)];
+    const fine = bestMatch(ocv, keep(image.roi(new ocv.Rect(fx, fy, fw, fh))), templ);
+    if (fine.score < CONNECTOR_MIN_MATCH) return { ...track, score: fine.score, found: false };
+    return { ...track, shift: [search[0] + fx + fine.x + fine.sub[0] - bx, search[1] + fy + fine.y + fine.sub[1] - by], score: fine.score, found: true };
+  } finally {
+    for (const m of mats) m.delete();
   }
-  // The fine window: one coarse step around the coarse place, within the search.
-  const [fx, fy] = [Math.max(0, x0 - f), Math.max(0, y0 - f)];
-  const [fw, fh] = [Math.min(search[2] - fx, bw + 3 * f), Math.min(search[3] - fy, bh + 3 * f)];
-  const window = new Uint8Array(fw * fh);
-  for (let r = 0; r < fh; r++) window.set(image.subarray((fy + r) * search[2] + fx, (fy + r) * search[2] + fx + fw), r * fw);
-  const fine = bestMatch(ocv, window, fw, fh, track.template, bw, bh);
-  if (fine.score < CONNECTOR_MIN_MATCH) return { ...track, score: fine.score, found: false };
-  return { ...track, shift: [search[0] + fx + fine.x + fine.sub[0] - bx, search[1] + fy + fine.y + fine.sub[1] - by], score: fine.score, found: true };
 }
 
 /** Step 3: the spec with its connector's corners moved by `shift`. */

@@ -12,6 +12,8 @@ export interface Mat {
   data32F: Float32Array;
   rows: number;
   cols: number;
+  /** The sub-matrix in a `Rect` (shares the pixels). */
+  roi(rect: unknown): Mat;
   delete(): void;
 }
 export interface OpenCv {

@@ -84,7 +84,7 @@ export function trackFrame(
   connector: ConnectorTrack | null = null,
 ): TrackedFrame {
   const before = connector?.shift ?? [0, 0];
-  const track = previous === null ? startConnectorTrack(frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
+  const track = previous === null ? startConnectorTrack(deps.cv, frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
   const shift = track?.shift ?? [0, 0];
   const moved = shiftedSpec(spec, shift);
   // The priors move with the connector.

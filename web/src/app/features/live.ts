@@ -116,7 +116,7 @@ export function installLive(app: App): void {
     state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
     state.output = output;
     state.outputSpec = tracked ?? spec;
-    state.liveCorners = tracked && tracked !== spec && 'connector' in tracked && tracked.connector ? [tracked.connector.first_corner, tracked.connector.second_corner] : null;
+    state.liveCorners = movedCorners();
     if (first) app.fit();
     // The frame is the photo now: the hint for an empty canvas goes.
     $('drop-hint').hidden = true;
@@ -127,6 +127,10 @@ export function installLive(app: App): void {
     status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}`;
     $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
   };
+
+  /** The last frame's corners when the connector was found away from its annotated place. */
+  const movedCorners = (): [Vec2, Vec2] | null =>
+    tracked && tracked !== spec && 'connector' in tracked && tracked.connector ? [tracked.connector.first_corner, tracked.connector.second_corner] : null;
 
   /** Where the connector is, for the status line: nothing while it stays put. */
   const connectorNote = (): string => {
@@ -225,11 +229,9 @@ export function installLive(app: App): void {
     photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
     // The frozen frame's annotation: the corners where the connector was found, so that Run
     // and the exports use them (undo puts the annotated ones back).
+    const corners = movedCorners();
     state.liveCorners = null;
-    if (tracked && tracked !== spec && 'connector' in tracked && tracked.connector) {
-      const { first_corner, second_corner } = tracked.connector;
-      app.history.apply((a) => ({ ...a, first_corner, second_corner }));
-    }
+    if (corners) app.history.apply((a) => ({ ...a, first_corner: corners[0], second_corner: corners[1] }));
     app.setExportsEnabled(state.output !== null);
     status.textContent += ' — frozen';
     app.persist();
