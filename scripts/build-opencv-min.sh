@@ -3,12 +3,20 @@
 # pinned package (issue 17; `npm run bench:opencv`). Not part of the app: the app ships
 # @techstark/opencv-js. Needs Debian's emscripten (installed here if missing) and OpenCV's
 # sources, which come with the opencv-python source distribution on PyPI at the package's
-# OpenCV version. Takes tens of minutes on two cores. Writes bench-out/opencv-min/opencv.js.
+# OpenCV version. Takes tens of minutes on two cores. Writes bench-out/opencv-min/opencv.js;
+# with --simd, a build with WebAssembly SIMD (build_js.py's --simd) to bench-out/opencv-min-simd/.
 set -euo pipefail
+simd=()
+out=opencv-min
+case "${1:-}" in
+  --simd) simd=(--simd); out=opencv-min-simd ;;
+  "") ;;
+  *) echo "build-opencv-min: unknown argument $1 (known: --simd)" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/.."
 OPENCV_VERSION=4.12.0.88 # opencv-python's release of OpenCV 4.12, the version @techstark/opencv-js 4.12.0 packages
 work="${DLO_OPENCV_BUILD_DIR:-$HOME/.cache/dlo-shape/opencv-min}"
-mkdir -p "$work" bench-out/opencv-min
+mkdir -p "$work" "bench-out/$out"
 
 if ! command -v emcc >/dev/null 2>&1; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
@@ -25,6 +33,6 @@ export EMSCRIPTEN=/usr/share/emscripten NODE_PATH=/usr/share/nodejs
 modules_off=()
 for m in calib3d dnn features2d flann photo objdetect video; do modules_off+=("--cmake_option=-DBUILD_opencv_$m=OFF"); done
 config="$PWD/scripts/opencv-min.config.py"
-(cd "$src/opencv" && python3 platforms/js/build_js.py "$work/build" --build_wasm --config "$config" "${modules_off[@]}")
-cp "$work/build/bin/opencv.js" bench-out/opencv-min/opencv.js
-echo "build-opencv-min: wrote bench-out/opencv-min/opencv.js; compare it with npm run bench:opencv -- --custom bench-out/opencv-min/opencv.js"
+(cd "$src/opencv" && python3 platforms/js/build_js.py "$work/build-$out" --build_wasm "${simd[@]}" --config "$config" "${modules_off[@]}")
+cp "$work/build-$out/bin/opencv.js" "bench-out/$out/opencv.js"
+echo "build-opencv-min: wrote bench-out/$out/opencv.js; compare it with npm run bench:opencv -- --custom bench-out/$out/opencv.js"
