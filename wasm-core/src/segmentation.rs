@@ -74,22 +74,38 @@ pub fn color_filter(frame: &Frame, color: [u8; 3], all_colors: &[[u8; 3]], thr1:
 /// Beyond the paper (`background_colors`): the main colours of the background,
 /// to be rejected by thr2 like another harness colour (Algorithm 1, line 17). Pixels more
 /// than one diameter from any edge cannot be inside a cable (a cable is one diameter wide,
-/// between two edges), so they sample the background; a deterministic k-means (k ≤ 5,
+/// between two edges), so they sample the background (more than half a diameter where too
+/// few are: `palette_half_diameter`, below); a deterministic k-means (k ≤ 5,
 /// farthest-point start) gives its colours, each kept when it holds ≥ 3 % of the samples.
 pub fn background_palette(frame: &Frame, px_per_d: f64) -> Vec<[u8; 3]> {
     let _stage = crate::profile::enter(crate::profile::Stage::BackgroundPalette);
     const K: usize = 5;
     const MAX_SAMPLES: usize = 20_000;
     const MIN_SHARE: f64 = 0.03;
-    let far = px_per_d as f32;
-    let is_background = |i: usize| {
-        i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i])
+    const MIN_SAMPLES: usize = 100;
+    let background_at = |far: f32| {
+        move |i: usize| {
+            i % frame.width >= frame.x_min && frame.edge_dist[i] > far && frame.valid.as_ref().is_none_or(|v| v[i])
+        }
     };
+    let counted = |far: f32| (0..frame.width * frame.height).filter(|&i| background_at(far)(i)).count();
     // Counted first, then every `stride`-th taken: no list of every such pixel (issue 17).
-    let count = (0..frame.width * frame.height).filter(|&i| is_background(i)).count();
-    if count < 100 {
+    let mut far = px_per_d as f32;
+    let mut count = counted(far);
+    // `palette_half_diameter`: a background textured finer than about 2 D (stripes) leaves
+    // almost no pixel a diameter from every edge, and whether the few pass MIN_SAMPLES then
+    // hangs on a hair (development seed 29: 322 at its rendered angle, under 100 with the
+    // connector 0.1° off, and every cable of the stripes' colours lost). A pixel farther than
+    // D/2 from every edge still cannot lie inside a cable; the full diameter is a margin for
+    // edges Canny placed a little off, given up only where it leaves too few samples.
+    if count < MIN_SAMPLES {
+        far = px_per_d as f32 / 2.0;
+        count = counted(far);
+    }
+    if count < MIN_SAMPLES {
         return vec![];
     }
+    let is_background = background_at(far);
     let stride = count.div_ceil(MAX_SAMPLES);
     let samples: Vec<[f64; 3]> = (0..frame.width * frame.height)
         .filter(|&i| is_background(i))

@@ -39,6 +39,26 @@ fn background_palette_finds_the_background_and_not_the_cables() {
 }
 
 #[test]
+fn background_palette_of_stripes_finer_than_two_diameters_is_sampled_half_a_diameter_from_the_edges() {
+    // Stripes 7 px wide (under 2 D at 4 px/D), two colours, an edge between each pair: no pixel
+    // is a diameter from every edge, some are more than half of one.
+    let (w, h) = (120, 80);
+    let stripe = |y: usize| if (y / 7).is_multiple_of(2) { [200, 120, 50] } else { [50, 110, 60] };
+    let edge_dist = (0..w * h)
+        .map(|i| {
+            let y = (i / w) as f32 + 0.5;
+            let into = y % 7.0;
+            into.min(7.0 - into)
+        })
+        .collect();
+    let f = frame_of(w, h, |_, y| stripe(y), edge_dist);
+    assert!(f.edge_dist.iter().all(|&d| d <= 4.0));
+    let mut p = background_palette(&f, 4.0);
+    p.sort();
+    assert_eq!(p, vec![[50, 110, 60], [200, 120, 50]]);
+}
+
+#[test]
 fn colour_filter_applies_thr1_per_channel() {
     let f = frame_of(3, 1, |x, _| [[100, 100, 100], [159, 100, 100], [161, 100, 100]][x], vec![0.0; 3]);
     let m = color_filter(&f, [100, 100, 100], &[[100, 100, 100]], 60.0, 1.5);
