@@ -556,9 +556,7 @@ describe('browser app', () => {
     // gets its cables right.
     const last = log.frames[log.frames.length - 1]!;
     const shift = last.connector_shift_px!;
-    // The video plays on until the frame in flight is done, and the slide comes back towards
-    // the annotated place (a loaded machine: 2.5 px): moved is enough for the corners below.
-    expect(Math.hypot(...shift)).toBeGreaterThanOrEqual(0.5);
+    expect(Math.hypot(...shift)).toBeGreaterThanOrEqual(9.5);
     const annotated = JSON.parse(readFileSync(files.harness, 'utf8')) as HarnessSpec;
     const saved = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
     for (const c of ['first_corner', 'second_corner'] as const)
