@@ -198,11 +198,15 @@ describe('the rendered video (npm run synth:video)', () => {
     expect(frameScene({ turn_deg: 20 }, n / 4, n).connector_turn_deg).toBeCloseTo(10, 9);
     expect(frameScene({ turn_deg: 20 }, (3 * n) / 4, n).connector_turn_deg).toBeCloseTo(-10, 9);
     expect(frameScene({ turn_deg: 20 }, 1, n)).not.toHaveProperty('turn_deg');
+    // motion_cycles: half a loop slides the connector out and ends the video there.
+    expect(frameScene({ slide_mm: 16, motion_cycles: 0.5 }, n, n).connector_shift_mm).toEqual([expect.closeTo(8, 9), expect.closeTo(0, 9)]);
+    expect(frameScene({ slide_mm: 16, motion_cycles: 0.5 }, n / 2, n)).toEqual(frameScene({ slide_mm: 16 }, n / 4, n));
+    expect(frameScene({ motion_cycles: 2 }, n / 4, n)).toEqual(frameScene({}, n / 2, n));
   });
 
-  it('refuses a --config that is not an object of options, or a blur, slide or turn out of range, with the field named and exit 2, writing nothing', () => {
+  it('refuses a --config that is not an object of options, or a blur, slide, turn or number of loops out of range, with the field named and exit 2, writing nothing', () => {
     const dir = mkdtempSync(join(tmpdir(), 'dlo-video-'));
-    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{"turn_deg":91}', '--config turn_deg must be a number of degrees from 0 to 90'], ['{nope', '--config is not usable']] as const) {
+    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{"turn_deg":91}', '--config turn_deg must be a number of degrees from 0 to 90'], ['{"motion_cycles":0}', '--config motion_cycles must be a number of loops over the video, above 0'], ['{nope', '--config is not usable']] as const) {
       const r = spawnSync(join('node_modules', '.bin', 'tsx'), ['web/src/cli/synth-video.ts', '--out', dir, '--config', config], { encoding: 'utf8' });
       expect(r.status, config).toBe(2);
       expect(r.stderr).toContain(says);

@@ -531,9 +531,11 @@ describe('browser app', () => {
   });
 
   it('live mode follows a harness slid on the bench, connector and all, and a frozen frame keeps the corners where the connector went', async () => {
-    // A video whose connector slides 8 mm along itself and back over 2 s (`slide_mm`).
+    // A video whose connector slides over 2 s, 8 mm along itself and back while 8 mm into the
+    // picture, and stays there (`slide_mm`, half a loop: `motion_cycles`): however late a
+    // loaded machine freezes, the frame frozen is one where the connector has gone.
     const dir = mkdtempSync(join(tmpdir(), 'dlo-slide-'));
-    const files = await writeVideo(dir, 'slide', { frames: 60, fps: 30, seed: 5, config: { slide_mm: 16 } });
+    const files = await writeVideo(dir, 'slide', { frames: 60, fps: 30, seed: 5, config: { slide_mm: 16, motion_cycles: 0.5 } });
     const { context, page, errors } = await newPage();
     await page.goto(server.url);
     await page.getByTestId('spec-input').setInputFiles(files.harness);
@@ -557,16 +559,33 @@ describe('browser app', () => {
     const last = log.frames[log.frames.length - 1]!;
     const shift = last.connector_shift_px!;
     expect(Math.hypot(...shift)).toBeGreaterThanOrEqual(9.5);
+    // Where the connector is in the frame frozen, by its truth: every cable starts at the
+    // connector, so their starts moved as it did. A frame labelled with a later frame's time
+    // (captured after the video moved on) would not match.
+    const truth = readVideoTruth(files.truth);
+    const k = Math.min(truth.frames.length - 1, Math.round(last.media_time_s * truth.fps));
+    const starts = (f: number) => truth.frames[f]!.cables.map((c) => c.polyline[0]!);
+    const truthShift = [0, 1].map((i) => starts(k).reduce((a, p, j) => a + p[i]! - starts(0)[j]![i]!, 0) / starts(k).length);
+    expect(Math.hypot(shift[0]! - truthShift[0]!, shift[1]! - truthShift[1]!), `frame ${k}: found ${shift}, truth ${truthShift}`).toBeLessThanOrEqual(1.5);
     const annotated = JSON.parse(readFileSync(files.harness, 'utf8')) as HarnessSpec;
     const saved = JSON.parse(await downloadText(page, 'save-spec')) as HarnessSpec;
     for (const c of ['first_corner', 'second_corner'] as const)
       for (const i of [0, 1]) expect(saved.connector[c][i]).toBeCloseTo(annotated.connector[c][i]! + shift[i]!, 6);
     await page.getByTestId('run').click();
     await waitForResult(page);
+    // Run on the frozen frame starts every cable at the moved connector: where the frame's
+    // truth starts it, within a diameter (at the annotated corners they would be 10 px and
+    // more away). How many cables then come out right hangs on the frame, not on the
+    // corners: VP8's losses take a brown cable along a red one's shaded border in frames
+    // whose raw render gets all six (README, "Live mode").
     const again = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
-    const truth = readVideoTruth(files.truth);
-    const k = Math.min(truth.frames.length - 1, Math.round(last.media_time_s * truth.fps));
-    expect(scoreFrame(again.cables, truth, k).correct, `frame ${k}`).toBeGreaterThanOrEqual(again.cables.length - 1);
+    expect(again.cables.length).toBe(truth.frames[k]!.cables.length);
+    const dPx = truth.frames[k]!.D_px;
+    for (const c of again.cables) {
+      const start = truth.frames[k]!.cables.find((t) => t.id === c.id)!.polyline[0]!;
+      expect(Math.hypot(c.polyline[0]![0] - start[0], c.polyline[0]![1] - start[1]), `frame ${k}, ${c.id}`).toBeLessThanOrEqual(dPx);
+    }
+    expect(scoreFrame(again.cables, truth, k).correct, `frame ${k}`).toBeGreaterThanOrEqual(again.cables.length - 2);
     expect(errors).toEqual([]);
     await context.close();
   }, 120_000);

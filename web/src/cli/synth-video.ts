@@ -1,7 +1,7 @@
 // A short synthetic video of a harness being moved (issue 17), with exact truth per frame,
 // for live mode's demo, its browser test and `bench:live`:
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
-//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12,"turn_deg":20}']
+//                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12,"turn_deg":20,"motion_cycles":0.5}']
 // The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it,
 // `turn_deg` turns it) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
@@ -39,8 +39,12 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  over `VIDEO_SCENE`) at that frame's bend. `sway_blur_px` (the video's own option, not
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
-export function frameScene(config: Record<string, unknown>, k: number, n: number): Record<string, unknown> {
-  const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, turn_deg: turn = 0, ...scene } = { ...VIDEO_SCENE, ...config };
+export function frameScene(config: Record<string, unknown>, k: number, frames: number): Record<string, unknown> {
+  const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, turn_deg: turn = 0, motion_cycles: cycles = 1, ...scene } = { ...VIDEO_SCENE, ...config };
+  // `motion_cycles` (the video's own option): how many loops of the whole motion (sway,
+  // slide, turn) the video holds; 0.5 moves the harness one way and ends there, as an
+  // operator who slides it and stops.
+  const n = frames / Number(cycles);
   const blur = Number(swayBlur) * swingSpeedOf(k, n);
   const shift = connectorShiftOf(Number(slide), k, n);
   // `turn_deg` (the video's own option): the harness turned on the bench, `turn_deg` / 2
@@ -188,6 +192,11 @@ async function main(argv: string[]): Promise<number> {
   const slide = config.slide_mm ?? 0;
   if (typeof slide !== 'number' || !(slide >= 0 && slide <= 100)) {
     console.error(`error: --config slide_mm must be a number of millimetres from 0 to 100, got ${JSON.stringify(slide)}`);
+    return 2;
+  }
+  const cycles = config.motion_cycles ?? 1;
+  if (typeof cycles !== 'number' || !(cycles > 0 && cycles <= 10)) {
+    console.error(`error: --config motion_cycles must be a number of loops over the video, above 0 and at most 10, got ${JSON.stringify(cycles)}`);
     return 2;
   }
   const turn = config.turn_deg ?? 0;

@@ -58,23 +58,36 @@ export function installLive(app: App): void {
     if (on) $<HTMLButtonElement>('live-log').disabled = true;
   };
 
-  /** Captures the frame on screen as RGBA at the video's own size, on one canvas kept while
-   *  the size stays. */
+  /** Captures a frame as RGBA at its own size, on one canvas kept while the size stays:
+   *  the frame held when it was presented (its pixels and its time belong together), else
+   *  the one on screen now. */
   let canvas: OffscreenCanvasRenderingContext2D | null = null;
-  const capture = (): ImageData => {
-    if (canvas?.canvas.width !== video.videoWidth || canvas.canvas.height !== video.videoHeight)
-      canvas = new OffscreenCanvas(video.videoWidth, video.videoHeight).getContext('2d', { willReadFrequently: true })!;
-    canvas.drawImage(video, 0, 0);
-    return canvas.getImageData(0, 0, canvas.canvas.width, canvas.canvas.height);
+  const capture = (source: VideoFrame | HTMLVideoElement): ImageData => {
+    const [w, h] = source instanceof HTMLVideoElement ? [source.videoWidth, source.videoHeight] : [source.displayWidth, source.displayHeight];
+    if (canvas?.canvas.width !== w || canvas.canvas.height !== h) canvas = new OffscreenCanvas(w, h).getContext('2d', { willReadFrequently: true })!;
+    canvas.drawImage(source, 0, 0, w, h);
+    return canvas.getImageData(0, 0, w, h);
   };
 
   /** A frame is being estimated: the video's end then waits for its result. */
   let inFlight = false;
-  const step = async (mediaTime: number) => {
+  const step = async (presentedAt: number) => {
     if (!running || !spec) return;
     inFlight = true;
     const t0 = performance.now();
-    const image = capture();
+    // The frame presented last, with its own time: under load the video moves on between
+    // the frame callback and this step, and a frame captured now would be a later one than
+    // its label says (a harness slid 2 px per frame was scored against the wrong truth).
+    const held = newest;
+    newest = null;
+    const mediaTime = held?.mediaTime ?? presentedAt;
+    lastMediaTime = Math.max(lastMediaTime, mediaTime);
+    let image: ImageData;
+    try {
+      image = capture(held?.frame ?? video);
+    } finally {
+      held?.frame.close();
+    }
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
       const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector);
@@ -145,9 +158,23 @@ export function installLive(app: App): void {
   // frame is followed once, labelled with its own time.
   let presented = -1;
   let waiting: ((mediaTime: number) => void) | null = null;
+  /** The frame of the last callback, held (not copied) until a step takes it or a newer one
+   *  replaces it; null where the browser cannot make a VideoFrame of a video element. */
+  let newest: { frame: VideoFrame; mediaTime: number } | null = null;
+  const hold = (mediaTime: number) => {
+    newest?.frame.close();
+    newest = null;
+    if (typeof VideoFrame === 'undefined') return;
+    try {
+      newest = { frame: new VideoFrame(video), mediaTime };
+    } catch {
+      // Not decodable into a frame right now (e.g. the source just changed): captured at the step.
+    }
+  };
   const watch = () =>
     video.requestVideoFrameCallback((_now, meta) => {
       presented = camera ? (performance.now() - started) / 1000 : meta.mediaTime;
+      if (running) hold(presented);
       const w = waiting;
       waiting = null;
       w?.(presented);
@@ -183,6 +210,8 @@ export function installLive(app: App): void {
     lastMediaTime = -1;
     presented = -1;
     waiting = null;
+    newest?.frame.close();
+    newest = null;
     setRunning(true);
     app.setExportsEnabled(false);
     status.textContent = 'live: starting…';
@@ -206,6 +235,8 @@ export function installLive(app: App): void {
     if (!running) return;
     setRunning(false);
     video.pause();
+    newest?.frame.close();
+    newest = null;
     camera?.getTracks().forEach((t) => t.stop());
     camera = null;
     if (inFlight) freezePending = true;
