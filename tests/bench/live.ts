@@ -8,8 +8,10 @@
 // names its scene), in Node, one after another: the accuracy without the browser's timing
 // (which frames get taken) and without the codec, the same in every run. `--independent`
 // estimates every frame on its own with the full critique instead (no priors, the connector
-// where it was annotated), for comparison; `--fixed-connector` does not follow the connector.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
+// where it was annotated), for comparison; `--fixed-connector` does not follow the connector;
+// `--decoded` takes the frames as Chromium decodes the video instead (every frame, in order):
+// the codec's losses alone, without the browser's timing.
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded --verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
 
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -17,7 +19,7 @@ import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
-import { readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
+import { decodeVideoFrames, readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
 import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
 import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
 import type { ConnectorTrack } from '../../web/src/engine/connector-track.ts';
@@ -25,7 +27,7 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
@@ -33,7 +35,8 @@ if (values.node) {
   process.exit(0);
 }
 
-/** `--node`: every frame re-rendered from its truth's scene and followed in order. */
+/** `--node`: every frame re-rendered from its truth's scene (`--decoded`: decoded from the
+ *  video) and followed in order. */
 async function followInNode(video: string): Promise<void> {
   const deps = await loadEngine();
   const truth = readVideoTruth(`${video}.truth.json`);
@@ -46,8 +49,9 @@ async function followInNode(video: string): Promise<void> {
   let lostFrames = 0;
   let connector: ConnectorTrack | null = null;
   let connectorMissed = 0;
+  const decoded = values.decoded ? await decodeVideoFrames(`${video}.webm`, truth.fps, truth.frames.length) : null;
   for (let k = 0; k < truth.frames.length; k++) {
-    const frame = renderFrame(deps.core, truth.frames[k]!.scene).photo;
+    const frame = decoded ? decoded[k]! : renderFrame(deps.core, truth.frames[k]!.scene).photo;
     const t = performance.now();
     const tracked: TrackedFrame = values.independent
       ? { output: estimateSpec(deps, frame, spec, options), lost: [], connector: null, spec }
@@ -63,7 +67,7 @@ async function followInNode(video: string): Promise<void> {
     if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames before encoding${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${connectorMissed} with the connector not found, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
+  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? 'as decoded by Chromium' : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${connectorMissed} with the connector not found, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));

@@ -103,3 +103,59 @@ export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.tr
     lost_frames: log.frames.filter((f) => f.lost.length > 0).length,
   };
 }
+
+/** Every frame of `video` (a WebM from `synth:video`) as Chromium decodes it, in order:
+ *  played slowly, each frame copied in its frame callback, and played again, slower, for the
+ *  frames a loaded machine let pass (the decoder gives the same pixels every time). A frame
+ *  still missing after that is an error, not a gap. */
+export async function decodeVideoFrames(video: string, fps: number, count: number): Promise<Photo[]> {
+  const { chromium } = await import('playwright-core');
+  const { serveDirectory } = await import('../../web/src/cli/serve.ts');
+  const { basename, dirname } = await import('node:path');
+  const server = await serveDirectory(dirname(video));
+  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required'] });
+  try {
+    const page = await browser.newPage();
+    await page.goto(server.url);
+    let got: number[] = [];
+    for (const rate of [0.25, 0.1, 0.04]) {
+      // As text: the TypeScript toolchain's helpers do not exist in the page.
+      got = (await page.evaluate(`(async (src, fps, rate) => {
+        const v = document.createElement('video');
+        v.src = src; v.muted = true; v.playbackRate = rate;
+        window.decoded ??= {};
+        let ctx = null;
+        await new Promise((resolve, reject) => {
+          const cb = (_now, meta) => {
+            const k = Math.round(meta.mediaTime * fps);
+            if (!(k in window.decoded)) {
+              ctx ??= new OffscreenCanvas(v.videoWidth, v.videoHeight).getContext('2d', { willReadFrequently: true });
+              ctx.drawImage(v, 0, 0);
+              const rgba = ctx.getImageData(0, 0, v.videoWidth, v.videoHeight).data;
+              let s = '';
+              for (let i = 0; i < rgba.length; i += 4) s += String.fromCharCode(rgba[i], rgba[i + 1], rgba[i + 2]);
+              window.decoded[k] = [v.videoWidth, v.videoHeight, btoa(s)];
+            }
+            v.requestVideoFrameCallback(cb);
+          };
+          v.requestVideoFrameCallback(cb);
+          v.onended = () => resolve();
+          v.onerror = () => reject(new Error('the video could not be played'));
+          v.play().catch(reject);
+        });
+        return Object.keys(window.decoded).map(Number);
+      })(${JSON.stringify(`${server.url.replace(/\/$/, '')}/${basename(video)}`)}, ${fps}, ${rate})`)) as number[];
+      if (Array.from({ length: count }, (_, k) => k).every((k) => got.includes(k))) break;
+    }
+    const frames: Photo[] = [];
+    for (let k = 0; k < count; k++) {
+      if (!got.includes(k)) throw new Error(`${video}: frame ${k} was not presented while decoding (got ${got.length} of ${count})`);
+      const [width, height, b64] = (await page.evaluate(`window.decoded[${k}]`)) as [number, number, string];
+      frames.push({ width, height, orientation: 1, rgb: new Uint8Array(Buffer.from(b64, 'base64')) });
+    }
+    return frames;
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+}
