@@ -18,11 +18,12 @@ import { dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import { chromium, type Page } from 'playwright-core';
 import { serveDirectory, type RunningServer } from '../../web/src/cli/serve.ts';
+import { CHROMIUM_PATH } from '../../web/src/cli/chromium.ts';
 
 const { values } = parseArgs({ options: { runs: { type: 'string' }, against: { type: 'string' }, photo: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 5);
 const root = join(import.meta.dirname, '..', '..');
-const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+const CHROMIUM = CHROMIUM_PATH;
 const realPhoto = join(root, '..', 'shared', 'data', 'real', 'wh1_pinkblue.jpeg');
 const photo = resolve(values.photo ?? (existsSync(realPhoto) ? realPhoto : join(root, 'public/samples/demo.png')));
 const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;

@@ -16,7 +16,7 @@
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
-import { chromium } from 'playwright-core';
+import { launchHeadless } from '../../web/src/cli/chromium.ts';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
 import { decodeVideoFrames, readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
@@ -75,7 +75,7 @@ async function followInNode(video: string): Promise<void> {
 const site = join(root, 'bench-out', 'live-site');
 await build({ configFile: join(root, 'vite.config.ts'), mode: 'production', logLevel: 'warn', build: { outDir: site, emptyOutDir: true } });
 const server = await serveDirectory(site);
-const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required'] });
+const browser = await launchHeadless(['--autoplay-policy=no-user-gesture-required']);
 const scores: LiveScore[] = [];
 try {
   for (let i = 0; i < runs; i++) {

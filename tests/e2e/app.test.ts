@@ -5,7 +5,8 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
+import { CHROMIUM_PATH, launchHeadless } from '../../web/src/cli/chromium.ts';
 import { build } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { FreeSpec, HarnessSpec, ResultFile, TruthFile, Vec2 } from '../../web/src/contract/types.ts';
@@ -20,7 +21,7 @@ import { distanceTo, operatorClick } from '../helpers/operator.ts';
 
 /** Polls for UI states: generous, since the other suites load both cores while these run. */
 const WAIT = { timeout: 30_000, interval: 100 };
-const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+const CHROMIUM = CHROMIUM_PATH;
 const SHOTS = 'tests/artifacts/screens';
 const DEMO_PNG = 'public/samples/demo.png';
 const demoSpec = JSON.parse(readFileSync('public/samples/demo.harness.json', 'utf8')) as HarnessSpec;
@@ -41,12 +42,8 @@ beforeAll(async () => {
     process.env.NODE_ENV = env;
   }
   server = await serveDirectory('tests/artifacts/site');
-  browser = await chromium.launch({
-    executablePath: CHROMIUM,
-    headless: true,
-    // Chromium's own test camera, granted without a prompt, for live mode's camera path.
-    args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--disable-background-networking', '--no-first-run', '--disable-extensions', '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'],
-  });
+  // Chromium's own test camera, granted without a prompt, for live mode's camera path.
+  browser = await launchHeadless(['--disable-background-networking', '--no-first-run', '--disable-extensions', '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream']);
   mkdirSync(SHOTS, { recursive: true });
 }, 180_000);
 

@@ -3,10 +3,13 @@
 // scored frame by frame against the video's truth (public/samples/live-demo.truth.json).
 
 import { readFileSync } from 'node:fs';
+import { basename, dirname } from 'node:path';
 import type { Page } from 'playwright-core';
 import type { CableResult, HarnessSpec, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
 import type { CoreModule, Photo } from '../../web/src/engine/driver.ts';
 import { scoreResult } from '../../web/src/contract/scoring.ts';
+import { launchHeadless } from '../../web/src/cli/chromium.ts';
+import { serveDirectory } from '../../web/src/cli/serve.ts';
 
 export interface LiveLog {
   frames_per_second: number;
@@ -109,11 +112,8 @@ export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.tr
  *  frames a loaded machine let pass (the decoder gives the same pixels every time). A frame
  *  still missing after that is an error, not a gap. */
 export async function decodeVideoFrames(video: string, fps: number, count: number): Promise<Photo[]> {
-  const { chromium } = await import('playwright-core');
-  const { serveDirectory } = await import('../../web/src/cli/serve.ts');
-  const { basename, dirname } = await import('node:path');
   const server = await serveDirectory(dirname(video));
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required'] });
+  const browser = await launchHeadless(['--autoplay-policy=no-user-gesture-required']);
   try {
     const page = await browser.newPage();
     await page.goto(server.url);

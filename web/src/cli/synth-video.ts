@@ -16,7 +16,7 @@ import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
-import { chromium } from 'playwright-core';
+import { launchHeadless } from './chromium.ts';
 import { loadCore } from '../engine/node.ts';
 import { reportWritten, runWhenScript } from './files.ts';
 import { serveDirectory } from './serve.ts';
@@ -150,7 +150,7 @@ async function encodeWebm(pngs: string[], [width, height]: [number, number], fps
   // The package's CommonJS entry is its browser build too (it defines `WebMMuxer`).
   writeFileSync(join(site, 'webm-muxer.js'), readFileSync(createRequire(import.meta.url).resolve('webm-muxer')));
   const server = await serveDirectory(site);
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage'] });
+  const browser = await launchHeadless();
   try {
     const page = await browser.newPage();
     await page.goto(server.url); // a secure context (127.0.0.1): WebCodecs needs one
