@@ -10,7 +10,7 @@ import { followConnector, startConnectorTrack } from '../web/src/engine/connecto
 import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
-import { readVideoTruth, renderFrame } from './helpers/live.ts';
+import { pickedOn, readVideoTruth, renderFrame } from './helpers/live.ts';
 import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -202,6 +202,18 @@ describe('the rendered video (npm run synth:video)', () => {
     expect(frameScene({ slide_mm: 16, motion_cycles: 0.5 }, n, n).connector_shift_mm).toEqual([expect.closeTo(8, 9), expect.closeTo(0, 9)]);
     expect(frameScene({ slide_mm: 16, motion_cycles: 0.5 }, n / 2, n)).toEqual(frameScene({ slide_mm: 16 }, n / 4, n));
     expect(frameScene({ motion_cycles: 2 }, n / 4, n)).toEqual(frameScene({}, n / 2, n));
+  });
+
+  it('picks the colours on a frame by the generator\'s own rule (bench:live --decoded picks them on the decoded frame, as an operator would)', async () => {
+    for (const config of [{}, { n_cables: 8, background: 'blocks', sway_blur_px: 5 }]) {
+      const { photo, harness, truth } = renderFrame((await loadEngine()).core, { ...frameScene(config, 0, 60), seed: 9 });
+      const blank = { ...harness, cables: harness.cables.map((c) => ({ ...c, color_rgb: [0, 0, 0] as [number, number, number] })) };
+      const picked = pickedOn(photo, truth, blank);
+      // The truth's points are about D/2 apart, the generator's 0.5 mm: medians within a few levels.
+      picked.cables.forEach((c, i) => c.color_rgb.forEach((v, k) => expect(Math.abs(v - harness.cables[i]!.color_rgb[k]!), `${c.id} channel ${k}`).toBeLessThanOrEqual(4)));
+      // Each label gets one colour, as from a colour table.
+      for (const c of picked.cables) expect(c.color_rgb).toEqual(picked.cables.find((o) => o.label === c.label)!.color_rgb);
+    }
   });
 
   it('refuses a --config that is not an object of options, or a blur, slide, turn or number of loops out of range, with the field named and exit 2, writing nothing', () => {

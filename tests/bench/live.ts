@@ -10,8 +10,10 @@
 // estimates every frame on its own with the full critique instead (no priors, the connector
 // where it was annotated), for comparison; `--fixed-connector` does not follow the connector;
 // `--decoded` takes the frames as Chromium decodes the video instead (every frame, in order):
-// the codec's losses alone, without the browser's timing.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded --verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
+// the codec's losses alone, without the browser's timing. Its colours are picked on the
+// first frame as decoded, as an operator clicking in the app would (`--spec-colours`: the
+// spec file's, picked before encoding).
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
 
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -19,7 +21,7 @@ import { parseArgs } from 'node:util';
 import { launchHeadless } from '../../web/src/cli/chromium.ts';
 import { build } from 'vite';
 import { serveDirectory } from '../../web/src/cli/serve.ts';
-import { decodeVideoFrames, readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
+import { decodeVideoFrames, pickedOn, readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
 import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
 import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
 import type { ConnectorTrack } from '../../web/src/engine/connector-track.ts';
@@ -27,7 +29,7 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'spec-colours': { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
@@ -40,7 +42,7 @@ if (values.node) {
 async function followInNode(video: string): Promise<void> {
   const deps = await loadEngine();
   const truth = readVideoTruth(`${video}.truth.json`);
-  const spec = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
+  const annotated = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
   const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE, without: values.without?.split(',') ?? [] };
   let previous: Map<string, CableResult> | null = null;
   const perFrame: ReturnType<typeof scoreFrame>[] = [];
@@ -50,6 +52,10 @@ async function followInNode(video: string): Promise<void> {
   let connector: ConnectorTrack | null = null;
   let connectorMissed = 0;
   const decoded = values.decoded ? await decodeVideoFrames(`${video}.webm`, truth.fps, truth.frames.length) : null;
+  // The colours as an operator would pick them on the frame shown (`--decoded`: the first
+  // frame as decoded; the spec file's were picked before encoding); `--spec-colours` keeps
+  // the file's.
+  const spec = decoded && !values['spec-colours'] ? pickedOn(decoded[0]!, truth.frames[0]!, annotated) : annotated;
   for (let k = 0; k < truth.frames.length; k++) {
     const frame = decoded ? decoded[k]! : renderFrame(deps.core, truth.frames[k]!.scene).photo;
     const t = performance.now();
@@ -67,7 +73,7 @@ async function followInNode(video: string): Promise<void> {
     if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? 'as decoded by Chromium' : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${connectorMissed} with the connector not found, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
+  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${connectorMissed} with the connector not found, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));

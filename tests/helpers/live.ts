@@ -159,3 +159,40 @@ export async function decodeVideoFrames(video: string, fps: number, count: numbe
     await server.close();
   }
 }
+
+/** The generator's operator picks (`synthetic.rs`, "Reference colours"), on the true
+ *  centrelines of frame `truthFrame`. The same rule on any frame: each label's colour is the
+ *  per-channel median of the pixels under its cables' true centrelines from 6 mm to 106 mm
+ *  along them (the truth's points, about D/2 apart). */
+export const PICK_FROM_MM = 6;
+export const PICK_UNTIL_MM = 106;
+
+/** `spec` with its colours picked as an operator would on `photo` (`--decoded`: the frame as
+ *  decoded, which is what an operator clicking in the app sees). */
+export function pickedOn<S extends HarnessSpec>(photo: Photo, truthFrame: TruthFile, spec: S): S {
+  if (!truthFrame.mm_per_px) throw new Error("pickedOn: the truth frame has no mm_per_px, so 6 mm along a cable is unknown");
+  const pxPerMm = 1 / truthFrame.mm_per_px;
+  const samples = new Map<string, number[][]>();
+  for (const c of truthFrame.cables) {
+    const label = spec.cables.find((s) => s.id === c.id)?.label ?? c.id;
+    let arc = 0;
+    for (let i = 1; i < c.polyline.length; i++) {
+      const [a, b] = [c.polyline[i - 1]!, c.polyline[i]!];
+      arc += Math.hypot(b[0] - a[0], b[1] - a[1]);
+      if (arc < PICK_FROM_MM * pxPerMm) continue;
+      if (arc > PICK_UNTIL_MM * pxPerMm) break;
+      const [x, y] = [Math.round(b[0]), Math.round(b[1])];
+      if (x < 0 || y < 0 || x >= photo.width || y >= photo.height) continue;
+      const k = 3 * (y * photo.width + x);
+      const list = samples.get(label) ?? [];
+      list.push([photo.rgb[k]!, photo.rgb[k + 1]!, photo.rgb[k + 2]!]);
+      samples.set(label, list);
+    }
+  }
+  const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
+  const cables = spec.cables.map((c) => {
+    const s = samples.get(c.label ?? c.id);
+    return s?.length ? { ...c, color_rgb: [0, 1, 2].map((k) => median(s.map((p) => p[k]!))) as [number, number, number] } : c;
+  });
+  return { ...spec, cables };
+}

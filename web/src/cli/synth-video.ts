@@ -11,7 +11,7 @@
 // slides) and NAME.truth.json
 // (`{ version, fps, frames: [truth per frame] }`).
 
-import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -94,14 +94,14 @@ export interface VideoFiles {
 
 export async function writeVideo(dir: string, name: string, opts: { frames: number; fps: number; seed: number; config?: Record<string, unknown> }): Promise<VideoFiles> {
   const core = (await loadCore()) as unknown as SynthCore;
-  const pngs: string[] = [];
+  const pngs: Uint8Array[] = [];
   const truths: unknown[] = [];
   let harness: Record<string, unknown> | undefined;
   let size: [number, number] = [0, 0];
   for (let k = 0; k < opts.frames; k++) {
     const scene = core.synthesize(JSON.stringify({ ...frameScene(opts.config ?? {}, k, opts.frames), seed: opts.seed }));
     const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
-    pngs.push(Buffer.from(core.encode_png(scene.width, scene.height, scene.rgb())).toString('base64'));
+    pngs.push(core.encode_png(scene.width, scene.height, scene.rgb()));
     size = [scene.width, scene.height];
     scene.free();
     // Frame 0's annotation: the bend does not change it; with `slide_mm` the connector moves
@@ -119,17 +119,19 @@ export async function writeVideo(dir: string, name: string, opts: { frames: numb
 }
 
 /** Runs in the page (as text: the TypeScript toolchain's helpers do not exist there):
- *  encodes `window.dloFrames` (PNG, base64) with WebCodecs' VP8 and webm-muxer, frame k at
- *  k / fps seconds, a key frame every second; returns the WebM as base64. */
-const ENCODE_IN_PAGE = `async (width, height, fps) => {
+ *  encodes the `count` PNG frames the site serves as `frames/K.png` with WebCodecs' VP8 and
+ *  webm-muxer, frame k at k / fps seconds, a key frame every second, at 2 Mbit/s for
+ *  640×400 and as many bits per pixel at other sizes; returns the WebM as base64. The
+ *  frames are fetched one by one: handed over in one string, 60 frames of 1280×800 (about
+ *  200 MB of base64) closed the page. */
+const ENCODE_IN_PAGE = `async (width, height, fps, count) => {
   const { Muxer, ArrayBufferTarget } = window.WebMMuxer;
   const muxer = new Muxer({ target: new ArrayBufferTarget(), video: { codec: 'V_VP8', width, height, frameRate: fps } });
   let failure = null;
   const encoder = new VideoEncoder({ output: (chunk, meta) => muxer.addVideoChunk(chunk, meta), error: (e) => { failure = e; } });
-  encoder.configure({ codec: 'vp8', width, height, bitrate: 2000000, framerate: fps });
-  const pngs = window.dloFrames;
-  for (let k = 0; k < pngs.length; k++) {
-    const blob = new Blob([Uint8Array.from(atob(pngs[k]), (c) => c.charCodeAt(0))], { type: 'image/png' });
+  encoder.configure({ codec: 'vp8', width, height, bitrate: Math.round((2000000 * width * height) / (640 * 400)), framerate: fps });
+  for (let k = 0; k < count; k++) {
+    const blob = await (await fetch('frames/' + k + '.png')).blob();
     const frame = new VideoFrame(await createImageBitmap(blob), { timestamp: Math.round((k * 1e6) / fps), duration: Math.round(1e6 / fps) });
     encoder.encode(frame, { keyFrame: k % fps === 0 });
     frame.close();
@@ -143,10 +145,12 @@ const ENCODE_IN_PAGE = `async (width, height, fps) => {
   return btoa(s);
 }`;
 
-/** Encodes PNG frames (base64) as VP8 WebM in Chromium, frame k at k / fps seconds. */
-async function encodeWebm(pngs: string[], [width, height]: [number, number], fps: number): Promise<Uint8Array> {
+/** Encodes PNG frames as VP8 WebM in Chromium, frame k at k / fps seconds. */
+async function encodeWebm(pngs: Uint8Array[], [width, height]: [number, number], fps: number): Promise<Uint8Array> {
   const site = mkdtempSync(join(tmpdir(), 'dlo-encode-'));
   writeFileSync(join(site, 'index.html'), '<!doctype html><title>encode</title>');
+  mkdirSync(join(site, 'frames'));
+  pngs.forEach((png, k) => writeFileSync(join(site, 'frames', `${k}.png`), png));
   // The package's CommonJS entry is its browser build too (it defines `WebMMuxer`).
   writeFileSync(join(site, 'webm-muxer.js'), readFileSync(createRequire(import.meta.url).resolve('webm-muxer')));
   const server = await serveDirectory(site);
@@ -155,12 +159,12 @@ async function encodeWebm(pngs: string[], [width, height]: [number, number], fps
     const page = await browser.newPage();
     await page.goto(server.url); // a secure context (127.0.0.1): WebCodecs needs one
     await page.addScriptTag({ url: 'webm-muxer.js' });
-    await page.evaluate(`window.dloFrames = ${JSON.stringify(pngs)}`);
-    const base64 = (await page.evaluate(`(${ENCODE_IN_PAGE})(${width}, ${height}, ${fps})`)) as string;
+    const base64 = (await page.evaluate(`(${ENCODE_IN_PAGE})(${width}, ${height}, ${fps}, ${pngs.length})`)) as string;
     return new Uint8Array(Buffer.from(base64, 'base64'));
   } finally {
     await browser.close();
     await server.close();
+    rmSync(site, { recursive: true, force: true });
   }
 }
 
