@@ -12,11 +12,12 @@
 // `--decoded` takes the frames as Chromium decodes the video instead (every frame, in order):
 // the codec's losses alone, without the browser's timing. Its colours are picked on the
 // first frame as decoded, as an operator clicking in the app would (`--spec-colours`: the
-// spec file's, picked before encoding).
+// spec file's, picked before encoding); so are the app's, played in Chromium.
 //   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
 
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
-import { dirname, join, resolve } from 'node:path';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { basename, dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import { launchHeadless } from '../../web/src/cli/chromium.ts';
 import { build } from 'vite';
@@ -78,6 +79,19 @@ async function followInNode(video: string): Promise<void> {
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));
 }
+// In the app too, the colours are those an operator would pick on the video as shown (the
+// first frame as decoded), unless `--spec-colours`.
+const played = values.video ? resolve(values.video) : join(root, 'public', 'samples', 'live-demo');
+let playedSpec = `${played}.harness.json`;
+let pickedDir: string | null = null;
+if (!values['spec-colours']) {
+  const truth = readVideoTruth(`${played}.truth.json`);
+  const [first] = await decodeVideoFrames(`${played}.webm`, truth.fps, 1);
+  const picked = pickedOn(first!, truth.frames[0]!, validateHarnessSpec(JSON.parse(readFileSync(playedSpec, 'utf8'))));
+  pickedDir = mkdtempSync(join(tmpdir(), 'dlo-live-spec-'));
+  playedSpec = join(pickedDir, `${basename(played)}.harness.json`);
+  writeFileSync(playedSpec, JSON.stringify(picked, null, 1));
+}
 const site = join(root, 'bench-out', 'live-site');
 await build({ configFile: join(root, 'vite.config.ts'), mode: 'production', logLevel: 'warn', build: { outDir: site, emptyOutDir: true } });
 const server = await serveDirectory(site);
@@ -92,8 +106,9 @@ try {
       await page.locator('summary', { hasText: 'Advanced' }).click();
       await page.getByTestId('paper').check();
     }
-    const video = values.video && resolve(values.video);
-    const s = video ? scoreLive(await runLiveVideo(page, `${video}.webm`, `${video}.harness.json`), `${video}.truth.json`) : scoreLive(await runLiveDemo(page));
+    // The bundled video with the spec file's colours is the app's own "Live demo".
+    const s =
+      values.video || !values['spec-colours'] ? scoreLive(await runLiveVideo(page, `${played}.webm`, playedSpec), `${played}.truth.json`) : scoreLive(await runLiveDemo(page));
     scores.push(s);
     console.log(`run ${i + 1}: ${s.frames} frames, ${s.frames_per_second.toFixed(1)} frames/s, median ${s.median_frame_ms.toFixed(0)} ms per frame (the engine ${s.median_engine_ms.toFixed(0)}), ${(100 * s.accuracy).toFixed(1)} % of cables strictly correct, ok right ${(100 * s.ok_right).toFixed(1)} %, ${s.lost_frames} frames with a cable estimated again`);
     await page.close();
@@ -101,6 +116,7 @@ try {
 } finally {
   await browser.close();
   await server.close();
+  if (pickedDir) rmSync(pickedDir, { recursive: true, force: true });
 }
 const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
 console.log(`median of ${runs}: ${median(scores.map((s) => s.frames_per_second)).toFixed(1)} frames/s, ${median(scores.map((s) => s.median_frame_ms)).toFixed(0)} ms per frame (the engine ${median(scores.map((s) => s.median_engine_ms)).toFixed(0)}), ${(100 * median(scores.map((s) => s.accuracy))).toFixed(1)} % strictly correct per frame`);
