@@ -587,11 +587,13 @@ describe('browser app', () => {
     await context.close();
   }, 120_000);
 
-  it('live mode refuses to start without an annotation, and a video that cannot play leaves the photo and its result as they were', async () => {
+  it('a video that cannot play says so, in a preview as in live mode, and leaves the photo and its result as they were', async () => {
     const { context, page } = await newPage();
     await page.goto(server.url);
+    // No annotation yet: a preview, which says the video cannot play.
     await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
-    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/spec is not complete/);
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toMatch(/live: the video could not be played/);
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/stopped before any frame/);
     const before = await loadDemo(page);
     const result = await downloadText(page, 'export-json');
     await page.getByTestId('video-input').setInputFiles({ name: 'clip.webm', mimeType: 'video/webm', buffer: Buffer.from('not a video at all') });
@@ -615,6 +617,36 @@ describe('browser app', () => {
     expect(log.frames.every((f) => f.cables.length === demoSpec.cables.length)).toBe(true);
     const frozen = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
     expect(frozen.image_size).not.toEqual(JSON.parse(readFileSync('public/samples/demo.truth.json', 'utf8')).image_size);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('a camera without an annotation is a preview: Freeze keeps a frame to annotate, and Run estimates that frame', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('live-camera').click();
+    // Nothing is estimated and nothing complains that the spec is missing.
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/live preview: ([3-9]|\d\d+) frames of \d+ × \d+, nothing estimated/);
+    expect(await page.getByTestId('message').textContent()).not.toContain('not complete');
+    await page.getByTestId('live-freeze').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen on a frame of \d+ × \d+/);
+    const [w, h] = /(\d+) × (\d+)/.exec((await page.getByTestId('live-status').textContent())!)!.slice(1).map(Number) as Vec2;
+    expect(await page.getByTestId('live-log').isDisabled()).toBe(true);
+    // Annotate the frozen frame (Chromium's test camera shows no harness) and run: the
+    // worker estimates that frame, at its size.
+    await page.getByTestId('mode-corners').click();
+    for (const c of [[Math.round(w * 0.1), Math.round(h * 0.3)], [Math.round(w * 0.1), Math.round(h * 0.6)]] as Vec2[]) {
+      const [x, y] = await screenOf(page, c);
+      await page.mouse.click(x, y);
+    }
+    await page.getByTestId('add-cable').click();
+    await page.getByTestId('cable-pick').nth(0).click();
+    const [px, py] = await screenOf(page, [Math.round(w * 0.5), Math.round(h * 0.5)]);
+    await page.mouse.click(px, py);
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    const result = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(result.image_size).toEqual([w, h]);
     expect(errors).toEqual([]);
     await context.close();
   });

@@ -46,8 +46,9 @@ export interface AppActions {
   persist(): void;
   openPhoto(bytes: Uint8Array, name: string, opts?: { keepAnnotation?: boolean }): Promise<boolean>;
   runEstimate(): Promise<void>;
-  /** The annotation as a spec, or null after saying what is missing. */
-  currentSpec(): AnySpec | null;
+  /** The annotation as a spec, or null after saying what is missing (`quiet`: null without
+   *  a word). */
+  currentSpec(opts?: { quiet?: boolean }): AnySpec | null;
   setExportsEnabled(on: boolean): void;
 }
 

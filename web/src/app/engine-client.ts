@@ -114,6 +114,16 @@ export class EngineClient {
     return { output: m.output, lost: m.lost, connector: m.connector, spec: m.spec };
   }
 
+  /** Hands `frame` to the worker as its photo (live mode's preview: the frame Freeze keeps,
+   *  to annotate and estimate). */
+  async adopt(frame: DecodedPhoto): Promise<void> {
+    const rgba = frame.rgba.slice();
+    const { width, height, orientation } = frame;
+    const m = await this.send({ type: 'adopt', job: ++this.job, width, height, orientation, rgba }, undefined, [rgba.buffer]);
+    if (m.type !== 'adopted') throw new EngineError('unexpected answer from the engine');
+    this.photo = frame;
+  }
+
   /** Stops the worker and whatever it runs (CancelledError for each), and starts a fresh one
    *  holding the same decoded photo. */
   private restart(): void {

@@ -6,7 +6,9 @@
 // again. The live log keeps every frame followed (time, statuses, curves) for export. The
 // connector is followed too (engine/connector-track.ts): a harness slid on the bench keeps
 // its curves, the status line says where the connector went, and a frozen frame keeps the
-// corners where the connector was found (one undoable step).
+// corners where the connector was found (one undoable step). Without a complete annotation
+// the camera or video is a preview: its frames are shown, not estimated, and Freeze keeps
+// the one on screen as the photo to annotate (a bench with only a camera has no other).
 
 import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../../contract/types.ts';
 import type { ConnectorTrack } from '../../engine/connector-track.ts';
@@ -72,7 +74,7 @@ export function installLive(app: App): void {
   /** A frame is being estimated: the video's end then waits for its result. */
   let inFlight = false;
   const step = async (presentedAt: number) => {
-    if (!running || !spec) return;
+    if (!running) return;
     inFlight = true;
     const t0 = performance.now();
     // The frame presented last, with its own time: under load the video moves on between
@@ -88,6 +90,7 @@ export function installLive(app: App): void {
     } finally {
       held?.frame.close();
     }
+    if (!spec) return preview(image);
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
       const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector);
@@ -122,6 +125,30 @@ export function installLive(app: App): void {
 
   /** The last frame shown, once drawn (Freeze waits for it). */
   let shown: Promise<void> = Promise.resolve();
+  /** Frames shown by the preview (no annotation: nothing estimated). */
+  let previewed = 0;
+  const preview = async (image: ImageData) => {
+    inFlight = false;
+    previewed++;
+    shown = shown.then(async () => {
+      const bitmap = await createImageBitmap(image);
+      const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
+      state.photo?.bitmap.close();
+      state.photo = { width: image.width, height: image.height, orientation: 1, rgba: image.data, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
+      state.output = null;
+      state.outputSpec = null;
+      state.liveCorners = null;
+      if (first) app.fit();
+      $('drop-hint').hidden = true;
+      app.redraw();
+      app.renderPanel();
+      status.textContent = `live preview: ${previewed} frames of ${image.width} × ${image.height}, nothing estimated (no annotation yet): Freeze keeps the frame on screen to annotate, then live mode follows it`;
+      $('result-summary').textContent = '';
+    });
+    if (freezePending) return void (await freeze());
+    next();
+    await shown;
+  };
   const show = async (image: ImageData, frame: DecodedPhoto, output: EstimateOutput, lost: string[], elapsed: number) => {
     const bitmap = await createImageBitmap(image);
     const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
@@ -198,10 +225,11 @@ export function installLive(app: App): void {
   /** Starts on the source `attach` sets, once the annotation is complete. */
   const start = async (name: string, attach: () => void) => {
     if (running) return app.say('live mode is running: Freeze it first', 'error');
-    const current = app.currentSpec();
-    if (!current) return; // currentSpec said what is missing
+    // No complete annotation: a preview, to freeze a frame and annotate it.
+    const current = app.currentSpec({ quiet: true });
     attach();
     spec = current;
+    previewed = 0;
     sourceName = name.replace(/\.[^.]+$/, '');
     previous = null;
     connector = null;
@@ -214,7 +242,7 @@ export function installLive(app: App): void {
     newest = null;
     setRunning(true);
     app.setExportsEnabled(false);
-    status.textContent = 'live: starting…';
+    status.textContent = current ? 'live: starting…' : 'live preview: starting…';
     await app.engine.ready;
     started = performance.now();
     watch();
@@ -248,6 +276,17 @@ export function installLive(app: App): void {
     await shown;
     $<HTMLButtonElement>('live-log').disabled = log.length === 0;
     const photo = state.photo;
+    if (!spec && previewed > 0 && photo) {
+      // The preview's frame becomes the photo, in the worker too (for colour picks and Run).
+      await app.engine.adopt(photo);
+      const off = new OffscreenCanvas(photo.width, photo.height);
+      off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
+      photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+      app.setExportsEnabled(false);
+      status.textContent = `live preview: frozen on a frame of ${photo.width} × ${photo.height}: annotate it, then Camera or Video… follows the harness`;
+      app.persist();
+      return;
+    }
     // No frame followed (the source failed): the photo and result on screen stay as they were.
     if (log.length === 0 || !photo) {
       app.setExportsEnabled(state.output !== null);
@@ -276,7 +315,6 @@ export function installLive(app: App): void {
 
   $('live-camera').addEventListener('click', async () => {
     if (running) return app.say('live mode is running: Freeze it first', 'error');
-    if (!app.currentSpec()) return;
     let stream: MediaStream;
     try {
       stream = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });

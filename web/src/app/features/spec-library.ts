@@ -31,11 +31,11 @@ export function installSpecLibrary(app: App): { openSpecFile(file: File): Promis
     }
   };
 
-  app.currentSpec = () => {
+  app.currentSpec = (opts) => {
     try {
       return toSpec(history.state);
     } catch (e) {
-      app.say(`the spec is not complete: ${errorText(e)}`, 'error');
+      if (!opts?.quiet) app.say(`the spec is not complete: ${errorText(e)}`, 'error');
       return null;
     }
   };
