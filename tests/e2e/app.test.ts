@@ -43,7 +43,7 @@ beforeAll(async () => {
   }
   server = await serveDirectory('tests/artifacts/site');
   // Chromium's own test camera, granted without a prompt, for live mode's camera path.
-  browser = await launchHeadless(['--disable-background-networking', '--no-first-run', '--disable-extensions', '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream']);
+  browser = await launchHeadless(['--disable-background-networking', '--no-first-run', '--disable-extensions', '--use-fake-device-for-media-stream=device-count=2', '--use-fake-ui-for-media-stream']);
   mkdirSync(SHOTS, { recursive: true });
 }, 180_000);
 
@@ -647,6 +647,29 @@ describe('browser app', () => {
     await waitForResult(page);
     const result = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
     expect(result.image_size).toEqual([w, h]);
+    expect(errors).toEqual([]);
+    await context.close();
+  });
+
+  it('lists the cameras once one is in use, and follows the one chosen', async () => {
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    const cameras = page.getByTestId('live-camera-device');
+    await page.getByTestId('live-camera').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/live preview: [1-9]\d* frames/);
+    // The browser's two test cameras, named now that the page may use one; the one in use chosen.
+    await expect.poll(() => cameras.locator('option').count(), WAIT).toBe(3);
+    expect(await cameras.isVisible()).toBe(true);
+    const [first, second] = (await cameras.locator('option').evaluateAll((os) => os.map((o) => (o as HTMLOptionElement).value))).slice(1);
+    expect(await cameras.inputValue()).toBe(first);
+    await page.getByTestId('live-freeze').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen/);
+    await cameras.selectOption(second!);
+    await page.getByTestId('live-camera').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/live preview: [1-9]\d* frames/);
+    // The track in use is the one chosen (the list shows the camera in use).
+    expect(await cameras.inputValue()).toBe(second);
+    await page.getByTestId('live-freeze').click();
     expect(errors).toEqual([]);
     await context.close();
   });

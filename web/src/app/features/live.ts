@@ -313,14 +313,33 @@ export function installLive(app: App): void {
       video.src = url;
     });
 
+  // The camera to use, where there is more than one (a bench camera beside a laptop's own).
+  // Their names come from the browser (as text), once the page has been let use a camera.
+  const cameras = $<HTMLSelectElement>('live-camera-device');
+  const listCameras = async () => {
+    const all = await navigator.mediaDevices?.enumerateDevices?.().catch(() => []);
+    const found = (all ?? []).filter((d) => d.kind === 'videoinput' && d.deviceId);
+    const chosen = cameras.value;
+    cameras.replaceChildren(new Option('default camera', ''), ...found.map((d, i) => new Option(d.label || `camera ${i + 1}`, d.deviceId)));
+    cameras.value = found.some((d) => d.deviceId === chosen) ? chosen : '';
+    cameras.hidden = found.length < 2;
+  };
+  void listCameras();
+  navigator.mediaDevices?.addEventListener?.('devicechange', () => void listCameras());
+
   $('live-camera').addEventListener('click', async () => {
     if (running) return app.say('live mode is running: Freeze it first', 'error');
     let stream: MediaStream;
     try {
-      stream = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
+      const device = cameras.value ? { deviceId: { exact: cameras.value } } : {};
+      stream = await navigator.mediaDevices.getUserMedia({ video: { ...device, width: { ideal: 1280 }, height: { ideal: 720 } }, audio: false });
     } catch (e) {
       return app.say(`camera: ${errorText(e)} (allow the camera for this page, or open a video instead)`, 'error');
     }
+    // Now named; the list shows the camera in use.
+    await listCameras();
+    const inUse = stream.getVideoTracks()[0]?.getSettings().deviceId;
+    if (inUse && [...cameras.options].some((o) => o.value === inUse)) cameras.value = inUse;
     await start('camera', () => {
       camera = stream;
       video.removeAttribute('src');
