@@ -647,6 +647,12 @@ describe('browser app', () => {
     await waitForResult(page);
     const result = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
     expect(result.image_size).toEqual([w, h]);
+    // The frozen frame is kept with the session like an opened photo.
+    await page.reload();
+    await expect.poll(() => page.getByTestId('message').textContent(), WAIT).toContain('restored camera.frame.png and its annotation');
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    expect((JSON.parse(await downloadText(page, 'export-json')) as ResultFile).image_size).toEqual([w, h]);
     expect(errors).toEqual([]);
     await context.close();
   });
