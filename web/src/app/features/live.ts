@@ -16,7 +16,6 @@ import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec } from '../annotation.ts';
 import type { EstimateOutput } from '../../engine/driver.ts';
 import { errorText, type App } from '../context.ts';
-import type { DecodedPhoto } from '../engine-client.ts';
 import { $ } from '../dom.ts';
 import { download } from '../exports.ts';
 import { readEstimateSettings, workerOptions } from './estimate-settings.ts';
@@ -111,7 +110,7 @@ export function installLive(app: App): void {
       });
       // The next frame goes to the worker before this one is drawn: the two overlap.
       inFlight = false;
-      shown = shown.then(() => show(image, frame, output, lost, elapsed));
+      shown = shown.then(() => show(image, output, lost, elapsed));
       if (freezePending) return void (await freeze());
       next();
       await shown;
@@ -131,17 +130,7 @@ export function installLive(app: App): void {
     inFlight = false;
     previewed++;
     shown = shown.then(async () => {
-      const bitmap = await createImageBitmap(image);
-      const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
-      state.photo?.bitmap.close();
-      state.photo = { width: image.width, height: image.height, orientation: 1, rgba: image.data, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
-      state.output = null;
-      state.outputSpec = null;
-      state.liveCorners = null;
-      if (first) app.fit();
-      $('drop-hint').hidden = true;
-      app.redraw();
-      app.renderPanel();
+      await showFrame(image, null);
       status.textContent = `live preview: ${previewed} frames of ${image.width} × ${image.height}, nothing estimated (no annotation yet): Freeze keeps the frame on screen to annotate, then live mode follows it`;
       $('result-summary').textContent = '';
     });
@@ -149,19 +138,23 @@ export function installLive(app: App): void {
     next();
     await shown;
   };
-  const show = async (image: ImageData, frame: DecodedPhoto, output: EstimateOutput, lost: string[], elapsed: number) => {
+  /** Draws `image` as the photo, with its curves (`output`; null in the preview). */
+  const showFrame = async (image: ImageData, output: EstimateOutput | null) => {
     const bitmap = await createImageBitmap(image);
     const first = !state.photo || state.photo.width !== image.width || state.photo.height !== image.height;
     state.photo?.bitmap.close();
-    state.photo = { ...frame, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
+    state.photo = { width: image.width, height: image.height, orientation: 1, rgba: image.data, name: `${sourceName}.frame.png`, bytes: new Uint8Array(0), bitmap };
     state.output = output;
-    state.outputSpec = tracked ?? spec;
-    state.liveCorners = movedCorners();
+    state.outputSpec = output ? (tracked ?? spec) : null;
+    state.liveCorners = output ? movedCorners() : null;
     if (first) app.fit();
     // The frame is the photo now: the hint for an empty canvas goes.
     $('drop-hint').hidden = true;
     app.redraw();
     app.renderPanel();
+  };
+  const show = async (image: ImageData, output: EstimateOutput, lost: string[], elapsed: number) => {
+    await showFrame(image, output);
     const span = (performance.now() - started) / 1000;
     const ok = output.result.cables.filter((c) => c.status === 'ok').length;
     status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}`;
@@ -222,7 +215,8 @@ export function installLive(app: App): void {
     } else waiting = at;
   };
 
-  /** Starts on the source `attach` sets, once the annotation is complete. */
+  /** Starts on the source `attach` sets: live mode when the annotation is complete, else a
+   *  preview. */
   const start = async (name: string, attach: () => void) => {
     if (running) return app.say('live mode is running: Freeze it first', 'error');
     // No complete annotation: a preview, to freeze a frame and annotate it.
@@ -271,6 +265,13 @@ export function installLive(app: App): void {
     else await freeze();
   }
 
+  /** The frozen frame as PNG bytes, so that the session keeps it like an opened photo. */
+  async function pngOf(bitmap: ImageBitmap): Promise<Uint8Array> {
+    const off = new OffscreenCanvas(bitmap.width, bitmap.height);
+    off.getContext('2d')!.drawImage(bitmap, 0, 0);
+    return new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+  }
+
   async function freeze(): Promise<void> {
     freezePending = false;
     await shown;
@@ -279,9 +280,7 @@ export function installLive(app: App): void {
     if (!spec && previewed > 0 && photo) {
       // The preview's frame becomes the photo, in the worker too (for colour picks and Run).
       await app.engine.adopt(photo);
-      const off = new OffscreenCanvas(photo.width, photo.height);
-      off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
-      photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+      photo.bytes = await pngOf(photo.bitmap);
       app.setExportsEnabled(false);
       status.textContent = `live preview: frozen on a frame of ${photo.width} × ${photo.height}: annotate it, then Camera or Video… follows the harness`;
       app.persist();
@@ -293,10 +292,7 @@ export function installLive(app: App): void {
       status.textContent = 'live: stopped before any frame was followed';
       return;
     }
-    // The frozen frame as PNG bytes, so that the session keeps it like an opened photo.
-    const off = new OffscreenCanvas(photo.width, photo.height);
-    off.getContext('2d')!.drawImage(photo.bitmap, 0, 0);
-    photo.bytes = new Uint8Array(await (await off.convertToBlob({ type: 'image/png' })).arrayBuffer());
+    photo.bytes = await pngOf(photo.bitmap);
     // The frozen frame's annotation: the corners where the connector was found, so that Run
     // and the exports use them (undo puts the annotated ones back).
     const corners = movedCorners();
