@@ -109,8 +109,9 @@ export function scoreLive(log: LiveLog, truthFile = 'public/samples/live-demo.tr
 
 /** Every frame of `video` (a WebM from `synth:video`) as Chromium decodes it, in order:
  *  played slowly, each frame copied in its frame callback, and played again, slower, for the
- *  frames a loaded machine let pass (the decoder gives the same pixels every time). A frame
- *  still missing after that is an error, not a gap. */
+ *  frames a loaded machine let pass (the decoder gives the same pixels every time); it stops
+ *  once the first `count` frames are there. A frame still missing after that is an error,
+ *  not a gap. */
 export async function decodeVideoFrames(video: string, fps: number, count: number): Promise<Photo[]> {
   const server = await serveDirectory(dirname(video));
   const browser = await launchHeadless(['--autoplay-policy=no-user-gesture-required']);
@@ -120,7 +121,7 @@ export async function decodeVideoFrames(video: string, fps: number, count: numbe
     let got: number[] = [];
     for (const rate of [0.25, 0.1, 0.04]) {
       // As text: the TypeScript toolchain's helpers do not exist in the page.
-      got = (await page.evaluate(`(async (src, fps, rate) => {
+      got = (await page.evaluate(`(async (src, fps, rate, count) => {
         const v = document.createElement('video');
         v.src = src; v.muted = true; v.playbackRate = rate;
         window.decoded ??= {};
@@ -136,6 +137,8 @@ export async function decodeVideoFrames(video: string, fps: number, count: numbe
               for (let i = 0; i < rgba.length; i += 4) s += String.fromCharCode(rgba[i], rgba[i + 1], rgba[i + 2]);
               window.decoded[k] = [v.videoWidth, v.videoHeight, btoa(s)];
             }
+            // The first \`count\` frames are all there: the rest of the video is not needed.
+            if (Array.from({ length: count }, (_, j) => j in window.decoded).every(Boolean)) return v.pause(), resolve();
             v.requestVideoFrameCallback(cb);
           };
           v.requestVideoFrameCallback(cb);
@@ -144,7 +147,7 @@ export async function decodeVideoFrames(video: string, fps: number, count: numbe
           v.play().catch(reject);
         });
         return Object.keys(window.decoded).map(Number);
-      })(${JSON.stringify(`${server.url.replace(/\/$/, '')}/${basename(video)}`)}, ${fps}, ${rate})`)) as number[];
+      })(${JSON.stringify(`${server.url.replace(/\/$/, '')}/${basename(video)}`)}, ${fps}, ${rate}, ${count})`)) as number[];
       if (Array.from({ length: count }, (_, k) => k).every((k) => got.includes(k))) break;
     }
     const frames: Photo[] = [];
