@@ -8,12 +8,12 @@
 // names its scene), in Node, one after another: the accuracy without the browser's timing
 // (which frames get taken) and without the codec, the same in every run. `--independent`
 // estimates every frame on its own with the full critique instead (no priors, the connector
-// where it was annotated), for comparison; `--fixed-connector` does not follow the connector;
+// where it was annotated), for comparison; `--fixed-connector` does not follow the connector, `--fixed-starts` not free cables' starts;
 // `--decoded` takes the frames as Chromium decodes the video instead (every frame, in order):
 // the codec's losses alone, without the browser's timing. Its colours are picked on the
 // first frame as decoded, as an operator clicking in the app would (`--spec-colours`: the
 // spec file's, picked before encoding); so are the app's, played in Chromium.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --save FILE] --out bench-out/live.json]
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --fixed-starts --save FILE] --out bench-out/live.json]
 
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -26,11 +26,12 @@ import { decodeVideoFrames, pickedOn, readVideoTruth, renderFrame, runLiveDemo, 
 import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
 import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
 import type { ConnectorTrack } from '../../web/src/engine/connector-track.ts';
+import type { FreeStarts } from '../../web/src/engine/start-track.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
-import { validateHarnessSpec } from '../../web/src/contract/validate.ts';
+import { validateSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'spec-colours': { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'spec-colours': { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, 'fixed-starts': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
@@ -43,7 +44,7 @@ if (values.node) {
 async function followInNode(video: string): Promise<void> {
   const deps = await loadEngine();
   const truth = readVideoTruth(`${video}.truth.json`);
-  const annotated = validateHarnessSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
+  const annotated = validateSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
   const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE, without: values.without?.split(',') ?? [] };
   let previous: Map<string, CableResult> | null = null;
   const perFrame: ReturnType<typeof scoreFrame>[] = [];
@@ -51,6 +52,8 @@ async function followInNode(video: string): Promise<void> {
   const saved: unknown[] = [];
   let lostFrames = 0;
   let connector: ConnectorTrack | null = null;
+  let starts: FreeStarts | null = null;
+  let startsMissed = 0;
   let connectorMissed = 0;
   const decoded = values.decoded ? await decodeVideoFrames(`${video}.webm`, truth.fps, truth.frames.length) : null;
   // The colours as an operator would pick them on the frame shown (`--decoded`: the first
@@ -61,11 +64,13 @@ async function followInNode(video: string): Promise<void> {
     const frame = decoded ? decoded[k]! : renderFrame(deps.core, truth.frames[k]!.scene).photo;
     const t = performance.now();
     const tracked: TrackedFrame = values.independent
-      ? { output: estimateSpec(deps, frame, spec, options), lost: [], connector: null, spec }
-      : trackFrame(deps, frame, spec, options, previous, values['fixed-connector'] ? null : connector);
+      ? { output: estimateSpec(deps, frame, spec, options), lost: [], connector: null, starts: null, spec }
+      : trackFrame(deps, frame, spec, options, previous, values['fixed-connector'] ? null : connector, values['fixed-starts'] ? null : starts);
     ms.push(performance.now() - t);
     previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
     connector = tracked.connector;
+    starts = tracked.starts;
+    if (starts) startsMissed += Object.values(starts).filter((s) => !s.found).length;
     if (connector && !connector.found) connectorMissed++;
     if (tracked.lost.length) lostFrames++;
     const score = scoreFrame(tracked.output.result.cables, truth, k);
@@ -74,7 +79,7 @@ async function followInNode(video: string): Promise<void> {
     if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${connectorMissed} with the connector not found, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
+  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${starts ? `${startsMissed} cable-frames with the start not found` : `${connectorMissed} with the connector not found`}, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));
@@ -87,7 +92,7 @@ let pickedDir: string | null = null;
 if (!values['spec-colours']) {
   const truth = readVideoTruth(`${played}.truth.json`);
   const [first] = await decodeVideoFrames(`${played}.webm`, truth.fps, 1);
-  const picked = pickedOn(first!, truth.frames[0]!, validateHarnessSpec(JSON.parse(readFileSync(playedSpec, 'utf8'))));
+  const picked = pickedOn(first!, truth.frames[0]!, validateSpec(JSON.parse(readFileSync(playedSpec, 'utf8'))));
   pickedDir = mkdtempSync(join(tmpdir(), 'dlo-live-spec-'));
   playedSpec = join(pickedDir, `${basename(played)}.harness.json`);
   writeFileSync(playedSpec, JSON.stringify(picked, null, 1));

@@ -5,7 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { basename, dirname } from 'node:path';
 import type { Page } from 'playwright-core';
-import type { CableResult, HarnessSpec, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
+import type { AnySpec, CableResult, HarnessSpec, ResultFile, TruthFile } from '../../web/src/contract/types.ts';
 import type { CoreModule, Photo } from '../../web/src/engine/driver.ts';
 import { scoreResult } from '../../web/src/contract/scoring.ts';
 import { launchHeadless } from '../../web/src/cli/chromium.ts';
@@ -70,11 +70,14 @@ export interface VideoTruth {
 export const readVideoTruth = (file: string) => JSON.parse(readFileSync(file, 'utf8')) as VideoTruth;
 
 /** A video frame rendered from its scene (a truth frame's `scene`, or `frameScene`'s) as the
- *  video was before encoding, with the spec and truth the generator describes it by. */
-export function renderFrame(core: CoreModule, scene: Record<string, unknown>): { photo: Photo; harness: HarnessSpec; truth: TruthFile & { D_px: number } } {
-  const synth = core as unknown as { synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void } };
-  const rendered = synth.synthesize(JSON.stringify(scene));
-  const { harness, truth } = JSON.parse(rendered.description_json()) as { harness: HarnessSpec; truth: TruthFile & { D_px: number } };
+ *  video was before encoding, with the spec and truth the generator describes it by (`free`
+ *  in the scene: the free-cable generator's). */
+export function renderFrame<S extends AnySpec = HarnessSpec>(core: CoreModule, scene: Record<string, unknown>): { photo: Photo; harness: S; truth: TruthFile & { D_px: number } } {
+  type Rendered = { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
+  const synth = core as unknown as { synthesize(json: string): Rendered; synthesize_free(json: string): Rendered };
+  const { free, ...config } = scene;
+  const rendered = free ? synth.synthesize_free(JSON.stringify(config)) : synth.synthesize(JSON.stringify(config));
+  const { harness, truth } = JSON.parse(rendered.description_json()) as { harness: S; truth: TruthFile & { D_px: number } };
   const photo = { width: rendered.width, height: rendered.height, orientation: 1, rgb: rendered.rgb() };
   rendered.free();
   return { photo, harness, truth };
@@ -172,7 +175,7 @@ export const PICK_UNTIL_MM = 106;
 
 /** `spec` with its colours picked as an operator would on `photo` (`--decoded`: the frame as
  *  decoded, which is what an operator clicking in the app sees). */
-export function pickedOn<S extends HarnessSpec>(photo: Photo, truthFrame: TruthFile, spec: S): S {
+export function pickedOn<S extends AnySpec>(photo: Photo, truthFrame: TruthFile, spec: S): S {
   if (!truthFrame.mm_per_px) throw new Error("pickedOn: the truth frame has no mm_per_px, so 6 mm along a cable is unknown");
   const pxPerMm = 1 / truthFrame.mm_per_px;
   const samples = new Map<string, number[][]>();
@@ -193,7 +196,7 @@ export function pickedOn<S extends HarnessSpec>(photo: Photo, truthFrame: TruthF
     }
   }
   const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
-  const cables = spec.cables.map((c) => {
+  const cables = (spec.cables as AnySpec['cables']).map((c) => {
     const s = samples.get(c.label ?? c.id);
     return s?.length ? { ...c, color_rgb: [0, 1, 2].map((k) => median(s.map((p) => p[k]!))) as [number, number, number] } : c;
   });

@@ -48,6 +48,13 @@ pub struct FreeSceneConfig {
     pub shadow_strength: f64,
     /// Scale for the spec's `mm_per_px` and `length_mm` (mm per px).
     pub mm_per_px: f64,
+    /// Cables moved on the bench (live mode's videos, issue 17): each cable slides by up to
+    /// `motion_px` and turns by up to `motion_deg` / 2 either way about a point of its own, swinging
+    /// smoothly with `motion_phase` (0–1, one loop; 0 is the scene unmoved). Every cable
+    /// has its own direction, pivot and timing.
+    pub motion_px: f64,
+    pub motion_deg: f64,
+    pub motion_phase: f64,
 }
 
 impl Default for FreeSceneConfig {
@@ -78,7 +85,69 @@ impl Default for FreeSceneConfig {
             shadow_offset_r: [0.35, 0.5],
             shadow_strength: 0.35,
             mm_per_px: 0.2,
+            motion_px: 0.0,
+            motion_deg: 0.0,
+            motion_phase: 0.0,
         }
+    }
+}
+
+/// How one cable moves over a video (`motion_px`, `motion_deg`): drawn from a stream of its
+/// own, so scenes without motion stay as they were and every frame draws the same.
+struct Motion {
+    /// Unit direction of the slide, and the share of `motion_px` this cable slides.
+    dir: Point,
+    slide: f64,
+    /// The signed share of `motion_deg` this cable turns, about the point `pivot` of its
+    /// arc length (a share of it).
+    turn: f64,
+    pivot: f64,
+    /// The swing's phase: the cable at phase t is moved by (sin(2π t + lag) − sin(lag)) / 2
+    /// of its slide and turn, at most the whole of them.
+    lag: f64,
+}
+
+impl Motion {
+    fn draw(rng: &mut Rng) -> Motion {
+        let a = rng.range(0.0, std::f64::consts::TAU);
+        Motion {
+            dir: Point::new(a.cos(), a.sin()),
+            slide: rng.range(0.5, 1.0),
+            turn: rng.range(-1.0, 1.0),
+            pivot: rng.range(0.0, 1.0),
+            lag: rng.range(0.0, std::f64::consts::TAU),
+        }
+    }
+
+    /// `pts` moved to `cfg.motion_phase`. A cable that came in from the border is first
+    /// continued straight back out past the border, so that moved it still comes in from
+    /// beyond the picture.
+    fn apply(&self, cfg: &FreeSceneConfig, mut pts: Vec<Point>, from_border: bool, d: f64) -> Vec<Point> {
+        if from_border && pts.len() > 1 {
+            let k = ((2.0 * d / STEP_PX) as usize).min(pts.len() - 1);
+            let l = pts[0].dist(pts[k]).max(1e-9);
+            let back = Point::new((pts[0].x - pts[k].x) / l, (pts[0].y - pts[k].y) / l);
+            let n = ((cfg.motion_px + 4.0 * d + cfg.width.max(cfg.height) as f64 * cfg.motion_deg.abs().to_radians())
+                / STEP_PX) as usize;
+            let p0 = pts[0];
+            let mut ext: Vec<Point> = (1..=n)
+                .rev()
+                .map(|j| Point::new(p0.x + back.x * j as f64 * STEP_PX, p0.y + back.y * j as f64 * STEP_PX))
+                .collect();
+            ext.append(&mut pts);
+            pts = ext;
+        }
+        let swing = 0.5 * ((std::f64::consts::TAU * cfg.motion_phase + self.lag).sin() - self.lag.sin());
+        let shift = cfg.motion_px * self.slide * swing;
+        let angle = (cfg.motion_deg / 2.0).to_radians() * self.turn * swing;
+        let c = pts[((pts.len() - 1) as f64 * self.pivot) as usize];
+        let (sin, cos) = angle.sin_cos();
+        pts.iter()
+            .map(|p| {
+                let (x, y) = (p.x - c.x, p.y - c.y);
+                Point::new(c.x + x * cos - y * sin + shift * self.dir.x, c.y + x * sin + y * cos + shift * self.dir.y)
+            })
+            .collect()
     }
 }
 
@@ -228,7 +297,15 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     if cfg.mm_per_px.is_nan() || cfg.mm_per_px <= 0.0 {
         return Err("mm_per_px must be positive".into());
     }
+    if !(0.0..=1000.0).contains(&cfg.motion_px)
+        || !(0.0..=90.0).contains(&cfg.motion_deg.abs())
+        || !cfg.motion_phase.is_finite()
+    {
+        return Err("motion_px must be 0–1000, motion_deg −90–90 and motion_phase a number".into());
+    }
+    let moving = cfg.motion_px > 0.0 || cfg.motion_deg != 0.0;
     let mut rng = Rng::new(cfg.seed ^ 0xF4EE_CAB1);
+    let mut motion_rng = Rng::new(cfg.seed ^ 0x30D1_0CAB);
     let (w, h) = (cfg.width as usize, cfg.height as usize);
     let d = cfg.diameter_px;
     let order = shuffled_palette(&cfg.colors, &mut rng)?;
@@ -251,6 +328,8 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
         let from_border = rng.uniform() < cfg.from_border;
         let length = rng.range(cfg.length_share.0, cfg.length_share.1) * w.max(h) as f64;
         let pts = free_path(&mut rng, cfg, radius * 2.0, length, from_border);
+        let motion = Motion::draw(&mut motion_rng);
+        let pts = if moving { motion.apply(cfg, pts, from_border, radius * 2.0) } else { pts };
         cables.push(Free {
             pts,
             label,
@@ -330,13 +409,23 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
         .collect();
     let rgb = expose(img, w, h, cfg.blur_sigma, (cfg.motion_blur_px, cfg.motion_blur_deg), cfg.noise_sigma, &mut rng);
 
-    // Truth: from the start to the end, or to where the cable first leaves the photo.
-    let truths: Vec<Vec<Point>> = cables
+    // Truth: from the start to the end, or to where the cable first leaves the photo. A
+    // moved cable may start outside the photo (it came in from the border, or its end was
+    // moved out): its truth starts where it comes in.
+    let entries: Vec<usize> = cables
         .iter()
         .map(|c| {
-            let start = if c.from_border { 1 } else { 0 };
-            c.pts.iter().skip(start).copied().take_while(|&p| inside(p, w, h)).collect()
+            if moving {
+                c.pts.iter().position(|&p| inside(p, w, h)).unwrap_or(c.pts.len())
+            } else {
+                usize::from(c.from_border)
+            }
         })
+        .collect();
+    let truths: Vec<Vec<Point>> = cables
+        .iter()
+        .zip(&entries)
+        .map(|(c, &entry)| c.pts.iter().skip(entry).copied().take_while(|&p| inside(p, w, h)).collect())
         .collect();
     // Reference colours: the median of what clicks on the visible cable would sample.
     let mut samples: std::collections::HashMap<&str, Vec<[u8; 3]>> = std::collections::HashMap::new();
@@ -367,7 +456,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
         if rng.uniform() < cfg.start_dir_share {
             spec["start_dir"] = json!([dir.cos(), dir.sin()]);
         }
-        if c.from_border {
+        if c.from_border || (moving && entries[i] > 0) {
             spec["start_on_border"] = json!(true);
         }
         if cfg.diameter_spread > 0.0 {
@@ -392,7 +481,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
             "crossings": others,
             "self_crossings": own,
             "end_hidden": hidden_end[i],
-            "leaves_photo": truths[i].len() + usize::from(c.from_border) < c.pts.len(),
+            "leaves_photo": truths[i].len() + entries[i] < c.pts.len(),
         }));
     }
     let image = format!("free-{}.png", cfg.seed);

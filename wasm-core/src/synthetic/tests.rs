@@ -211,3 +211,31 @@ fn a_turned_connector_turns_its_corners_about_its_middle() {
     assert!((turn.to_degrees() - 12.0).abs() < 1e-9, "{}", turn.to_degrees());
     assert!(render(&SceneConfig { connector_turn_deg: 91.0, ..cfg }).unwrap_err().contains("connector_turn_deg"));
 }
+
+#[test]
+fn moved_free_cables_swing_from_the_scene_unmoved_and_come_in_from_the_border() {
+    let base =
+        FreeSceneConfig { seed: 3, width: 480, height: 360, n_cables: 4, from_border: 0.5, ..Default::default() };
+    let still = render_free(&base).unwrap();
+    let moving =
+        |phase: f64| FreeSceneConfig { motion_px: 30.0, motion_deg: 10.0, motion_phase: phase, ..base.clone() };
+    let first = render_free(&moving(0.0)).unwrap();
+    let later = render_free(&moving(0.25)).unwrap();
+    let (s0, f0, l0) = (truth_lines(&still), truth_lines(&first), truth_lines(&later));
+    let border = |p: [f64; 2]| p[0].min(p[1]).min(479.0 - p[0]).min(359.0 - p[1]);
+    for (k, spec) in first.description["harness"]["cables"].as_array().unwrap().iter().enumerate() {
+        let on_border = spec["start_on_border"] == serde_json::json!(true);
+        // Unmoved at phase 0: each truth starts where it did (a border start within a step).
+        assert!(near(f0[k].1[0], &s0[k].1) < 1.0, "cable {k} starts elsewhere at phase 0");
+        // Moved at a quarter: by no more than the slide and the turn allow, and a cable that
+        // comes in from the border still starts on it.
+        let moved = near(l0[k].1[1], &f0[k].1);
+        assert!(moved < 30.0 + 480.0 * 5f64.to_radians() + 1.0, "cable {k} moved {moved} px");
+        if on_border {
+            assert!(border(l0[k].1[0]) < 1.0, "cable {k} starts at {:?}, off the border", l0[k].1[0]);
+        }
+    }
+    assert_ne!(first.rgb, later.rgb);
+    // The same phase twice is the same frame.
+    assert_eq!(later.rgb, render_free(&moving(0.25)).unwrap().rgb);
+}

@@ -2,6 +2,7 @@
 // for live mode's demo, its browser test and `bench:live`:
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
 //                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12,"turn_deg":20,"motion_cycles":0.5}']
+//                          [--config '{"free":true,"n_cables":5,"motion_px":24,"motion_deg":20,"loops":1}']
 // The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it,
 // `turn_deg` turns it) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
@@ -10,6 +11,9 @@
 // NAME.harness.json (frame 0's annotation, valid for every frame unless the connector
 // slides) and NAME.truth.json
 // (`{ version, fps, frames: [truth per frame] }`).
+// With `"free": true` the video shows loose cables (the free-cable generator, no connector)
+// moved on the bench: each cable slides and turns on its own (`motion_px`, `motion_deg`),
+// and the annotation is frame 0's start points, which live mode then has to follow.
 
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -23,11 +27,17 @@ import { serveDirectory } from './serve.ts';
 
 interface SynthCore {
   synthesize(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
+  synthesize_free(json: string): { width: number; height: number; rgb(): Uint8Array; description_json(): string; free(): void };
   encode_png(w: number, h: number, rgb: Uint8Array): Uint8Array;
 }
 
 /** The scene of the video: a 6-cable harness in a 640×400 frame, cables about 6 px wide. */
 export const VIDEO_SCENE = { width: 640, height: 400, n_cables: 6, px_per_mm: 3, cable_diameter_mm: 2, gap_mm: 1.5, noise_sigma: 2, blur_sigma: 0.6 };
+
+/** The scene of a free-cable video (`"free": true`): four loose cables about 6 px wide in a
+ *  640×400 frame, each sliding by up to 24 px and turning through up to 20° over the video
+ *  (the free-cable generator's `motion_px`, `motion_deg`). */
+export const FREE_VIDEO_SCENE = { width: 640, height: 400, n_cables: 4, diameter_px: 6, length_share: [0.5, 1.0], mm_per_px: 1 / 3, noise_sigma: 2, blur_sigma: 0.6, motion_px: 24, motion_deg: 20 };
 
 /** The bend of frame `k` of `n`: one full swing from gentle to strong and back. */
 export const bendOf = (k: number, n: number) => 0.55 + 0.45 * Math.sin((2 * Math.PI * k) / n);
@@ -40,6 +50,11 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
 export function frameScene(config: Record<string, unknown>, k: number, frames: number): Record<string, unknown> {
+  if (config.free === true) {
+    // `free` marks the free-cable generator's scene (`renderFrame`, `writeVideo`).
+    const { motion_cycles: cycles = 1, ...scene } = { ...FREE_VIDEO_SCENE, ...config };
+    return { ...scene, free: true, motion_phase: k / (frames / Number(cycles)) };
+  }
   const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, turn_deg: turn = 0, motion_cycles: cycles = 1, ...scene } = { ...VIDEO_SCENE, ...config };
   // `motion_cycles` (the video's own option): how many loops of the whole motion (sway,
   // slide, turn) the video holds; 0.5 moves the harness one way and ends there, as an
@@ -99,8 +114,11 @@ export async function writeVideo(dir: string, name: string, opts: { frames: numb
   let harness: Record<string, unknown> | undefined;
   let size: [number, number] = [0, 0];
   for (let k = 0; k < opts.frames; k++) {
-    const scene = core.synthesize(JSON.stringify({ ...frameScene(opts.config ?? {}, k, opts.frames), seed: opts.seed }));
+    const { free, ...config }: Record<string, unknown> = { ...frameScene(opts.config ?? {}, k, opts.frames), seed: opts.seed };
+    const scene = free ? core.synthesize_free(JSON.stringify(config)) : core.synthesize(JSON.stringify(config));
     const desc = JSON.parse(scene.description_json()) as { harness: Record<string, unknown>; truth: Record<string, unknown> };
+    // A free scene's truth names its generator, so that the frame can be rendered again.
+    if (free) desc.truth.scene = { ...(desc.truth.scene as Record<string, unknown>), free: true };
     pngs.push(core.encode_png(scene.width, scene.height, scene.rgb()));
     size = [scene.width, scene.height];
     scene.free();
@@ -188,6 +206,16 @@ async function main(argv: string[]): Promise<number> {
     console.error(`error: --config is not usable: ${(e as Error).message}`);
     return 2;
   }
+  if (config.free !== undefined && config.free !== true && config.free !== false) {
+    console.error(`error: --config free must be true or false, got ${JSON.stringify(config.free)}`);
+    return 2;
+  }
+  if (config.free === true)
+    for (const key of ['sway_blur_px', 'slide_mm', 'turn_deg'])
+      if (key in config) {
+        console.error(`error: --config ${key} moves a harness's connector or sways its cables; a free-cable video ("free": true) moves its cables with motion_px and motion_deg`);
+        return 2;
+      }
   const swayBlur = config.sway_blur_px ?? 0;
   if (typeof swayBlur !== 'number' || !(swayBlur >= 0 && swayBlur <= 50)) {
     console.error(`error: --config sway_blur_px must be a number of pixels from 0 to 50, got ${JSON.stringify(swayBlur)}`);

@@ -6,11 +6,13 @@
 // estimation. The previous frame's curves are the priors: they decide which cables need the
 // full work. The connector is followed as well (`connector-track.ts`): each frame is
 // estimated with the corners where the connector was found, and the priors move with it.
-// Not the paper's method (it estimates one photo); our mechanisms `live_tracking` and
-// `connector_tracking`.
+// Free cables' start points are followed the same way (`start-track.ts`).
+// Not the paper's method (it estimates one photo); our mechanisms `live_tracking`,
+// `connector_tracking` and `start_tracking`.
 
-import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../contract/types.ts';
+import { isFreeSpec, type AnySpec, type CableResult, type HarnessSpec, type Vec2 } from '../contract/types.ts';
 import { followConnector, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
+import { annotatedStarts, followStarts, withStarts, type FreeStarts } from './start-track.ts';
 import { estimateSpec, type EngineDeps, type EngineKept, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 
 /** How far (diameters) any point of a cable's curve may move between two frames and still be
@@ -25,7 +27,11 @@ export interface TrackedFrame {
   /** The connector followed (`connector-track.ts`), to pass to the next frame; null for free
    *  cables, or when the caller did not pass the last frame's. */
   connector: ConnectorTrack | null;
-  /** The spec the frame was estimated with: the connector's corners where it was found. */
+  /** Free cables' starts followed (`start-track.ts`), to pass to the next frame; null for a
+   *  harness. */
+  starts: FreeStarts | null;
+  /** The spec the frame was estimated with: the connector's corners, or the free cables'
+   *  starts, where they were found. */
   spec: AnySpec;
 }
 
@@ -74,7 +80,8 @@ function diameterPx(out: EstimateOutput): number {
 
 /** Estimates one frame. `previous` holds the last frame's curves by cable id (none for the
  *  first frame), `connector` the last frame's `TrackedFrame.connector`: the first frame
- *  starts following the connector, and each frame given the last one's follows it. */
+ *  starts following the connector, and each frame given the last one's follows it. So with
+ *  free cables' `starts`: given the last frame's, the starts are followed from there. */
 export function trackFrame(
   deps: EngineDeps,
   frame: Photo,
@@ -82,11 +89,13 @@ export function trackFrame(
   options: EstimateOptions,
   previous: Map<string, CableResult> | null,
   connector: ConnectorTrack | null = null,
+  starts: FreeStarts | null = null,
 ): TrackedFrame {
   const before = connector?.shift ?? [0, 0];
   const track = previous === null ? startConnectorTrack(deps.cv, frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
   const shift = track?.shift ?? [0, 0];
-  const moved = shiftedSpec(spec, shift);
+  const followed = !isFreeSpec(spec) ? null : previous === null ? annotatedStarts(spec) : starts && followStarts(frame, spec, previous, starts, MAX_FRAME_MOTION_D);
+  const moved = isFreeSpec(spec) ? (followed ? withStarts(spec, followed) : spec) : shiftedSpec(spec, shift);
   // The priors move with the connector.
   const [dx, dy] = [shift[0] - before[0], shift[1] - before[1]];
   const priors =
@@ -97,7 +106,7 @@ export function trackFrame(
   const prepared = new Map();
   const kept: EngineKept = {};
   try {
-    return { ...trackWith(deps, frame, moved, { ...options, prepared, kept }, priors), connector: track ?? null, spec: moved };
+    return { ...trackWith(deps, frame, moved, { ...options, prepared, kept }, priors), connector: track ?? null, starts: followed ?? null, spec: moved };
   } finally {
     kept.engine?.free();
   }
