@@ -271,10 +271,12 @@ export function fromSpec(spec: AnySpec): Annotation {
   };
 }
 
-/** The annotation as drawn while live mode follows a connector that moved: its corners
- *  where the connector was found (the annotation itself takes them only at Freeze). */
-export function withLiveCorners(a: Annotation, corners: [Vec2, Vec2] | null): Annotation {
-  return corners && a.kind !== 'free' ? { ...a, first_corner: corners[0], second_corner: corners[1] } : a;
+/** The annotation as drawn while live mode follows a connector or free cables that moved:
+ *  the corners where the connector was found, or the starts where the cables' ends were (the
+ *  annotation itself takes them only at Freeze). */
+export function withLiveCorners(a: Annotation, corners: [Vec2, Vec2] | null, starts: Record<string, Vec2> | null = null): Annotation {
+  if (a.kind === 'free') return starts ? { ...a, cables: a.cables.map((c) => (starts[c.id] ? { ...c, start_px: starts[c.id]! } : c)) } : a;
+  return corners ? { ...a, first_corner: corners[0], second_corner: corners[1] } : a;
 }
 
 /** Where each cable starts (override or computed), or an empty map while corners are missing. */

@@ -30,6 +30,8 @@ export interface AppState {
   /** While live mode follows a connector that moved: its corners, drawn instead of the
    *  annotation's (`withLiveCorners`). */
   liveCorners: [Vec2, Vec2] | null;
+  /** So with free cables' starts, by cable id. */
+  liveStarts: Record<string, Vec2> | null;
   selected: string | null;
   layers: Layers;
   mode: Mode;
@@ -78,6 +80,7 @@ export function createApp(): App {
     output: null,
     outputSpec: null,
     liveCorners: null,
+    liveStarts: null,
     selected: null,
     layers: { ...DEFAULT_LAYERS },
     mode: 'idle',

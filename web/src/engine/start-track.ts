@@ -13,7 +13,7 @@
 //    the bench's beside it), less that just past its edges and past the tip. The edges centre
 //    the head on the cable; the tip pins its slide along the cable.
 // 3. The best place moves the start and turns its direction (when the spec gives one); a
-//    border start slides along its side of the photo to where the moved head meets it. A
+//    border start is only looked for along its side of the photo (the cable comes in there). A
 //    head that finds less than `START_MIN_LIKENESS` of its colour is not the cable: the last
 //    start stays, and the frame says so.
 
@@ -33,6 +33,10 @@ export const START_TURN_STEP_DEG = 2;
 export const START_SIDE_D = 1.5;
 /** The edges sampled to centre the head, diameters from it: just past the cable's D/2. */
 export const START_EDGE_D = 0.75;
+/** What a place's score loses per diameter it lies from the last frame's: among places that
+ *  fit alike the nearest wins (at `MAX_FRAME_MOTION_D`, about two head points' worth of
+ *  likeness; 0.02–0.2 measured alike on the development videos, within their noise). */
+export const START_MOTION_COST = 0.05;
 /** The least mean likeness along the head that is the cable (−1 to 1, `likeness`). */
 export const START_MIN_LIKENESS = 0.3;
 
@@ -96,20 +100,21 @@ export function followStarts(frame: Photo, spec: FreeSpec, previous: Map<string,
     const prior = previous.get(c.id);
     const fresh = prior && (prior.status === 'ok' || before.head.length === 0) ? head(prior.polyline, d / 2, START_HEAD_D * d) : [];
     const points = fresh.length >= 5 ? fresh : before.head;
-    const moved = d > 0 && points.length >= 5 ? matchHead(frame, points, c.color_rgb, d, reachD, !c.start_on_border) : null;
+    const side = c.start_on_border ? borderSide(frame, before.start_px) : null;
+    const moved = d > 0 && points.length >= 5 ? matchHead(frame, points, c.color_rgb, d, reachD, side) : null;
     if (!moved) {
       out[c.id] = { ...before, head: points, found: false };
       continue;
     }
-    const start = c.start_on_border ? ontoBorder(frame, before.start_px, moved.start, moved.dir) : moved.start;
-    out[c.id] = { start_px: start, ...(c.start_dir ? { start_dir: moved.dir } : {}), found: true, head: moved.head };
+    out[c.id] = { start_px: moved.start, ...(c.start_dir ? { start_dir: moved.dir } : {}), found: true, head: moved.head };
   }
   return out;
 }
 
 /** Step 2: the best turn (about `points[0]`) and shift of `points` over `frame`. Null when
  *  no place is like enough to the cable. */
-function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number], d: number, reachD: number, tip: boolean): { start: Vec2; dir: Vec2; head: Vec2[] } | null {
+function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number], d: number, reachD: number, side: Side | null): { start: Vec2; dir: Vec2; head: Vec2[] } | null {
+  const tip = side === null;
   const [w, h, rgb] = [frame.width, frame.height, frame.rgb];
   const pixel = (x: number, y: number): [number, number, number] | null => {
     const [xi, yi] = [Math.round(x), Math.round(y)];
@@ -123,13 +128,17 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
   const l = Math.hypot(far[0] - o[0], far[1] - o[1]) || 1;
   const dir: Vec2 = [(far[0] - o[0]) / l, (far[1] - o[1]) / l];
   const beyond: Vec2[] = tip ? START_BEYOND_D.map((b) => [o[0] - b * d * dir[0], o[1] - b * d * dir[1]]) : [];
+  // A tip's own pixel is half cable, half bench: left out, so that neither side pulls. The
+  // head then fits slid out by up to D/2 (the nearest such place wins, `moving`): a tip is
+  // found to within half a diameter.
+  const inside: Vec2[] = tip ? points.slice(1) : points;
   // Just past either edge of the head: off the cable, so that the head is centred on it (on
   // it alone, a cable's pixels are all alike and the head may sit on a flank).
   const edges: Vec2[] = [];
   for (let i = 0; i + 1 < points.length; i++) {
     const [a, b] = [points[i]!, points[i + 1]!];
     const n = Math.hypot(b[0] - a[0], b[1] - a[1]) || 1;
-    for (const side of [-1, 1]) edges.push([a[0] - (side * START_EDGE_D * d * (b[1] - a[1])) / n, a[1] + (side * START_EDGE_D * d * (b[0] - a[0])) / n]);
+    for (const sign of [-1, 1]) edges.push([a[0] - (sign * START_EDGE_D * d * (b[1] - a[1])) / n, a[1] + (sign * START_EDGE_D * d * (b[0] - a[0])) / n]);
   }
   // Every place is a whole-pixel shift of the template from where it was: the likeness of
   // each pixel of the box the places reach is measured once, a place's points are offsets
@@ -140,8 +149,8 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
   const coarse = Math.max(1, Math.round(d / 3));
   const [ox, oy] = [Math.round(o[0]), Math.round(o[1])];
   const half = Math.ceil((START_HEAD_D + Math.max(...START_BEYOND_D) + START_EDGE_D) * d) + reach + coarse + 2;
-  const side = 2 * half + 1;
-  const map = new Float32Array(side * side);
+  const span = 2 * half + 1;
+  const map = new Float32Array(span * span);
   const [cr, cg, cb] = colour;
   const [br, bg, bb] = background;
   for (let y = Math.max(0, oy - half); y <= Math.min(h - 1, oy + half); y++)
@@ -151,7 +160,7 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
       const [r2, g2, b2] = [rgb[k]! - br, rgb[k + 1]! - bg, rgb[k + 2]! - bb];
       const on = Math.sqrt(r * r + g * g + b * b);
       const off = Math.sqrt(r2 * r2 + g2 * g2 + b2 * b2);
-      map[(y - oy + half) * side + (x - ox + half)] = (off - on) / (off + on + 1e-9);
+      map[(y - oy + half) * span + (x - ox + half)] = (off - on) / (off + on + 1e-9);
     }
   // The template turned by each angle about its start, as offsets into the box.
   type Turned = { on: Int32Array; edges: Int32Array; beyond: Int32Array; dir: Vec2; angle: number };
@@ -161,9 +170,9 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
     const at = (ps: Vec2[]) =>
       Int32Array.from(ps, (p) => {
         const [x, y] = [o[0] + co * (p[0] - o[0]) - s * (p[1] - o[1]), o[1] + s * (p[0] - o[0]) + co * (p[1] - o[1])];
-        return (Math.round(y) - oy + half) * side + (Math.round(x) - ox + half);
+        return (Math.round(y) - oy + half) * span + (Math.round(x) - ox + half);
       });
-    turns.push({ on: at(points), edges: at(edges), beyond: at(beyond), dir: [co * dir[0] - s * dir[1], s * dir[0] + co * dir[1]], angle: (a * Math.PI) / 180 });
+    turns.push({ on: at(inside), edges: at(edges), beyond: at(beyond), dir: [co * dir[0] - s * dir[1], s * dir[0] + co * dir[1]], angle: (a * Math.PI) / 180 });
   }
   const mean = (offsets: Int32Array, shift: number) => {
     let sum = 0;
@@ -172,28 +181,35 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
   };
   // The cable along the head, the bench at its edges and past its tip, weighed alike.
   const score = (t: Turned, shift: number): number => mean(t.on, shift) - (tip ? (mean(t.edges, shift) + mean(t.beyond, shift)) / 2 : mean(t.edges, shift));
+  // Of places that fit alike, the nearest wins: a cable's round end fits the head slid out
+  // by up to D/2, and so does a straight stretch slid along itself.
+  const moving = (dx: number, dy: number) => (START_MOTION_COST * Math.sqrt(dx * dx + dy * dy)) / d;
   // Coarse over the whole reach and every turn, then every pixel and the neighbouring turns
   // around the best coarse place.
   let best = { s: -Infinity, k: 0, dx: 0, dy: 0 };
+  // A border start only slides along its side.
+  const [rx, ry] = side === null ? [reach, reach] : side.vertical ? [0, reach] : [reach, 0];
   turns.forEach((t, k) => {
-    for (let dy = -reach; dy <= reach; dy += coarse)
-      for (let dx = -reach; dx <= reach; dx += coarse) {
-        const s = score(t, dy * side + dx);
+    for (let dy = -ry; dy <= ry; dy += coarse)
+      for (let dx = -rx; dx <= rx; dx += coarse) {
+        const s = score(t, dy * span + dx) - moving(dx, dy);
         if (s > best.s) best = { s, k, dx, dy };
       }
   });
   const around = best;
   for (let k = Math.max(0, around.k - 1); k <= Math.min(turns.length - 1, around.k + 1); k++)
-    for (let dy = around.dy - coarse; dy <= around.dy + coarse; dy++)
-      for (let dx = around.dx - coarse; dx <= around.dx + coarse; dx++) {
-        const s = score(turns[k]!, dy * side + dx);
+    for (let dy = around.dy - Math.min(coarse, ry); dy <= around.dy + Math.min(coarse, ry); dy++)
+      for (let dx = around.dx - Math.min(coarse, rx); dx <= around.dx + Math.min(coarse, rx); dx++) {
+        const s = score(turns[k]!, dy * span + dx) - moving(dx, dy);
         if (s > best.s) best = { s, k, dx, dy };
       }
   const found = turns[best.k]!;
-  if (mean(found.on, best.dy * side + best.dx) < START_MIN_LIKENESS) return null;
+  if (mean(found.on, best.dy * span + best.dx) < START_MIN_LIKENESS) return null;
   const [s, co] = [Math.sin(found.angle), Math.cos(found.angle)];
   const head = points.map((p): Vec2 => [o[0] + best.dx + co * (p[0] - o[0]) - s * (p[1] - o[1]), o[1] + best.dy + s * (p[0] - o[0]) + co * (p[1] - o[1])]);
-  return { start: [o[0] + best.dx, o[1] + best.dy], dir: found.dir, head };
+  const start: Vec2 = [o[0] + best.dx, o[1] + best.dy];
+  if (side) start[side.vertical ? 0 : 1] = side.at;
+  return { start, dir: found.dir, head };
 }
 
 /** The bench's colour around the head where it was (the per-channel median of the pixels
@@ -213,18 +229,16 @@ function localBackground(points: Vec2[], d: number, pixel: (x: number, y: number
   return [median(0), median(1), median(2)];
 }
 
-/** A border start moved with its cable: along the moved head's line to the side of the photo
- *  the start was on (the cable still comes in there). */
-function ontoBorder(frame: Photo, was: Vec2, start: Vec2, dir: Vec2): Vec2 {
+/** The side of the photo a border start lies on: x = `at` (`vertical`) or y = `at`. */
+interface Side {
+  vertical: boolean;
+  at: number;
+}
+
+/** The side of the photo nearest `p`. */
+function borderSide(frame: Photo, p: Vec2): Side {
   const [w, h] = [frame.width - 1, frame.height - 1];
-  const sides = [was[0], w - was[0], was[1], h - was[1]];
-  const side = sides.indexOf(Math.min(...sides));
-  const vertical = side < 2; // the side x = 0 or x = w
-  const along = vertical ? dir[0] : dir[1];
-  const target = [0, w, 0, h][side]!;
-  const from = vertical ? start[0] : start[1];
-  // A head running along the border meets it nowhere well: keep the moved start's place along it.
-  const t = Math.abs(along) > 0.2 ? (target - from) / along : 0;
-  const [x, y] = [start[0] + t * dir[0], start[1] + t * dir[1]];
-  return vertical ? [target, Math.min(h, Math.max(0, y))] : [Math.min(w, Math.max(0, x)), target];
+  const gaps = [p[0], w - p[0], p[1], h - p[1]];
+  const k = gaps.indexOf(Math.min(...gaps));
+  return { vertical: k < 2, at: [0, w, 0, h][k]! };
 }

@@ -10,8 +10,8 @@ import { fitToView, zoomAt } from '../viewport.ts';
 
 /** What the overlay renderer draws, from the app's state. */
 export function sceneOf(app: App) {
-  const { photo, output, selected, layers, liveCorners } = app.state;
-  const a = withLiveCorners(app.history.state, liveCorners);
+  const { photo, output, selected, layers, liveCorners, liveStarts } = app.state;
+  const a = withLiveCorners(app.history.state, liveCorners, liveStarts);
   return {
     image: photo?.bitmap ?? null,
     imageSize: (photo ? [photo.width, photo.height] : [0, 0]) as Vec2,

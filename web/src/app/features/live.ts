@@ -12,6 +12,7 @@
 
 import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../../contract/types.ts';
 import type { ConnectorTrack } from '../../engine/connector-track.ts';
+import type { FreeStarts } from '../../engine/start-track.ts';
 import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec } from '../annotation.ts';
 import type { EstimateOutput } from '../../engine/driver.ts';
@@ -45,6 +46,8 @@ export function installLive(app: App): void {
   let spec: AnySpec | null = null;
   let previous: CableResult[] | null = null;
   let connector: ConnectorTrack | null = null;
+  /** Free cables' starts followed (`start-track.ts`). */
+  let starts: FreeStarts | null = null;
   /** The spec the last frame was estimated with (its corners where the connector was found). */
   let tracked: AnySpec | null = null;
   let log: LoggedFrame[] = [];
@@ -92,11 +95,12 @@ export function installLive(app: App): void {
     if (!spec) return preview(image);
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
-      const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector);
+      const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector, starts);
       const { output, lost } = answer;
       const elapsed = performance.now() - t0;
       previous = output.result.cables;
       connector = answer.connector;
+      starts = answer.starts;
       tracked = answer.spec;
       log.push({
         media_time_s: mediaTime,
@@ -147,6 +151,7 @@ export function installLive(app: App): void {
     state.output = output;
     state.outputSpec = output ? (tracked ?? spec) : null;
     state.liveCorners = output ? movedCorners() : null;
+    state.liveStarts = output && starts ? Object.fromEntries(Object.entries(starts).map(([id, s]) => [id, s.start_px])) : null;
     if (first) app.fit();
     // The frame is the photo now: the hint for an empty canvas goes.
     $('drop-hint').hidden = true;
@@ -157,13 +162,19 @@ export function installLive(app: App): void {
     await showFrame(image, output);
     const span = (performance.now() - started) / 1000;
     const ok = output.result.cables.filter((c) => c.status === 'ok').length;
-    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}`;
+    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}${startsNote()}`;
     $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
   };
 
   /** The last frame's corners when the connector was found away from its annotated place. */
   const movedCorners = (): [Vec2, Vec2] | null =>
     tracked && tracked !== spec && 'connector' in tracked && tracked.connector ? [tracked.connector.first_corner, tracked.connector.second_corner] : null;
+
+  /** Free cables whose end this frame did not find, for the status line. */
+  const startsNote = (): string => {
+    const missed = Object.entries(starts ?? {}).filter(([, s]) => !s.found).map(([id]) => id);
+    return missed.length ? `; start not found: ${missed.join(', ')} (last place kept)` : '';
+  };
 
   /** Where the connector is, for the status line: nothing while it stays put. */
   const connectorNote = (): string => {
@@ -227,6 +238,7 @@ export function installLive(app: App): void {
     sourceName = name.replace(/\.[^.]+$/, '');
     previous = null;
     connector = null;
+    starts = null;
     tracked = null;
     log = [];
     lastMediaTime = -1;
@@ -297,7 +309,15 @@ export function installLive(app: App): void {
     // and the exports use them (undo puts the annotated ones back).
     const corners = movedCorners();
     state.liveCorners = null;
+    state.liveStarts = null;
     if (corners) app.history.apply((a) => ({ ...a, first_corner: corners[0], second_corner: corners[1] }));
+    // Free cables: the starts where the frame found them, in one step as well.
+    const moved = starts;
+    if (moved && tracked !== spec)
+      app.history.apply((a) => ({
+        ...a,
+        cables: a.cables.map((c) => (moved[c.id] ? { ...c, start_px: moved[c.id]!.start_px, ...(c.start_dir && moved[c.id]!.start_dir ? { start_dir: moved[c.id]!.start_dir! } : {}) } : c)),
+      }));
     app.setExportsEnabled(state.output !== null);
     status.textContent += ' — frozen';
     app.persist();

@@ -37,6 +37,7 @@ export function installPhoto(app: App): { openFile(file: File): Promise<void>; l
     state.output = null;
     state.outputSpec = null;
     state.liveCorners = null;
+    state.liveStarts = null;
     app.setExportsEnabled(false);
     $('result-summary').textContent = '';
     $('drop-hint').hidden = true;
