@@ -587,6 +587,38 @@ describe('browser app', () => {
     await context.close();
   }, 120_000);
 
+  it('live mode follows loose cables moved on the bench from their new ends, and a frozen frame keeps the starts where they went', async () => {
+    // A free-cable video (development seed 94): each cable slides and turns its own way over
+    // 2 s and stays there (half a loop of `motion_px`, `motion_deg`).
+    const dir = mkdtempSync(join(tmpdir(), 'dlo-free-live-'));
+    const files = await writeVideo(dir, 'free', { frames: 60, fps: 30, seed: 94, config: { free: true, motion_px: 30, motion_cycles: 0.5 } });
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    const log = await runLiveVideo(page, files.video, files.harness);
+    const score = scoreLive(log, files.truth);
+    expect(score.accuracy, JSON.stringify(score.per_frame)).toBeGreaterThanOrEqual(0.6);
+    // The frozen frame's annotation: each cable's start where its end went, by the truth of
+    // the frame frozen (the annotated starts are farther from it, for the cables that moved).
+    const truth = readVideoTruth(files.truth);
+    const k = Math.min(truth.frames.length - 1, Math.round(log.frames[log.frames.length - 1]!.media_time_s * truth.fps));
+    const dPx = truth.frames[k]!.D_px;
+    const annotated = JSON.parse(readFileSync(files.harness, 'utf8')) as FreeSpec;
+    const saved = JSON.parse(await downloadText(page, 'save-spec')) as FreeSpec;
+    const end = (id: string) => truth.frames[k]!.cables.find((c) => c.id === id)!.polyline[0]!;
+    const off = (p: Vec2, q: Vec2) => Math.hypot(p[0] - q[0], p[1] - q[1]);
+    const moved = annotated.cables.filter((c) => off(c.start_px, end(c.id)) > dPx);
+    expect(moved.length, `frame ${k}`).toBeGreaterThanOrEqual(2);
+    const near = moved.filter((c) => off(saved.cables.find((s) => s.id === c.id)!.start_px, end(c.id)) <= dPx);
+    expect(near.length, `frame ${k}: ${moved.map((c) => c.id)} moved`).toBeGreaterThanOrEqual(moved.length - 1);
+    // Run on the frozen frame starts there.
+    await page.getByTestId('run').click();
+    await waitForResult(page);
+    const again = JSON.parse(await downloadText(page, 'export-json')) as ResultFile;
+    expect(scoreFrame(again.cables, truth, k).correct, `frame ${k}`).toBeGreaterThanOrEqual(again.cables.length - 2);
+    expect(errors).toEqual([]);
+    await context.close();
+  }, 120_000);
+
   it('a video that cannot play says so, in a preview as in live mode, and leaves the photo and its result as they were', async () => {
     const { context, page } = await newPage();
     await page.goto(server.url);
