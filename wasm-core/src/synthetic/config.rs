@@ -114,7 +114,7 @@ fn is_zero_pair(v: &[f64; 2]) -> bool {
     v[0] == 0.0 && v[1] == 0.0
 }
 
-fn is_zero(v: &f64) -> bool {
+pub(super) fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 

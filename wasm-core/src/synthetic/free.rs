@@ -51,9 +51,13 @@ pub struct FreeSceneConfig {
     /// Cables moved on the bench (live mode's videos, issue 17): each cable slides by up to
     /// `motion_px` and turns by up to `motion_deg` / 2 either way about a point of its own, swinging
     /// smoothly with `motion_phase` (0–1, one loop; 0 is the scene unmoved). Every cable
-    /// has its own direction, pivot and timing.
+    /// has its own direction, pivot and timing. Left out of a scene's description when zero,
+    /// so that still scenes are described as before.
+    #[serde(skip_serializing_if = "super::config::is_zero")]
     pub motion_px: f64,
+    #[serde(skip_serializing_if = "super::config::is_zero")]
     pub motion_deg: f64,
+    #[serde(skip_serializing_if = "super::config::is_zero")]
     pub motion_phase: f64,
 }
 
