@@ -301,11 +301,14 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     if cfg.mm_per_px.is_nan() || cfg.mm_per_px <= 0.0 {
         return Err("mm_per_px must be positive".into());
     }
-    if !(0.0..=1000.0).contains(&cfg.motion_px)
-        || !(0.0..=90.0).contains(&cfg.motion_deg.abs())
-        || !cfg.motion_phase.is_finite()
-    {
-        return Err("motion_px must be 0–1000, motion_deg −90–90 and motion_phase a number".into());
+    if !(0.0..=1000.0).contains(&cfg.motion_px) {
+        return Err(format!("motion_px must be 0–1000 px, got {}", cfg.motion_px));
+    }
+    if !(0.0..=90.0).contains(&cfg.motion_deg.abs()) {
+        return Err(format!("motion_deg must be −90–90°, got {}", cfg.motion_deg));
+    }
+    if !cfg.motion_phase.is_finite() {
+        return Err(format!("motion_phase must be a number, got {}", cfg.motion_phase));
     }
     let moving = cfg.motion_px > 0.0 || cfg.motion_deg != 0.0;
     let mut rng = Rng::new(cfg.seed ^ 0xF4EE_CAB1);

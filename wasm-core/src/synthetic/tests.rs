@@ -238,4 +238,8 @@ fn moved_free_cables_swing_from_the_scene_unmoved_and_come_in_from_the_border() 
     assert_ne!(first.rgb, later.rgb);
     // The same phase twice is the same frame.
     assert_eq!(later.rgb, render_free(&moving(0.25)).unwrap().rgb);
+    // Settings out of range are named.
+    assert!(render_free(&FreeSceneConfig { motion_px: -3.0, ..base.clone() }).unwrap_err().contains("motion_px"));
+    assert!(render_free(&FreeSceneConfig { motion_deg: 120.0, ..base.clone() }).unwrap_err().contains("motion_deg"));
+    assert!(render_free(&FreeSceneConfig { motion_phase: f64::NAN, ..base }).unwrap_err().contains("motion_phase"));
 }
