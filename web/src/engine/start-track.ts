@@ -147,33 +147,36 @@ function matchHead(frame: Photo, points: Vec2[], colour: [number, number, number
   // clear as a red one on it).
   const reach = Math.ceil(reachD * d);
   const coarse = Math.max(1, Math.round(d / 3));
-  const [ox, oy] = [Math.round(o[0]), Math.round(o[1])];
-  const half = Math.ceil((START_HEAD_D + Math.max(...START_BEYOND_D) + START_EDGE_D) * d) + reach + coarse + 2;
-  const span = 2 * half + 1;
-  const map = new Float32Array(span * span);
-  const [cr, cg, cb] = colour;
-  const [br, bg, bb] = background;
-  for (let y = Math.max(0, oy - half); y <= Math.min(h - 1, oy + half); y++)
-    for (let x = Math.max(0, ox - half); x <= Math.min(w - 1, ox + half); x++) {
-      const k = 3 * (y * w + x);
-      const [r, g, b] = [rgb[k]! - cr, rgb[k + 1]! - cg, rgb[k + 2]! - cb];
-      const [r2, g2, b2] = [rgb[k]! - br, rgb[k + 1]! - bg, rgb[k + 2]! - bb];
-      const on = Math.sqrt(r * r + g * g + b * b);
-      const off = Math.sqrt(r2 * r2 + g2 * g2 + b2 * b2);
-      map[(y - oy + half) * span + (x - ox + half)] = (off - on) / (off + on + 1e-9);
-    }
-  // The template turned by each angle about its start, as offsets into the box.
-  type Turned = { on: Int32Array; edges: Int32Array; beyond: Int32Array; dir: Vec2; angle: number };
-  const turns: Turned[] = [];
+  // The template turned by each angle about its start, in whole pixels.
+  const turned: { on: Vec2[]; edges: Vec2[]; beyond: Vec2[]; dir: Vec2; angle: number }[] = [];
   for (let a = -START_TURN_DEG; a <= START_TURN_DEG + 1e-9; a += START_TURN_STEP_DEG) {
     const [s, co] = [Math.sin((a * Math.PI) / 180), Math.cos((a * Math.PI) / 180)];
-    const at = (ps: Vec2[]) =>
-      Int32Array.from(ps, (p) => {
-        const [x, y] = [o[0] + co * (p[0] - o[0]) - s * (p[1] - o[1]), o[1] + s * (p[0] - o[0]) + co * (p[1] - o[1])];
-        return (Math.round(y) - oy + half) * span + (Math.round(x) - ox + half);
-      });
-    turns.push({ on: at(inside), edges: at(edges), beyond: at(beyond), dir: [co * dir[0] - s * dir[1], s * dir[0] + co * dir[1]], angle: (a * Math.PI) / 180 });
+    const at = (ps: Vec2[]) => ps.map((p): Vec2 => [Math.round(o[0] + co * (p[0] - o[0]) - s * (p[1] - o[1])), Math.round(o[1] + s * (p[0] - o[0]) + co * (p[1] - o[1]))]);
+    turned.push({ on: at(inside), edges: at(edges), beyond: at(beyond), dir: [co * dir[0] - s * dir[1], s * dir[0] + co * dir[1]], angle: (a * Math.PI) / 180 });
   }
+  // The box every place reaches: the turned templates' points, shifted up to the reach.
+  const all = turned.flatMap((t) => [...t.on, ...t.edges, ...t.beyond]);
+  const margin = reach + coarse + 1;
+  const [x0, y0] = [Math.min(...all.map((p) => p[0])) - margin, Math.min(...all.map((p) => p[1])) - margin];
+  const [bw, bh] = [Math.max(...all.map((p) => p[0])) + margin - x0 + 1, Math.max(...all.map((p) => p[1])) + margin - y0 + 1];
+  const map = new Float32Array(bw * bh);
+  const [cr, cg, cb] = colour;
+  const [br, bg, bb] = background;
+  for (let y = Math.max(0, y0); y < Math.min(h, y0 + bh); y++)
+    for (let x = Math.max(0, x0); x < Math.min(w, x0 + bw); x++) {
+      const k = 3 * (y * w + x);
+      const r = rgb[k]!;
+      const g = rgb[k + 1]!;
+      const b = rgb[k + 2]!;
+      const on = Math.sqrt((r - cr) * (r - cr) + (g - cg) * (g - cg) + (b - cb) * (b - cb));
+      const off = Math.sqrt((r - br) * (r - br) + (g - bg) * (g - bg) + (b - bb) * (b - bb));
+      map[(y - y0) * bw + (x - x0)] = (off - on) / (off + on + 1e-9);
+    }
+  // Each turn's points as offsets into the box; a place adds its shift.
+  type Turned = { on: Int32Array; edges: Int32Array; beyond: Int32Array; dir: Vec2; angle: number };
+  const index = (ps: Vec2[]) => Int32Array.from(ps, (p) => (p[1] - y0) * bw + (p[0] - x0));
+  const turns: Turned[] = turned.map((t) => ({ on: index(t.on), edges: index(t.edges), beyond: index(t.beyond), dir: t.dir, angle: t.angle }));
+  const span = bw;
   const mean = (offsets: Int32Array, shift: number) => {
     let sum = 0;
     for (let i = 0; i < offsets.length; i++) sum += map[offsets[i]! + shift]!;
