@@ -95,6 +95,23 @@ describe('annotation state', () => {
     expect(h.state.first_corner).toEqual([10, 100]);
   });
 
+  it("live mode draws free cables' starts where their ends were found, turning a direction the annotation gives; the annotation keeps its own", () => {
+    const h = new AnnotationHistory();
+    h.apply(setKind('free'));
+    h.apply(addFreeCable([100, 40], [181, 49, 53]));
+    h.apply(addFreeCable([300, 200], [48, 99, 157]));
+    h.apply(setStartDirection('c1', [100, 140]));
+    expect(withLiveCorners(h.state, null, null)).toBe(h.state);
+    const drawn = withLiveCorners(h.state, [[0, 0], [0, 10]], { c1: { start_px: [104, 37], start_dir: [0.6, 0.8] }, c2: { start_px: [310, 190], start_dir: [1, 0] } });
+    expect(drawn.cables.map((c) => [c.start_px, c.start_dir])).toEqual([
+      [[104, 37], [0.6, 0.8]],
+      // c2 has no direction in the annotation: the engine still finds it.
+      [[310, 190], null],
+    ]);
+    expect(drawn.first_corner).toBe(h.state.first_corner);
+    expect(h.state.cables.map((c) => c.start_px)).toEqual([[100, 40], [300, 200]]);
+  });
+
   it('new cable ids never collide after removals', () => {
     const h = annotated();
     h.apply(removeCable('c1'));

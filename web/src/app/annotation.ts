@@ -271,11 +271,21 @@ export function fromSpec(spec: AnySpec): Annotation {
   };
 }
 
-/** The annotation as drawn while live mode follows a connector or free cables that moved:
- *  the corners where the connector was found, or the starts where the cables' ends were (the
- *  annotation itself takes them only at Freeze). */
-export function withLiveCorners(a: Annotation, corners: [Vec2, Vec2] | null, starts: Record<string, Vec2> | null = null): Annotation {
-  if (a.kind === 'free') return starts ? { ...a, cables: a.cables.map((c) => (starts[c.id] ? { ...c, start_px: starts[c.id]! } : c)) } : a;
+/** Where live mode found free cables' starts (`start-track.ts`), by cable id. */
+export type LiveStarts = Record<string, { start_px: Vec2; start_dir?: Vec2 }>;
+
+/** The annotation with what live mode followed: the corners where the connector was found, or
+ *  the starts where the free cables' ends were (and their directions, where the annotation
+ *  gives one). Drawn so while live; the annotation itself takes them at Freeze. */
+export function withLiveCorners(a: Annotation, corners: [Vec2, Vec2] | null, starts: LiveStarts | null = null): Annotation {
+  if (a.kind === 'free') {
+    if (!starts) return a;
+    const moved = (c: CableDraft) => {
+      const s = starts[c.id];
+      return s ? { ...c, start_px: s.start_px, ...(c.start_dir && s.start_dir ? { start_dir: s.start_dir } : {}) } : c;
+    };
+    return { ...a, cables: a.cables.map(moved) };
+  }
   return corners ? { ...a, first_corner: corners[0], second_corner: corners[1] } : a;
 }
 

@@ -6,7 +6,7 @@
 import type { AnySpec, Vec2 } from '../contract/types.ts';
 import { ContractError } from '../contract/validate.ts';
 import { errorMessage, type EstimateOutput } from '../engine/driver.ts';
-import { AnnotationHistory, EMPTY_ANNOTATION } from './annotation.ts';
+import { AnnotationHistory, EMPTY_ANNOTATION, type LiveStarts } from './annotation.ts';
 import { $ } from './dom.ts';
 import { EngineClient, type DecodedPhoto } from './engine-client.ts';
 import { DEFAULT_LAYERS, LayerCache, type Layers } from './overlay.ts';
@@ -31,7 +31,7 @@ export interface AppState {
    *  annotation's (`withLiveCorners`). */
   liveCorners: [Vec2, Vec2] | null;
   /** So with free cables' starts, by cable id. */
-  liveStarts: Record<string, Vec2> | null;
+  liveStarts: LiveStarts | null;
   selected: string | null;
   layers: Layers;
   mode: Mode;

@@ -14,7 +14,7 @@ import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../../contract/typ
 import type { ConnectorTrack } from '../../engine/connector-track.ts';
 import type { FreeStarts } from '../../engine/start-track.ts';
 import { parseJson, validateSpec } from '../../contract/validate.ts';
-import { fromSpec } from '../annotation.ts';
+import { fromSpec, withLiveCorners } from '../annotation.ts';
 import type { EstimateOutput } from '../../engine/driver.ts';
 import { errorText, type App } from '../context.ts';
 import { $ } from '../dom.ts';
@@ -151,7 +151,7 @@ export function installLive(app: App): void {
     state.output = output;
     state.outputSpec = output ? (tracked ?? spec) : null;
     state.liveCorners = output ? movedCorners() : null;
-    state.liveStarts = output && starts ? Object.fromEntries(Object.entries(starts).map(([id, s]) => [id, s.start_px])) : null;
+    state.liveStarts = output ? starts : null;
     if (first) app.fit();
     // The frame is the photo now: the hint for an empty canvas goes.
     $('drop-hint').hidden = true;
@@ -307,17 +307,12 @@ export function installLive(app: App): void {
     photo.bytes = await pngOf(photo.bitmap);
     // The frozen frame's annotation: the corners where the connector was found, so that Run
     // and the exports use them (undo puts the annotated ones back).
-    const corners = movedCorners();
+    // So with free cables' starts, where the frame found them.
+    const [corners, moved] = [movedCorners(), starts];
     state.liveCorners = null;
     state.liveStarts = null;
-    if (corners) app.history.apply((a) => ({ ...a, first_corner: corners[0], second_corner: corners[1] }));
-    // Free cables: the starts where the frame found them, in one step as well.
-    const moved = starts;
-    if (moved && tracked !== spec)
-      app.history.apply((a) => ({
-        ...a,
-        cables: a.cables.map((c) => (moved[c.id] ? { ...c, start_px: moved[c.id]!.start_px, ...(c.start_dir && moved[c.id]!.start_dir ? { start_dir: moved[c.id]!.start_dir! } : {}) } : c)),
-      }));
+    const startsMoved = moved && app.history.state.cables.some((c) => moved[c.id] && (moved[c.id]!.start_px[0] !== c.start_px?.[0] || moved[c.id]!.start_px[1] !== c.start_px?.[1]));
+    if (corners || startsMoved) app.history.apply((a) => withLiveCorners(a, corners, moved));
     app.setExportsEnabled(state.output !== null);
     status.textContent += ' — frozen';
     app.persist();
