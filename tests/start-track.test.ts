@@ -1,12 +1,13 @@
-// Following free cables' start points in live mode (engine/start-track.ts, issue 17): a loose
+// Following free cables' start points in live mode (engine/start-track.ts and the core's
+// start_tracking.rs, issue 17): a loose
 // cable moved on the bench is looked for from its new end, not from where it was annotated.
 
-import { describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 import type { CableResult, FreeSpec, Vec2 } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import { annotatedStarts, followStarts, withStarts } from '../web/src/engine/start-track.ts';
 import { MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
-import { DEFAULT_OPTIONS, type Photo } from '../web/src/engine/driver.ts';
+import { DEFAULT_OPTIONS, type CoreModule, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
 import { renderFrame } from './helpers/live.ts';
@@ -51,6 +52,11 @@ const spec = (start: Vec2, onBorder = false): FreeSpec => ({
 const curve = (polyline: Vec2[], status: CableResult['status'] = 'ok') => new Map([['c1', { id: 'c1', polyline, status }]]);
 
 describe('start tracking', () => {
+  let core: CoreModule;
+  beforeAll(async () => {
+    core = (await loadEngine()).core;
+  });
+
   // The head is sampled every D/2, so a tip is found to within about half a diameter.
   it("finds a cable's tip where the cable slid and turned", () => {
     const before = cable([40, 60], 0);
@@ -58,7 +64,7 @@ describe('start tracking', () => {
     const turn = (5 * Math.PI) / 180;
     const after = cable([49, 54], turn);
     const s = spec([40, 60]);
-    const found = followStarts(frameWith(after), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
+    const found = followStarts(core, frameWith(after), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
     expect(found.found).toBe(true);
     expect(Math.hypot(found.start_px[0] - 49, found.start_px[1] - 54)).toBeLessThanOrEqual(0.6 * D);
     // The start direction the spec gave turns with the cable.
@@ -72,7 +78,7 @@ describe('start tracking', () => {
     const before = cable([40, 60], 0);
     const after = cable([46, 60], 0);
     const s = spec([40, 60]);
-    const found = followStarts(frameWith(after), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
+    const found = followStarts(core, frameWith(after), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
     expect(Math.abs(found.start_px[0] - 46)).toBeLessThanOrEqual(0.6 * D);
     expect(Math.abs(found.start_px[1] - 60)).toBeLessThanOrEqual(1);
   });
@@ -82,7 +88,7 @@ describe('start tracking', () => {
     const after = cable([-20, 70], 0.3);
     const entry = (line: Vec2[]) => line.find((p) => p[0] >= 0)!;
     const s = spec(entry(before), true);
-    const found = followStarts(frameWith(after), s, curve(before.filter((p) => p[0] >= 0)), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
+    const found = followStarts(core, frameWith(after), s, curve(before.filter((p) => p[0] >= 0)), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
     expect(found.start_px[0]).toBe(0);
     expect(Math.abs(found.start_px[1] - entry(after)[1])).toBeLessThanOrEqual(2);
   });
@@ -90,7 +96,7 @@ describe('start tracking', () => {
   it('keeps the last start, and says so, where the cable is not in the frame', () => {
     const before = cable([40, 60], 0);
     const s = spec([40, 60]);
-    const found = followStarts(frameWith([]), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
+    const found = followStarts(core, frameWith([]), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D).c1!;
     expect(found.found).toBe(false);
     expect(found.start_px).toEqual([40, 60]);
   });
@@ -98,10 +104,10 @@ describe('start tracking', () => {
   it('renews its template only from a curve the critique called ok', () => {
     const before = cable([40, 60], 0);
     const s = spec([40, 60]);
-    const first = followStarts(frameWith(before), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D);
+    const first = followStarts(core, frameWith(before), s, curve(before), annotatedStarts(s), MAX_FRAME_MOTION_D);
     // A wrong curve (not ok), leaving the tip the other way: the template stays the cable's.
     const wrong: Vec2[] = Array.from({ length: 30 }, (_, i) => [40 - 2 * i, 60 + 2 * i]);
-    const again = followStarts(frameWith(before), s, curve(wrong, 'uncertain'), first, MAX_FRAME_MOTION_D).c1!;
+    const again = followStarts(core, frameWith(before), s, curve(wrong, 'uncertain'), first, MAX_FRAME_MOTION_D).c1!;
     expect(again.found).toBe(true);
     expect(Math.hypot(again.start_px[0] - 40, again.start_px[1] - 60)).toBeLessThanOrEqual(0.6 * D);
   });

@@ -125,6 +125,20 @@ pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
     crate::decode::rgba_to_rgb(rgba)
 }
 
+/// Live mode's free cables followed to this frame (`start_tracking`): the request as
+/// `requests::parse_start_requests` reads it, the `FollowedStart`s as JSON, in its order.
+#[wasm_bindgen]
+pub fn follow_starts(rgb: &[u8], width: u32, height: u32, request_json: &str) -> Result<String, JsError> {
+    let (w, h) = (width as usize, height as usize);
+    if rgb.len() != w * h * 3 {
+        return Err(err(format!("frame: {} bytes is not RGB at {w}×{h}", rgb.len())));
+    }
+    let (reach_d, cables) = crate::requests::parse_start_requests(request_json, w, h).map_err(err)?;
+    let frame = crate::start_tracking::Rgb { width: w, height: h, data: rgb };
+    let followed: Vec<_> = cables.iter().map(|c| crate::start_tracking::follow_start(frame, c, reach_d)).collect();
+    serde_json::to_string(&followed).map_err(err)
+}
+
 /// Encodes RGB as PNG.
 #[wasm_bindgen]
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, JsError> {

@@ -20,6 +20,7 @@ pub mod profile;
 pub mod propagation;
 pub mod requests;
 pub mod segmentation;
+pub mod start_tracking;
 #[cfg(feature = "synthetic")]
 pub mod synthetic;
 #[cfg(test)]

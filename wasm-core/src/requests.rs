@@ -110,6 +110,45 @@ pub fn parse_free_cable_request(json: &str, frame: &Frame) -> Result<crate::pipe
     Ok(c)
 }
 
+/// Live mode's free cables to follow on a `width`×`height` photo (`start_tracking`): `{
+/// "reach_d": R, "cables": [StartRequest] }`. Every coordinate finite and within a few photo
+/// sizes of it, every diameter positive and at most the photo's larger side, the reach
+/// between 0 and 10 diameters: the box the matching measures stays about the head's size.
+pub fn parse_start_requests(
+    json: &str,
+    width: usize,
+    height: usize,
+) -> Result<(f64, Vec<crate::start_tracking::StartRequest>), String> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Request {
+        reach_d: f64,
+        cables: Vec<crate::start_tracking::StartRequest>,
+    }
+    let r: Request = serde_json::from_str(json).map_err(|e| format!("start tracking request: {e}"))?;
+    if !(r.reach_d.is_finite() && (0.0..=10.0).contains(&r.reach_d)) {
+        return Err(format!("start tracking request: reach_d must be between 0 and 10, got {}", r.reach_d));
+    }
+    let side = width.max(height) as f64;
+    let bound = 4.0 * side;
+    for c in &r.cables {
+        if !(c.diameter_px.is_finite() && c.diameter_px > 0.0 && c.diameter_px <= side) {
+            return Err(format!(
+                "cable {}: diameter_px must be positive and at most {side}, got {}",
+                c.id, c.diameter_px
+            ));
+        }
+        let points = std::iter::once(&c.start).chain(c.head.iter()).chain(c.curve.iter().flatten());
+        if let Some(p) = points.into_iter().find(|p| !p.iter().all(|v| v.is_finite() && v.abs() <= bound)) {
+            return Err(format!(
+                "cable {}: point ({:?}, {:?}) is not within {bound} px of the photo",
+                c.id, p[0], p[1]
+            ));
+        }
+    }
+    Ok((r.reach_d, r.cables))
+}
+
 /// `options` with the changes named in `names` (a JSON list) switched off.
 pub fn pipeline_without(options: &str, names: &str) -> Result<String, String> {
     let o: PipelineOptions = serde_json::from_str(options).map_err(|e| format!("pipeline options: {e}"))?;

@@ -39,6 +39,8 @@ export interface CoreModule {
   take_profile(): string;
   /** RGBA to RGB (`decode::rgba_to_rgb`): a video frame or an adopted photo. */
   rgba_to_rgb(rgba: Uint8Array): Uint8Array;
+  /** Live mode's free cables followed to a frame (`start_tracking`; JSON in and out, `engine/start-track.ts`). */
+  follow_starts(rgb: Uint8Array, width: number, height: number, request: string): string;
   decode_image(bytes: Uint8Array): { width: number; height: number; orientation: number; irregularity: string | undefined; take_rgb(): Uint8Array; free(): void };
   Engine: new (w: number, h: number, rgb: Uint8Array, dist: Float32Array, valid: Uint8Array, xMin: number, settings: string) => CoreEngine;
 }

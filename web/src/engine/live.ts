@@ -94,7 +94,7 @@ export function trackFrame(
   const before = connector?.shift ?? [0, 0];
   const track = previous === null ? startConnectorTrack(deps.cv, frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
   const shift = track?.shift ?? [0, 0];
-  const followed = !isFreeSpec(spec) ? null : previous === null ? annotatedStarts(spec) : starts && followStarts(frame, spec, previous, starts, MAX_FRAME_MOTION_D);
+  const followed = !isFreeSpec(spec) ? null : previous === null ? annotatedStarts(spec) : starts && followStarts(deps.core, frame, spec, previous, starts, MAX_FRAME_MOTION_D);
   const moved = isFreeSpec(spec) ? (followed ? withStarts(spec, followed) : spec) : shiftedSpec(spec, shift);
   // The priors move with the connector.
   const [dx, dy] = [shift[0] - before[0], shift[1] - before[1]];
