@@ -41,6 +41,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
     if !(0.0..=0.5).contains(&cfg.diameter_spread) {
         return Err(format!("diameter_spread must be 0–0.5, got {}", cfg.diameter_spread));
     }
+    if let Some(hand) = &cfg.hand {
+        hand.check()?;
+    }
     if cfg.connector_shift_mm.iter().any(|v| !v.is_finite() || v.abs() > 200.0) {
         return Err(format!("connector_shift_mm must be two finite mm within ±200, got {:?}", cfg.connector_shift_mm));
     }
@@ -262,7 +265,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
 
     // Compose, light, blur, add noise.
     let gdir = rng.range(0.0, 6.3);
-    let img: Vec<[f64; 3]> = (0..w * h)
+    let mut img: Vec<[f64; 3]> = (0..w * h)
         .map(|i| {
             let base = if let Some(c) = connector[i] {
                 c
@@ -280,6 +283,9 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             base.map(|v| v * light)
         })
         .collect();
+    if let Some(hand) = &cfg.hand {
+        paint_hand(&mut img, w, h, hand);
+    }
     let rgb = expose(img, w, h, cfg.blur_sigma, (cfg.motion_blur_px, cfg.motion_blur_deg), cfg.noise_sigma, &mut rng);
 
     // Reference colours: the median of what an operator's clicks would sample on the
@@ -290,7 +296,7 @@ pub fn render(cfg: &SceneConfig) -> Result<Scene, String> {
             let (x, y) = (q.x.round() as i64, q.y.round() as i64);
             if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
                 let k = y as usize * w + x as usize;
-                if occluder[k].is_none() && connector[k].is_none() {
+                if occluder[k].is_none() && connector[k].is_none() && !cfg.hand.is_some_and(|hand| hand.covers(*q)) {
                     samples.entry(p.label).or_default().push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
                 }
             }

@@ -36,6 +36,43 @@ pub enum Occluder {
     SecondRow,
 }
 
+/// A hand over the bench (issue 17: an operator reaching in under the camera), painted over
+/// everything else, the connector included: a skin-coloured arm and hand as one capsule from
+/// `from` (off the photo, where the arm comes from) to `to` (the fingertips), `width_px`
+/// wide, shaded across as a cylinder.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hand {
+    pub from: [f64; 2],
+    pub to: [f64; 2],
+    pub width_px: f64,
+}
+
+impl Hand {
+    /// The hand's colour before shading (a light skin tone).
+    pub const COLOR: [f64; 3] = [222.0, 170.0, 138.0];
+
+    /// Whether the hand lies over `p` (image px).
+    pub fn covers(&self, p: crate::geometry::Point) -> bool {
+        let (a, b) = (
+            crate::geometry::Point::new(self.from[0], self.from[1]),
+            crate::geometry::Point::new(self.to[0], self.to[1]),
+        );
+        crate::geometry::segment_dist2(p, a, b) <= (self.width_px / 2.0).powi(2)
+    }
+
+    /// Every field finite and the width positive, each fault named.
+    pub fn check(&self) -> Result<(), String> {
+        if !self.from.iter().chain(&self.to).all(|v| v.is_finite()) {
+            return Err("hand: from and to must be finite points".into());
+        }
+        if !(self.width_px.is_finite() && self.width_px > 0.0) {
+            return Err(format!("hand: width_px must be positive, got {}", self.width_px));
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SceneConfig {
@@ -108,6 +145,9 @@ pub struct SceneConfig {
     /// bench. Left out of the truth's `scene` when zero.
     #[serde(skip_serializing_if = "is_zero")]
     pub connector_turn_deg: f64,
+    /// A hand over the bench ([`Hand`]). Left out of the truth's `scene` when there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand: Option<Hand>,
 }
 
 fn is_zero_pair(v: &[f64; 2]) -> bool {
@@ -153,6 +193,7 @@ impl Default for SceneConfig {
             free_tails: 0.0,
             connector_shift_mm: [0.0, 0.0],
             connector_turn_deg: 0.0,
+            hand: None,
         }
     }
 }

@@ -59,6 +59,9 @@ pub struct FreeSceneConfig {
     pub motion_deg: f64,
     #[serde(skip_serializing_if = "super::config::is_zero")]
     pub motion_phase: f64,
+    /// A hand over the bench ([`Hand`]). Left out of the truth's `scene` when there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand: Option<Hand>,
 }
 
 impl Default for FreeSceneConfig {
@@ -92,6 +95,7 @@ impl Default for FreeSceneConfig {
             motion_px: 0.0,
             motion_deg: 0.0,
             motion_phase: 0.0,
+            hand: None,
         }
     }
 }
@@ -310,6 +314,9 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     if !cfg.motion_phase.is_finite() {
         return Err(format!("motion_phase must be a number, got {}", cfg.motion_phase));
     }
+    if let Some(hand) = &cfg.hand {
+        hand.check()?;
+    }
     let moving = cfg.motion_px > 0.0 || cfg.motion_deg != 0.0;
     let mut rng = Rng::new(cfg.seed ^ 0xF4EE_CAB1);
     let mut motion_rng = Rng::new(cfg.seed ^ 0x30D1_0CAB);
@@ -406,7 +413,7 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
     }
 
     let gdir = rng.range(0.0, 6.3);
-    let img: Vec<[f64; 3]> = (0..w * h)
+    let mut img: Vec<[f64; 3]> = (0..w * h)
         .map(|i| {
             let seen = layers.composite(i, &bg, cfg.shadow_strength);
             let (x, y) = ((i % w) as f64 / w as f64 - 0.5, (i / w) as f64 / h as f64 - 0.5);
@@ -414,6 +421,9 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
             seen.map(|v| v * light)
         })
         .collect();
+    if let Some(hand) = &cfg.hand {
+        paint_hand(&mut img, w, h, hand);
+    }
     let rgb = expose(img, w, h, cfg.blur_sigma, (cfg.motion_blur_px, cfg.motion_blur_deg), cfg.noise_sigma, &mut rng);
 
     // Truth: from the start to the end, or to where the cable first leaves the photo. A
@@ -440,8 +450,10 @@ pub fn render_free(cfg: &FreeSceneConfig) -> Result<Scene, String> {
         for q in truths[i].iter().step_by((2.0 * d / STEP_PX) as usize).take(300) {
             let (x, y) = (q.x.round() as usize, q.y.round() as usize);
             let k = y * w + x;
-            // Only where this cable is the top layer at its own axis.
-            if layers.top[k].is_some_and(|(col, _, _)| col.iter().zip(&c.color).all(|(a, b)| (a - b).abs() < 90.0)) {
+            // Only where this cable is the top layer at its own axis, and no hand is over it.
+            if !cfg.hand.is_some_and(|hand| hand.covers(*q))
+                && layers.top[k].is_some_and(|(col, _, _)| col.iter().zip(&c.color).all(|(a, b)| (a - b).abs() < 90.0))
+            {
                 samples.entry(c.label).or_default().push([rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]);
             }
         }

@@ -1,6 +1,6 @@
 //! What the generator adds over the cables to make a photo hard: the objects that hide the
-//! starts (a clamp, black or clear tape, a cable tie, a pen, a second row of cables) and
-//! motion blur.
+//! starts (a clamp, black or clear tape, a cable tie, a pen, a second row of cables), a hand
+//! reaching over the bench, and motion blur.
 
 use super::*;
 
@@ -150,4 +150,34 @@ pub(super) fn motion_blur(img: &[[f64; 3]], w: usize, h: usize, length: f64, deg
         }
     }
     out
+}
+
+/// Paints `hand` over `img` (before exposure, so that blur and noise reach it as they reach
+/// the rest): its edge anti-aliased over a pixel, shaded across as a cylinder.
+pub(super) fn paint_hand(img: &mut [[f64; 3]], w: usize, h: usize, hand: &Hand) {
+    let (a, b) = (Point::new(hand.from[0], hand.from[1]), Point::new(hand.to[0], hand.to[1]));
+    let r = hand.width_px / 2.0;
+    let (x0, x1) = (a.x.min(b.x) - r - 1.0, a.x.max(b.x) + r + 1.0);
+    let (y0, y1) = (a.y.min(b.y) - r - 1.0, a.y.max(b.y) + r + 1.0);
+    let len = a.dist(b).max(1e-9);
+    let (tx, ty) = ((b.x - a.x) / len, (b.y - a.y) / len);
+    // Casts saturate: a box off the photo gives an empty range or one whose pixels are all
+    // farther than the radius.
+    for y in (y0.floor().max(0.0) as usize)..=(y1.ceil().min(h as f64 - 1.0) as usize) {
+        for x in (x0.floor().max(0.0) as usize)..=(x1.ceil().min(w as f64 - 1.0) as usize) {
+            let p = Point::new(x as f64, y as f64);
+            let along = ((p.x - a.x) * tx + (p.y - a.y) * ty).clamp(0.0, len);
+            let q = Point::new(a.x + along * tx, a.y + along * ty);
+            let dist = p.dist(q);
+            let alpha = (r - dist + 0.5).clamp(0.0, 1.0);
+            if alpha <= 0.0 {
+                continue;
+            }
+            // Shaded by the offset across the arm, the round fingertips too.
+            let across = (p.x - a.x) * ty - (p.y - a.y) * tx;
+            let c = cylinder_shade(Hand::COLOR, (across / r).clamp(-1.0, 1.0), 1.0);
+            let i = y * w + x;
+            img[i] = std::array::from_fn(|k| img[i][k] * (1.0 - alpha) + c[k] * alpha);
+        }
+    }
 }

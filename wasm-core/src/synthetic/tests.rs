@@ -243,3 +243,33 @@ fn moved_free_cables_swing_from_the_scene_unmoved_and_come_in_from_the_border() 
     assert!(render_free(&FreeSceneConfig { motion_deg: 120.0, ..base.clone() }).unwrap_err().contains("motion_deg"));
     assert!(render_free(&FreeSceneConfig { motion_phase: f64::NAN, ..base }).unwrap_err().contains("motion_phase"));
 }
+
+#[test]
+fn a_hand_covers_what_it_lies_over_and_nothing_else() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+    let hand = Hand { from: [200.0, -40.0], to: [200.0, 150.0], width_px: 60.0 };
+    let (bare, covered) = (render(&cfg).unwrap(), render(&SceneConfig { hand: Some(hand), ..cfg.clone() }).unwrap());
+    let px = |s: &Scene, x: usize, y: usize| [0, 1, 2].map(|k| s.rgb[3 * (y * 400 + x) + k] as f64);
+    // Under the middle of the arm: skin, whatever lay there.
+    let skin = px(&covered, 200, 60);
+    assert!((0..3).all(|k| (skin[k] - Hand::COLOR[k]).abs() < 40.0), "{skin:?}");
+    // Farther than the blur reaches from it: the same photo.
+    for (x, y) in [(100, 60), (300, 200), (200, 250), (20, 280)] {
+        assert_eq!(px(&bare, x, y), px(&covered, x, y), "at ({x}, {y})");
+    }
+    // The operator's picks are taken where the hand is not: no colour takes the skin's.
+    for (a, b) in bare.description["harness"]["cables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(covered.description["harness"]["cables"].as_array().unwrap())
+    {
+        let [a, b] = [a, b].map(|c| serde_json::from_value::<[f64; 3]>(c["color_rgb"].clone()).unwrap());
+        assert!((0..3).all(|k| (a[k] - b[k]).abs() <= 6.0), "{a:?} against {b:?}");
+    }
+    // The truth's scene names it; a scene without one is written as before.
+    assert_eq!(covered.description["truth"]["scene"]["hand"]["width_px"], 60.0);
+    assert!(bare.description["truth"]["scene"].get("hand").is_none());
+    let bad = SceneConfig { hand: Some(Hand { width_px: f64::NAN, ..hand }), ..cfg };
+    assert!(render(&bad).unwrap_err().contains("hand: width_px"));
+}

@@ -3,6 +3,7 @@
 //   npm run synth:video -- [--out public/samples --name live-demo --frames 60 --fps 30 --seed 5]
 //                          [--config '{"n_cables":8,"background":"blocks","sway_blur_px":6,"slide_mm":12,"turn_deg":20,"motion_cycles":0.5}']
 //                          [--config '{"free":true,"n_cables":5,"motion_px":24,"motion_deg":20,"loops":1}']
+//                          [--config '{"hand":{"from":[330,-60],"to":[300,220],"width_px":70,"frames":[20,44]}}']
 // The connector stays put (clamped to the bench, as in a test rig; `slide_mm` slides it,
 // `turn_deg` turns it) while the cables sway:
 // frame k is the harness generator's scene at a bend that swings smoothly with k, so every
@@ -49,11 +50,48 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  over `VIDEO_SCENE`) at that frame's bend. `sway_blur_px` (the video's own option, not
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
+/** `hand` (the video's own option): an operator's arm reaching in over the bench and out
+ *  again, from `from` (px, off the photo) towards `to` (the fingertips at full reach),
+ *  `width_px` wide, between frames `frames[0]` and `frames[1]` (in neither of them). */
+export interface VideoHand {
+  from: [number, number];
+  to: [number, number];
+  width_px: number;
+  frames: [number, number];
+}
+
+/** The generator's `hand` in frame `k`, or none: the fingertips go from `from` to `to` and
+ *  back over the hand's frames, as a sine. */
+export function handAt(hand: VideoHand | undefined, k: number): { from: [number, number]; to: [number, number]; width_px: number } | undefined {
+  if (!hand || k <= hand.frames[0] || k >= hand.frames[1]) return undefined;
+  const reach = Math.sin((Math.PI * (k - hand.frames[0])) / (hand.frames[1] - hand.frames[0]));
+  const tip: [number, number] = [hand.from[0] + reach * (hand.to[0] - hand.from[0]), hand.from[1] + reach * (hand.to[1] - hand.from[1])];
+  return { from: hand.from, to: tip, width_px: hand.width_px };
+}
+
+/** Why `hand` cannot be a video's `hand` option, or null when it can. */
+export function handProblem(hand: unknown, frames: number): string | null {
+  const h = hand as Partial<VideoHand> | null;
+  const point = (p: unknown) => Array.isArray(p) && p.length === 2 && p.every((v) => typeof v === 'number' && Number.isFinite(v) && Math.abs(v) <= 100_000);
+  if (typeof h !== 'object' || h === null || Array.isArray(h)) return 'must be an object { from, to, width_px, frames }';
+  for (const key of Object.keys(h)) if (!['from', 'to', 'width_px', 'frames'].includes(key)) return `has no field ${JSON.stringify(key).slice(0, 40)} (it takes from, to, width_px, frames)`;
+  if (!point(h.from) || !point(h.to)) return 'from and to must be two finite pixel coordinates each';
+  if (typeof h.width_px !== 'number' || !(h.width_px > 0 && h.width_px <= 2000)) return `width_px must be a number of pixels above 0 and at most 2000, got ${JSON.stringify(h.width_px)}`;
+  const f = h.frames;
+  if (!Array.isArray(f) || f.length !== 2 || !f.every((v) => Number.isInteger(v)) || !(f[0]! >= 0 && f[0]! < f[1]! && f[1]! <= frames))
+    return `frames must be two whole frame numbers, the first before the second, within the video's ${frames}`;
+  return null;
+}
+
 export function frameScene(config: Record<string, unknown>, k: number, frames: number): Record<string, unknown> {
+  const { hand: videoHand, ...rest } = config;
+  const hand = handAt(videoHand as VideoHand | undefined, k);
+  const withHand = (scene: Record<string, unknown>) => (hand ? { ...scene, hand } : scene);
+  config = rest;
   if (config.free === true) {
     // `free` marks the free-cable generator's scene (`renderFrame`, `writeVideo`).
     const { motion_cycles: cycles = 1, ...scene } = { ...FREE_VIDEO_SCENE, ...config };
-    return { ...scene, free: true, motion_phase: k / (frames / Number(cycles)) };
+    return withHand({ ...scene, free: true, motion_phase: k / (frames / Number(cycles)) });
   }
   const { sway_blur_px: swayBlur = 0, slide_mm: slide = 0, turn_deg: turn = 0, motion_cycles: cycles = 1, ...scene } = { ...VIDEO_SCENE, ...config };
   // `motion_cycles` (the video's own option): how many loops of the whole motion (sway,
@@ -66,13 +104,13 @@ export function frameScene(config: Record<string, unknown>, k: number, frames: n
   // either way about the connector's middle and back, in one loop over the video.
   const turned = (Number(turn) / 2) * Math.sin((2 * Math.PI * k) / n);
   // Under a twentieth of a pixel (where the swing turns) is no blur.
-  return {
+  return withHand({
     ...scene,
     bend: bendOf(k, n),
     ...(blur >= 0.05 ? { motion_blur_px: blur, motion_blur_deg: 90 } : {}),
     ...(shift[0] !== 0 || shift[1] !== 0 ? { connector_shift_mm: shift } : {}),
     ...(turned !== 0 ? { connector_turn_deg: turned } : {}),
-  };
+  });
 }
 
 /** `slide_mm` (the video's own option): the harness, connector and all, slides over the
@@ -234,6 +272,11 @@ async function main(argv: string[]): Promise<number> {
   const turn = config.turn_deg ?? 0;
   if (typeof turn !== 'number' || !(turn >= 0 && turn <= 90)) {
     console.error(`error: --config turn_deg must be a number of degrees from 0 to 90, got ${JSON.stringify(turn)}`);
+    return 2;
+  }
+  const handIssue = config.hand === undefined ? null : handProblem(config.hand, frames);
+  if (handIssue) {
+    console.error(`error: --config hand ${handIssue}`);
     return 2;
   }
   return reportWritten(async () => {
