@@ -148,6 +148,21 @@ describe('following the connector (connector-track.ts)', () => {
     expect(lost).toMatchObject({ found: false, shift: [3, -2] });
   }, 60_000);
 
+  it('keeps a still connector where it is while a hand reaches over part of it and away again', async () => {
+    // The rest of a half-covered connector fits a place slid along the row of cables (by 32 px
+    // here, frame 22, without the motion cost); the nearest of places that fit alike wins.
+    const deps = await loadEngine();
+    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
+    const frame = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 121 });
+    const first = frame(0);
+    let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
+    for (let k = 16; k <= 46; k += 2) {
+      track = followConnector(deps.cv, frame(k).photo, track, first.harness);
+      expect(Math.hypot(...track.shift), `frame ${k}: ${track.shift}`).toBeLessThan(1);
+    }
+    expect(track.found).toBe(true);
+  }, 60_000);
+
   it('keeps the cables right on a frame of a slid harness, which the annotated corners get wrong', async () => {
     const deps = await loadEngine();
     const first = await slid(0);
@@ -216,9 +231,9 @@ describe('the rendered video (npm run synth:video)', () => {
     }
   });
 
-  it('refuses a --config that is not an object of options, or a blur, slide, turn or number of loops out of range, with the field named and exit 2, writing nothing', () => {
+  it('refuses a --config that is not an object of options, or a blur, slide, turn, number of loops or hand out of range, with the field named and exit 2, writing nothing', () => {
     const dir = mkdtempSync(join(tmpdir(), 'dlo-video-'));
-    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{"turn_deg":91}', '--config turn_deg must be a number of degrees from 0 to 90'], ['{"motion_cycles":0}', '--config motion_cycles must be a number of loops over the video, above 0'], ['{nope', '--config is not usable']] as const) {
+    for (const [config, says] of [['[1]', '--config is not usable: it must be a JSON object'], ['{"sway_blur_px":"big"}', '--config sway_blur_px must be a number of pixels from 0 to 50'], ['{"slide_mm":-1}', '--config slide_mm must be a number of millimetres from 0 to 100'], ['{"turn_deg":91}', '--config turn_deg must be a number of degrees from 0 to 90'], ['{"motion_cycles":0}', '--config motion_cycles must be a number of loops over the video, above 0'], ['{"hand":{"from":[0,0],"to":[1,"x"],"width_px":9,"frames":[1,2]}}', '--config hand from and to must be two finite pixel coordinates'], ['{"hand":{"from":[0,0],"to":[1,1],"width_px":9,"frames":[30,10]}}', '--config hand frames must be two whole frame numbers, the first before the second'], ['{"hand":{"from":[0,0],"to":[1,1],"width_px":0,"frames":[1,2]}}', '--config hand width_px must be a number of pixels above 0'], ['{"hand":{"from":[0,0],"to":[1,1],"width_px":9,"frames":[1,2],"glove":1}}', '--config hand has no field "glove"'], ['{nope', '--config is not usable']] as const) {
       const r = spawnSync(join('node_modules', '.bin', 'tsx'), ['web/src/cli/synth-video.ts', '--out', dir, '--config', config], { encoding: 'utf8' });
       expect(r.status, config).toBe(2);
       expect(r.stderr).toContain(says);

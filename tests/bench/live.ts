@@ -13,6 +13,8 @@
 // the codec's losses alone, without the browser's timing. Its colours are picked on the
 // first frame as decoded, as an operator clicking in the app would (`--spec-colours`: the
 // spec file's, picked before encoding); so are the app's, played in Chromium.
+// A video with a hand over the bench (`synth:video`'s `hand`) also gets the frames the hand
+// is in scored apart from the others.
 //   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --fixed-starts --save FILE] --out bench-out/live.json]
 
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -81,6 +83,13 @@ async function followInNode(video: string): Promise<void> {
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
   console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${starts ? `${startsMissed} cable-frames with the start not found` : `${connectorMissed} with the connector not found`}, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
+  // A video with a hand over the bench (`synth:video`'s `hand`): the frames it is in apart.
+  const handIn = (k: number) => (truth.frames[k]!.scene as { hand?: unknown }).hand !== undefined;
+  if (perFrame.some((_, k) => handIn(k)))
+    for (const [label, frames] of [['with the hand in the picture', perFrame.filter((_, k) => handIn(k))], ['without', perFrame.filter((_, k) => !handIn(k))]] as const) {
+      const part = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => frames.reduce((a, f) => a + f[key], 0);
+      console.log(`  ${label} (${frames.length} frames): ${part('correct')} of ${part('cables')} strictly correct, ok right ${part('ok_right')} of ${part('ok')}`);
+    }
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));
 }

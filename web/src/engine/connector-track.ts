@@ -8,7 +8,9 @@
 //    opencv.js `matchTemplate`) over a window around where it was last found, coarse to
 //    fine; the best match, to a fraction of a pixel, is the connector's shift from the
 //    annotated frame. The cables hardly enter the template, so their sway does not move it
-//    (a static connector under swaying cables: within 0.03 px).
+//    (a static connector under swaying cables: within 0.03 px). Of places that match alike
+//    the nearest to the last one wins (`CONNECTOR_MOTION_COST`): a hand over part of the
+//    connector leaves a rest that also fits places slid along it.
 // 3. The frame is estimated with the corners moved by that shift. A match weaker than
 //    `CONNECTOR_MIN_MATCH` is no connector: the last shift stays, and the frame says so.
 
@@ -29,6 +31,16 @@ export const CONNECTOR_SIDE = 0.15;
 export const CONNECTOR_REACH = 0.5;
 /** The weakest match that is the connector (normalised cross-correlation; 1 = the same). */
 export const CONNECTOR_MIN_MATCH = 0.6;
+/** What a place's match loses per cable diameter it lies from the last frame's place: of
+ *  places that fit alike the nearest wins, as for free cables' starts (`start_tracking.rs`'s
+ *  `START_MOTION_COST`, the same value). */
+export const CONNECTOR_MOTION_COST = 0.05;
+
+/** The cable diameter in the photo's pixels: the spec's millimetres at the connector's scale. */
+function diameterPx(spec: HarnessSpec): number {
+  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
+  return (spec.cable_diameter_mm * Math.hypot(b[0] - a[0], b[1] - a[1])) / spec.connector.width_mm;
+}
 
 export interface ConnectorTrack {
   /** The first frame's patch around the connector, grey, row by row. */
@@ -117,26 +129,33 @@ function shrunk(cv: CvForTracking, m: Mat, f: number): Mat {
 }
 
 /** The best match of `templ` in `image`: its top-left corner in whole pixels, the sub-pixel
- *  offset from there, and its score. */
-function bestMatch(cv: CvForTracking, image: Mat, templ: Mat): { x: number; y: number; sub: Vec2; score: number } {
+ *  offset from there, and its score. `cost` (by top-left corner) is what a place's score
+ *  loses in the choice; the score returned is the place's own. */
+function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, cost: (x: number, y: number) => number): { x: number; y: number; sub: Vec2; score: number } {
   const result = new cv.Mat();
   try {
     cv.matchTemplate(image, templ, result, cv.TM_CCOEFF_NORMED);
-    const { maxVal, maxLoc } = cv.minMaxLoc(result);
-    // A flat patch (no texture) has no correlation: NaN, never the connector.
-    if (!Number.isFinite(maxVal)) return { x: maxLoc.x, y: maxLoc.y, sub: [0, 0], score: 0 };
-    // Sub-pixel: the vertex of the parabola through the best match and its two neighbours,
-    // along x and along y.
     const r = result.data32F;
     const [rw, rh] = [result.cols, result.rows];
     const at = (x: number, y: number) => r[y * rw + x]!;
+    let [bx, by, best] = [0, 0, -Infinity];
+    for (let y = 0; y < rh; y++)
+      for (let x = 0; x < rw; x++) {
+        const v = at(x, y) - cost(x, y);
+        if (v > best) [bx, by, best] = [x, y, v];
+      }
+    const score = at(bx, by);
+    // A flat patch (no texture) has no correlation: NaN, never the connector.
+    if (!Number.isFinite(score)) return { x: bx, y: by, sub: [0, 0], score: 0 };
+    // Sub-pixel: the vertex of the parabola through the best match and its two neighbours,
+    // along x and along y.
     const vertex = (lo: number, mid: number, hi: number) => {
       const curve = lo - 2 * mid + hi;
       return curve < 0 ? Math.max(-0.5, Math.min(0.5, (lo - hi) / (2 * curve))) : 0;
     };
-    const dx = maxLoc.x > 0 && maxLoc.x < rw - 1 ? vertex(at(maxLoc.x - 1, maxLoc.y), maxVal, at(maxLoc.x + 1, maxLoc.y)) : 0;
-    const dy = maxLoc.y > 0 && maxLoc.y < rh - 1 ? vertex(at(maxLoc.x, maxLoc.y - 1), maxVal, at(maxLoc.x, maxLoc.y + 1)) : 0;
-    return { x: maxLoc.x, y: maxLoc.y, sub: [dx, dy], score: maxVal };
+    const dx = bx > 0 && bx < rw - 1 ? vertex(at(bx - 1, by), score, at(bx + 1, by)) : 0;
+    const dy = by > 0 && by < rh - 1 ? vertex(at(bx, by - 1), score, at(bx, by + 1)) : 0;
+    return { x: bx, y: by, sub: [dx, dy], score };
   } finally {
     result.delete();
   }
@@ -161,15 +180,20 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
     const templ = keep(new ocv.Mat(bh, bw, ocv.CV_8UC1));
     templ.data.set(track.template);
     const f = Math.max(1, Math.floor(Math.min(bw, bh) / COARSE_SIDE));
+    // Of places that fit alike the nearest wins (`CONNECTOR_MOTION_COST`): where a hand
+    // covers part of the connector, the rest of it fits a place slid along the row of cables.
+    const [lx, ly] = [bx + track.shift[0] - search[0], by + track.shift[1] - search[1]];
+    const d = diameterPx(spec);
+    const moving = (x: number, y: number) => (CONNECTOR_MOTION_COST * Math.hypot(x - lx, y - ly)) / d;
     let [x0, y0] = [0, 0];
     if (f > 1) {
-      const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)));
+      const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)), (x, y) => moving(x * f, y * f));
       [x0, y0] = [coarse.x * f, coarse.y * f];
     }
     // The fine window: one coarse step around the coarse place, within the search.
     const [fx, fy] = [Math.max(0, x0 - f), Math.max(0, y0 - f)];
     const [fw, fh] = [Math.min(search[2] - fx, bw + 3 * f), Math.min(search[3] - fy, bh + 3 * f)];
-    const fine = bestMatch(ocv, keep(image.roi(new ocv.Rect(fx, fy, fw, fh))), templ);
+    const fine = bestMatch(ocv, keep(image.roi(new ocv.Rect(fx, fy, fw, fh))), templ, (x, y) => moving(fx + x, fy + y));
     if (fine.score < CONNECTOR_MIN_MATCH) return { ...track, score: fine.score, found: false };
     return { ...track, shift: [search[0] + fx + fine.x + fine.sub[0] - bx, search[1] + fy + fine.y + fine.sub[1] - by], score: fine.score, found: true };
   } finally {
