@@ -101,6 +101,15 @@ describe('start tracking', () => {
     expect(found.start_px).toEqual([40, 60]);
   });
 
+  it('keeps the last start of a cable the spec makes wider than the frame, and follows the others', () => {
+    const before = cable([40, 60], 0);
+    const s = spec([40, 60]);
+    const wide: FreeSpec = { ...s, cables: [{ ...s.cables[0]!, id: 'c2', diameter_px: 300 }, s.cables[0]!] };
+    const found = followStarts(core, frameWith(cable([46, 60], 0)), wide, new Map([...curve(before), ['c2', { id: 'c2', polyline: before, status: 'ok' as const }]]), annotatedStarts(wide), MAX_FRAME_MOTION_D);
+    expect(found.c2).toMatchObject({ found: false, start_px: [40, 60] });
+    expect(found.c1!.found).toBe(true);
+  });
+
   it('renews its template only from a curve the critique called ok', () => {
     const before = cable([40, 60], 0);
     const s = spec([40, 60]);

@@ -47,10 +47,12 @@ interface CoreFollowed {
 
 /** Every cable of `spec` (the annotation) followed on `frame` from the last frame's curves
  *  (`previous`) and starts (`last`); a cable moves up to `reachD` diameters between two
- *  frames. A cable whose diameter the spec does not give keeps its last start. */
+ *  frames. A cable whose diameter the spec does not give, or one wider than the frame, keeps
+ *  its last start. */
 export function followStarts(core: Pick<CoreModule, 'follow_starts'>, frame: Photo, spec: FreeSpec, previous: Map<string, Pick<CableResult, 'id' | 'polyline' | 'status'>>, last: FreeStarts, reachD: number): FreeStarts {
   const before = (c: FreeSpec['cables'][number]) => last[c.id] ?? annotatedStarts({ ...spec, cables: [c] })[c.id]!;
-  const measurable = spec.cables.filter((c) => diameterOf(spec, c) > 0);
+  // The core refuses a cable wider than the frame (a spec's widest on a small camera frame).
+  const measurable = spec.cables.filter((c) => diameterOf(spec, c) > 0 && diameterOf(spec, c) <= Math.max(frame.width, frame.height));
   const requests = measurable.map((c) => {
     const prior = previous.get(c.id);
     return {
