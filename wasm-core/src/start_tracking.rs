@@ -18,11 +18,9 @@
 //!    for along its side of the photo (the cable comes in there). A head that finds less than
 //!    [`START_MIN_LIKENESS`] of its colour is not the cable: the last start stays.
 //!
-//! All coordinates are the photo's pixels. Rounding is JavaScript's `Math.round` (half up),
-//! as the driver's earlier TypeScript version of this step had it, so the places tried are
-//! the same.
+//! All coordinates are the photo's pixels.
 
-use crate::geometry::Point;
+use crate::geometry::{round_i64, Point};
 use serde::{Deserialize, Serialize};
 
 /// The head of the last curve matched, in diameters from its start.
@@ -89,16 +87,6 @@ pub struct FollowedStart {
     pub found: bool,
     /// The template where this frame found it (or as it was, when not found).
     pub head: Vec<[f64; 2]>,
-}
-
-/// `Math.round`: the nearest integer, halves up.
-fn js_round(x: f64) -> f64 {
-    let f = x.floor();
-    if x - f >= 0.5 {
-        f + 1.0
-    } else {
-        f
-    }
 }
 
 /// `polyline` resampled every `step` px of arc from its start, up to `length` px.
@@ -224,7 +212,7 @@ pub fn match_head(
     let tip = side.is_none();
     let (w, h) = (frame.width as i64, frame.height as i64);
     let pixel = |x: f64, y: f64| -> Option<[u8; 3]> {
-        let (xi, yi) = (js_round(x) as i64, js_round(y) as i64);
+        let (xi, yi) = (round_i64(x), round_i64(y));
         if xi < 0 || yi < 0 || xi >= w || yi >= h {
             return None;
         }
@@ -264,7 +252,7 @@ pub fn match_head(
     // each pixel of the box the places reach is measured once, a place's points are offsets
     // into it.
     let reach = (reach_d * d).ceil() as i64;
-    let coarse = (js_round(d / 3.0) as i64).max(1);
+    let coarse = round_i64(d / 3.0).max(1);
     // The template turned by each angle about its start, in whole pixels.
     let mut turned_px: Vec<TurnedPixels> = Vec::new();
     let mut a = -START_TURN_DEG;
@@ -274,8 +262,8 @@ pub fn match_head(
             ps.iter()
                 .map(|p| {
                     (
-                        js_round(o.x + c * (p.x - o.x) - s * (p.y - o.y)) as i64,
-                        js_round(o.y + s * (p.x - o.x) + c * (p.y - o.y)) as i64,
+                        round_i64(o.x + c * (p.x - o.x) - s * (p.y - o.y)),
+                        round_i64(o.y + s * (p.x - o.x) + c * (p.y - o.y)),
                     )
                 })
                 .collect()
@@ -557,10 +545,5 @@ mod tests {
         .contains("diameter_px must be positive"));
         assert!(parse(r#"{"reach_d":-1,"cables":[]}"#).contains("reach_d"));
         assert!(parse(&cable(r#","shape":"x""#)).contains("unknown field `shape`"));
-    }
-
-    #[test]
-    fn js_round_rounds_halves_up() {
-        assert_eq!([-2.5, -0.5, 0.5, 2.5, 0.49999999999999994, -3.7].map(js_round), [-2.0, 0.0, 1.0, 3.0, 0.0, -4.0]);
     }
 }

@@ -161,15 +161,13 @@ pub(super) fn paint_hand(img: &mut [[f64; 3]], w: usize, h: usize, hand: &Hand) 
     let (y0, y1) = (a.y.min(b.y) - r - 1.0, a.y.max(b.y) + r + 1.0);
     let len = a.dist(b).max(1e-9);
     let (tx, ty) = ((b.x - a.x) / len, (b.y - a.y) / len);
+    let dist = |p: Point| crate::geometry::segment_dist2(p, a, b).sqrt();
     // Casts saturate: a box off the photo gives an empty range or one whose pixels are all
     // farther than the radius.
     for y in (y0.floor().max(0.0) as usize)..=(y1.ceil().min(h as f64 - 1.0) as usize) {
         for x in (x0.floor().max(0.0) as usize)..=(x1.ceil().min(w as f64 - 1.0) as usize) {
             let p = Point::new(x as f64, y as f64);
-            let along = ((p.x - a.x) * tx + (p.y - a.y) * ty).clamp(0.0, len);
-            let q = Point::new(a.x + along * tx, a.y + along * ty);
-            let dist = p.dist(q);
-            let alpha = (r - dist + 0.5).clamp(0.0, 1.0);
+            let alpha = (r - dist(p) + 0.5).clamp(0.0, 1.0);
             if alpha <= 0.0 {
                 continue;
             }

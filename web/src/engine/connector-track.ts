@@ -17,7 +17,7 @@
 import type { AnySpec, HarnessSpec, Vec2 } from '../contract/types.ts';
 import type { Mat, OpenCv } from './cvops.ts';
 import type { Photo } from './driver.ts';
-import { exitDirection } from './preprocess.ts';
+import { exitDirection, mmPerPx } from './preprocess.ts';
 
 /** The template, in shares of the connector's length: `CONNECTOR_BEHIND` behind the corner
  *  line (the connector's body), `CONNECTOR_FRONT` in front of it (the cables' first
@@ -36,11 +36,6 @@ export const CONNECTOR_MIN_MATCH = 0.6;
  *  `START_MOTION_COST`, the same value). */
 export const CONNECTOR_MOTION_COST = 0.05;
 
-/** The cable diameter in the photo's pixels: the spec's millimetres at the connector's scale. */
-function diameterPx(spec: HarnessSpec): number {
-  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
-  return (spec.cable_diameter_mm * Math.hypot(b[0] - a[0], b[1] - a[1])) / spec.connector.width_mm;
-}
 
 export interface ConnectorTrack {
   /** The first frame's patch around the connector, grey, row by row. */
@@ -183,7 +178,7 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
     // Of places that fit alike the nearest wins (`CONNECTOR_MOTION_COST`): where a hand
     // covers part of the connector, the rest of it fits a place slid along the row of cables.
     const [lx, ly] = [bx + track.shift[0] - search[0], by + track.shift[1] - search[1]];
-    const d = diameterPx(spec);
+    const d = spec.cable_diameter_mm / mmPerPx(spec);
     const moving = (x: number, y: number) => (CONNECTOR_MOTION_COST * Math.hypot(x - lx, y - ly)) / d;
     let [x0, y0] = [0, 0];
     if (f > 1) {
