@@ -46,11 +46,20 @@ pub struct Hand {
     pub from: [f64; 2],
     pub to: [f64; 2],
     pub width_px: f64,
+    /// Its colour before shading, 0–255 per channel: another skin tone, or a glove (nitrile
+    /// gloves are blue or black on many benches). Default [`Hand::COLOR`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_rgb: Option<[f64; 3]>,
 }
 
 impl Hand {
     /// The hand's colour before shading (a light skin tone).
     pub const COLOR: [f64; 3] = [222.0, 170.0, 138.0];
+
+    /// The colour it is painted in, before shading.
+    pub fn color(&self) -> [f64; 3] {
+        self.color_rgb.unwrap_or(Self::COLOR)
+    }
 
     /// Whether the hand lies over `p` (image px).
     pub fn covers(&self, p: crate::geometry::Point) -> bool {
@@ -68,6 +77,11 @@ impl Hand {
         }
         if !(self.width_px.is_finite() && self.width_px > 0.0) {
             return Err(format!("hand: width_px must be positive, got {}", self.width_px));
+        }
+        if let Some(c) = self.color_rgb {
+            if !c.iter().all(|v| v.is_finite() && (0.0..=255.0).contains(v)) {
+                return Err("hand: color_rgb must be three numbers from 0 to 255".into());
+            }
         }
         Ok(())
     }

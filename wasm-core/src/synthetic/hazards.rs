@@ -173,7 +173,7 @@ pub(super) fn paint_hand(img: &mut [[f64; 3]], w: usize, h: usize, hand: &Hand) 
             }
             // Shaded by the offset across the arm, the round fingertips too.
             let across = (p.x - a.x) * ty - (p.y - a.y) * tx;
-            let c = cylinder_shade(Hand::COLOR, (across / r).clamp(-1.0, 1.0), 1.0);
+            let c = cylinder_shade(hand.color(), (across / r).clamp(-1.0, 1.0), 1.0);
             let i = y * w + x;
             img[i] = std::array::from_fn(|k| img[i][k] * (1.0 - alpha) + c[k] * alpha);
         }

@@ -247,7 +247,7 @@ fn moved_free_cables_swing_from_the_scene_unmoved_and_come_in_from_the_border() 
 #[test]
 fn a_hand_covers_what_it_lies_over_and_nothing_else() {
     let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
-    let hand = Hand { from: [200.0, -40.0], to: [200.0, 150.0], width_px: 60.0 };
+    let hand = Hand { from: [200.0, -40.0], to: [200.0, 150.0], width_px: 60.0, color_rgb: None };
     let (bare, covered) = (render(&cfg).unwrap(), render(&SceneConfig { hand: Some(hand), ..cfg.clone() }).unwrap());
     let px = |s: &Scene, x: usize, y: usize| [0, 1, 2].map(|k| s.rgb[3 * (y * 400 + x) + k] as f64);
     // Under the middle of the arm: skin, whatever lay there.
@@ -270,6 +270,13 @@ fn a_hand_covers_what_it_lies_over_and_nothing_else() {
     // The truth's scene names it; a scene without one is written as before.
     assert_eq!(covered.description["truth"]["scene"]["hand"]["width_px"], 60.0);
     assert!(bare.description["truth"]["scene"].get("hand").is_none());
-    let bad = SceneConfig { hand: Some(Hand { width_px: f64::NAN, ..hand }), ..cfg };
+    // A glove is painted in its own colour.
+    let blue = [60.0, 90.0, 200.0];
+    let gloved = render(&SceneConfig { hand: Some(Hand { color_rgb: Some(blue), ..hand }), ..cfg.clone() }).unwrap();
+    let glove = px(&gloved, 200, 60);
+    assert!((0..3).all(|k| (glove[k] - blue[k]).abs() < 40.0), "{glove:?}");
+    let bad = SceneConfig { hand: Some(Hand { width_px: f64::NAN, ..hand }), ..cfg.clone() };
     assert!(render(&bad).unwrap_err().contains("hand: width_px"));
+    let bad = SceneConfig { hand: Some(Hand { color_rgb: Some([0.0, 256.0, 0.0]), ..hand }), ..cfg };
+    assert!(render(&bad).unwrap_err().contains("hand: color_rgb"));
 }

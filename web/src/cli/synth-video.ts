@@ -52,34 +52,39 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
 /** `hand` (the video's own option): an operator's arm reaching in over the bench and out
  *  again, from `from` (px, off the photo) towards `to` (the fingertips at full reach),
- *  `width_px` wide, between frames `frames[0]` and `frames[1]` (in neither of them). */
+ *  `width_px` wide, between frames `frames[0]` and `frames[1]` (in neither of them);
+ *  `color_rgb`, another skin tone or a glove (the generator's default: a light skin tone). */
 export interface VideoHand {
   from: [number, number];
   to: [number, number];
   width_px: number;
   frames: [number, number];
+  color_rgb?: [number, number, number];
 }
 
 /** The generator's `hand` in frame `k`, or none: the fingertips go from `from` to `to` and
  *  back over the hand's frames, as a sine. */
-export function handAt(hand: VideoHand | undefined, k: number): { from: [number, number]; to: [number, number]; width_px: number } | undefined {
+export function handAt(hand: VideoHand | undefined, k: number): Omit<VideoHand, 'frames'> | undefined {
   if (!hand || k <= hand.frames[0] || k >= hand.frames[1]) return undefined;
   const reach = Math.sin((Math.PI * (k - hand.frames[0])) / (hand.frames[1] - hand.frames[0]));
   const tip: [number, number] = [hand.from[0] + reach * (hand.to[0] - hand.from[0]), hand.from[1] + reach * (hand.to[1] - hand.from[1])];
-  return { from: hand.from, to: tip, width_px: hand.width_px };
+  return { from: hand.from, to: tip, width_px: hand.width_px, ...(hand.color_rgb ? { color_rgb: hand.color_rgb } : {}) };
 }
 
 /** Why `hand` cannot be a video's `hand` option, or null when it can. */
 export function handProblem(hand: unknown, frames: number): string | null {
   const h = hand as Partial<VideoHand> | null;
   const point = (p: unknown) => Array.isArray(p) && p.length === 2 && p.every((v) => typeof v === 'number' && Number.isFinite(v) && Math.abs(v) <= 100_000);
-  if (typeof h !== 'object' || h === null || Array.isArray(h)) return 'must be an object { from, to, width_px, frames }';
-  for (const key of Object.keys(h)) if (!['from', 'to', 'width_px', 'frames'].includes(key)) return `has no field ${JSON.stringify(key).slice(0, 40)} (it takes from, to, width_px, frames)`;
+  if (typeof h !== 'object' || h === null || Array.isArray(h)) return 'must be an object { from, to, width_px, frames[, color_rgb] }';
+  for (const key of Object.keys(h)) if (!['from', 'to', 'width_px', 'frames', 'color_rgb'].includes(key)) return `has no field ${JSON.stringify(key).slice(0, 40)} (it takes from, to, width_px, frames, color_rgb)`;
   if (!point(h.from) || !point(h.to)) return 'from and to must be two finite pixel coordinates each';
   if (typeof h.width_px !== 'number' || !(h.width_px > 0 && h.width_px <= 2000)) return `width_px must be a number of pixels above 0 and at most 2000, got ${JSON.stringify(h.width_px)}`;
   const f = h.frames;
   if (!Array.isArray(f) || f.length !== 2 || !f.every((v) => Number.isInteger(v)) || !(f[0]! >= 0 && f[0]! < f[1]! && f[1]! <= frames))
     return `frames must be two whole frame numbers, the first before the second, within the video's ${frames}`;
+  const c = h.color_rgb;
+  if (c !== undefined && !(Array.isArray(c) && c.length === 3 && c.every((v) => typeof v === 'number' && v >= 0 && v <= 255)))
+    return 'color_rgb must be three numbers from 0 to 255';
   return null;
 }
 
