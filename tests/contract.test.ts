@@ -91,6 +91,16 @@ describe('result and truth validation', () => {
     noLength.cables[0]!.shares_curve_with = 'c2' as unknown as unknown[];
     expect(() => validateResult(noLength)).toThrow(/shares_curve_with: must be a list/);
   });
+  it('takes the live flag start_hidden only as true and never on an ok cable', () => {
+    const hidden = structuredClone(result) as unknown as { cables: { status: string; start_hidden?: unknown }[] };
+    hidden.cables[0]!.status = 'uncertain';
+    hidden.cables[0]!.start_hidden = true;
+    expect(validateResult(hidden)).toBeTruthy();
+    hidden.cables[0]!.status = 'ok';
+    expect(() => validateResult(hidden)).toThrow(/cables\[0\]\.status: cannot be ok when start_hidden is true/);
+    hidden.cables[0]!.start_hidden = 'yes';
+    expect(() => validateResult(hidden)).toThrow(/cables\[0\]\.start_hidden: must be true when present, got/);
+  });
   it('takes a confidence in [0, 1] and names one outside it', () => {
     const sure = structuredClone(result);
     sure.cables[0]!.confidence = 0.97;

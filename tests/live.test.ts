@@ -6,7 +6,7 @@ import { describe, expect, it } from 'vitest';
 import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
-import { followConnector, startConnectorTrack } from '../web/src/engine/connector-track.ts';
+import { followConnector, hiddenStarts, startConnectorTrack } from '../web/src/engine/connector-track.ts';
 import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
 import { frameScene } from '../web/src/cli/synth-video.ts';
@@ -162,6 +162,97 @@ describe('following the connector (connector-track.ts)', () => {
     }
     expect(track.found).toBe(true);
   }, 60_000);
+
+  it('keeps a connector whose colours repeat where it is while a hand covers one end of it (connector_cells)', async () => {
+    // Matched whole, the uncovered rest of the template fits a place one repeat of the colours
+    // along (31.7 px at frames 27–35 on this video, development seed 125), better than the half-
+    // covered true place; matched as cells, the best half of them, it stays.
+    const deps = await loadEngine();
+    const hand = { from: [-80, -40], to: [35, 175], width_px: 60, frames: [15, 45] };
+    const frame = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 125 });
+    const first = frame(0);
+    let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
+    for (let k = 20; k <= 40; k += 2) {
+      track = followConnector(deps.cv, frame(k).photo, track, first.harness);
+      expect(Math.hypot(...track.shift), `frame ${k}: ${track.shift}`).toBeLessThan(1);
+      expect(track.found, `frame ${k}`).toBe(true);
+    }
+  }, 60_000);
+
+  it('calls a start hidden where a hand lies over it, and no other: not beside the hand, not while the cables sway (start_visibility)', async () => {
+    const deps = await loadEngine();
+    const starts = (t: TruthFile) => t.cables.map((c) => ({ id: c.id, polyline: c.polyline }));
+    const follow = (config: Record<string, unknown>, seed: number, frames: number[]) => {
+      const render = (k: number) => renderFrame(deps.core, { ...frameScene(config, k, n), seed });
+      const first = render(0);
+      let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
+      const out: { truth: TruthFile & { D_px: number }; hidden: string[] }[] = [];
+      // Frame after frame, as live mode follows the connector.
+      for (let k = 1; k <= Math.max(...frames); k++) {
+        const { photo, truth } = render(k);
+        track = followConnector(deps.cv, photo, track, first.harness);
+        // The true curves stand for the estimates: which starts does the frame show?
+        if (frames.includes(k)) out.push({ truth, hidden: hiddenStarts(photo, track, first.harness, starts(truth)) });
+      }
+      return out;
+    };
+    // Development seed 121: the hand reaching over the connector (frame 21) and at full reach
+    // (frame 30). A start deeper under it than its patch and search reach (3 D) is hidden; one
+    // farther than that from it is not.
+    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
+    const seen = follow({ hand }, 121, [21, 30]);
+    let [under, clear] = [0, 0];
+    for (const { truth, hidden } of seen) {
+      const [a, b] = [hand.from, (truth as unknown as { scene: { hand: { to: number[] } } }).scene.hand.to];
+      const fromArm = (p: number[]) => {
+        const [dx, dy] = [b[0]! - a[0]!, b[1]! - a[1]!];
+        const t = Math.max(0, Math.min(1, ((p[0]! - a[0]!) * dx + (p[1]! - a[1]!) * dy) / (dx * dx + dy * dy)));
+        return Math.hypot(p[0]! - a[0]! - t * dx, p[1]! - a[1]! - t * dy) - hand.width_px / 2;
+      };
+      for (const c of truth.cables) {
+        const depth = fromArm(c.polyline[0]!) / truth.D_px;
+        if (depth < -3) expect(hidden, `${c.id}, ${depth.toFixed(1)} D under the hand`).toContain(c.id);
+        if (depth > 3) expect(hidden, `${c.id}, ${depth.toFixed(1)} D from the hand`).not.toContain(c.id);
+        under += depth < -3 ? 1 : 0;
+        clear += depth > 3 ? 1 : 0;
+      }
+    }
+    expect([under, clear].every((k) => k > 0), `${under} under, ${clear} clear`).toBe(true);
+    // The bundled video's swaying cables.
+    for (const f of follow({}, 5, [10, 25])) expect(f.hidden).toEqual([]);
+  }, 60_000);
+
+  it('does not call the starts of a turned harness hidden, where the connector\'s shift does not follow the turn (start_visibility)', async () => {
+    // Held out once (seed 17): without the turns searched, c1's start was hidden from frame 10,
+    // the harness turned 8° there.
+    const deps = await loadEngine();
+    const render = (k: number) => renderFrame(deps.core, { ...frameScene({ turn_deg: 24, background: 'wood', n_cables: 7 }, k, n), seed: 17 });
+    const first = render(0);
+    let tracked = trackFrame(deps, first.photo, first.harness, DEFAULT_OPTIONS, null);
+    for (let k = 1; k <= 13; k++) {
+      const previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      tracked = trackFrame(deps, render(k).photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector);
+      expect(tracked.hidden, `frame ${k}`).toEqual([]);
+    }
+  }, 120_000);
+
+  it('reports a cable whose start a hand covers as start_hidden and not ok in live mode', async () => {
+    const deps = await loadEngine();
+    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
+    const render = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 121 });
+    const first = render(0);
+    let tracked = trackFrame(deps, first.photo, first.harness, DEFAULT_OPTIONS, null);
+    expect(tracked.hidden).toEqual([]);
+    for (let k = 10; k <= 30; k += 4) {
+      const previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      tracked = trackFrame(deps, render(k).photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector);
+    }
+    expect(tracked.hidden.length).toBeGreaterThan(0);
+    for (const c of tracked.output.result.cables) {
+      expect(c.start_hidden === true, c.id).toBe(tracked.hidden.includes(c.id));
+      if (c.start_hidden) expect(c.status, c.id).not.toBe('ok');
+    }
+  }, 120_000);
 
   it('keeps the cables right on a frame of a slid harness, which the annotated corners get wrong', async () => {
     const deps = await loadEngine();

@@ -108,6 +108,10 @@ export interface CableResult {
   shares_curve_with?: SharedStretch[];
   /** The share of the curve (0–1) that does not run on the cable's own segmented pixels. */
   unsupported_share?: number;
+  /** Live mode (`start_visibility`): present, true, when the frame did not show the cable's
+   * start as the annotated frame did (a hand over the connector, say; for a free cable, its
+   * end not found). The curve was guessed from there and the cable is not `ok`. */
+  start_hidden?: true;
   /** Free cables: the crossings and branches the propagation chose a way through. */
   junctions?: number;
   /** Free cables: why the curve ended: it left the photo (`border`), reached `length_mm`

@@ -10,9 +10,15 @@
 //    annotated frame. The cables hardly enter the template, so their sway does not move it
 //    (a static connector under swaying cables: within 0.03 px). Of places that match alike
 //    the nearest to the last one wins (`CONNECTOR_MOTION_COST`): a hand over part of the
-//    connector leaves a rest that also fits places slid along it.
+//    connector leaves a rest that also fits places slid along it. The template is matched
+//    as cells along the connector, a place scoring its best half (`connector_cells`), so
+//    that the covered part does not drag the true place below one slid along the row.
 // 3. The frame is estimated with the corners moved by that shift. A match weaker than
 //    `CONNECTOR_MIN_MATCH` is no connector: the last shift stays, and the frame says so.
+// 4. `start_visibility`: where each cable leaves the connector, the frame is compared with
+//    the annotated one (moved by the shift). A start the frame shows otherwise (a hand or a
+//    tool over it) cannot be told from its neighbours' (the curve is guessed under the cover
+//    and may well be the next cable of its colour), so that cable is not `ok` in that frame.
 
 import type { AnySpec, HarnessSpec, Vec2 } from '../contract/types.ts';
 import type { Mat, OpenCv } from './cvops.ts';
@@ -36,6 +42,27 @@ export const CONNECTOR_MIN_MATCH = 0.6;
  *  `START_MOTION_COST`, the same value). */
 export const CONNECTOR_MOTION_COST = 0.05;
 
+/** Step 4's patch around a cable's start, in diameters: `START_LOOK_BEHIND_D` into the
+ *  connector's body, `START_LOOK_FRONT_D` along the cable's first stretch (it hardly sways
+ *  there), `START_LOOK_HALF_WIDTH_D` either side along the connector (the cable and a little
+ *  of the gap beside it). Our choices, not tuned. */
+export const START_LOOK_BEHIND_D = 1;
+export const START_LOOK_FRONT_D = 1.5;
+export const START_LOOK_HALF_WIDTH_D = 0.75;
+/** The patch is looked for within `START_LOOK_SEARCH_D` of the shifted place and turned by
+ *  up to `START_LOOK_TURN_DEG` either way (`START_LOOK_TURN_STEP_DEG` apart): the shift does
+ *  not follow a connector that turns, and a turn of 15° about the middle of a 24 mm
+ *  connector moves the ends of its edge by about 1.5 D. */
+export const START_LOOK_SEARCH_D = 1.5;
+export const START_LOOK_TURN_DEG = 15;
+export const START_LOOK_TURN_STEP_DEG = 5;
+/** A pixel has changed when a channel differs by more than this from the annotated frame
+ *  (0–255): well above a camera's noise and a codec's error, well below what a hand or a
+ *  glove over a connector changes. */
+export const START_LOOK_CHANGED = 40;
+/** The start is hidden when more than this share of its patch changed at every place and
+ *  turn searched. */
+export const START_HIDDEN_SHARE = 0.5;
 
 export interface ConnectorTrack {
   /** The first frame's patch around the connector, grey, row by row. */
@@ -48,6 +75,16 @@ export interface ConnectorTrack {
   score: number;
   /** Whether that match was the connector (≥ `CONNECTOR_MIN_MATCH`). */
   found: boolean;
+  /** The first frame's colours where the cables leave the connector (step 4); null where
+   *  that band lies off the frame. */
+  look: StartLook | null;
+}
+
+/** The first frame's RGB, row by row, in the box x, y, w, h around the connector's corner
+ *  line, as wide as step 4's patches need. */
+export interface StartLook {
+  rgb: Uint8Array;
+  box: Box;
 }
 
 type CvForTracking = OpenCv & {
@@ -100,7 +137,7 @@ export function startConnectorTrack(cv: OpenCv, frame: Photo, spec: AnySpec): Co
   if (box[2] < 8 || box[3] < 8) return null;
   const grey = greyMat(cv as CvForTracking, frame, box);
   try {
-    return { template: new Uint8Array(grey.data), box, shift: [0, 0], score: 1, found: true };
+    return { template: new Uint8Array(grey.data), box, shift: [0, 0], score: 1, found: true, look: startLook(frame, spec) };
   } finally {
     grey.delete();
   }
@@ -123,16 +160,57 @@ function shrunk(cv: CvForTracking, m: Mat, f: number): Mat {
   }
 }
 
+/** `connector_cells`: the template is matched as `CONNECTOR_CELLS` cells along the
+ *  connector, and a place scores the mean of its best `CONNECTOR_CELLS_KEPT`: a hand or a
+ *  tool over up to half the connector leaves the rest to be matched, instead of pulling the
+ *  whole template's correlation down until a place slid along the row of cables (where
+ *  repeated colours repeat the row) scores better than the true one. Ours; not tuned. */
+export const CONNECTOR_CELLS = 6;
+export const CONNECTOR_CELLS_KEPT = 3;
+
 /** The best match of `templ` in `image`: its top-left corner in whole pixels, the sub-pixel
- *  offset from there, and its score. `cost` (by top-left corner) is what a place's score
- *  loses in the choice; the score returned is the place's own. */
-function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, cost: (x: number, y: number) => number): { x: number; y: number; sub: Vec2; score: number } {
-  const result = new cv.Mat();
+ *  offset from there, and its score (`connector_cells`; the template cut across `alongY`,
+ *  the connector's direction in the image, or across x). `cost` (by top-left corner) is what
+ *  a place's score loses in the choice; the score returned is the place's own. */
+function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, alongY: boolean, cost: (x: number, y: number) => number): { x: number; y: number; sub: Vec2; score: number } {
+  const [tw, th] = [templ.cols, templ.rows];
+  const [rw, rh] = [image.cols - tw + 1, image.rows - th + 1];
+  const length = alongY ? th : tw;
+  // Cells at least 2 px long; a template too short for two is matched whole.
+  const cells = Math.max(1, Math.min(CONNECTOR_CELLS, Math.floor(length / 2)));
+  const kept = cells === 1 ? 1 : Math.min(CONNECTOR_CELLS_KEPT, cells);
+  const maps: { r: Float32Array; w: number }[] = [];
+  const mats: Mat[] = [];
   try {
-    cv.matchTemplate(image, templ, result, cv.TM_CCOEFF_NORMED);
-    const r = result.data32F;
-    const [rw, rh] = [result.cols, result.rows];
-    const at = (x: number, y: number) => r[y * rw + x]!;
+    for (let j = 0; j < cells; j++) {
+      const [from, to] = [Math.round((j * length) / cells), Math.round(((j + 1) * length) / cells)];
+      const [ox, oy, cw, ch] = alongY ? [0, from, tw, to - from] : [from, 0, to - from, th];
+      const cell = templ.roi(new cv.Rect(ox, oy, cw, ch));
+      // Only where the cell lies when the whole template takes one of its places.
+      const within = image.roi(new cv.Rect(ox, oy, rw + cw - 1, rh + ch - 1));
+      const result = new cv.Mat();
+      mats.push(cell, within, result);
+      cv.matchTemplate(within, cell, result, cv.TM_CCOEFF_NORMED);
+      maps.push({ r: result.data32F, w: result.cols });
+    }
+    const scores = new Float32Array(rw * rh);
+    const values = new Float64Array(cells);
+    for (let y = 0; y < rh; y++)
+      for (let x = 0; x < rw; x++) {
+        // In increasing order, by insertion (a handful of cells).
+        for (let j = 0; j < cells; j++) {
+          const raw = maps[j]!.r[y * maps[j]!.w + x]!;
+          // A flat cell (no texture) has no correlation: NaN, the worst.
+          const v = Number.isFinite(raw) ? raw : -1;
+          let k = j;
+          for (; k > 0 && values[k - 1]! > v; k--) values[k] = values[k - 1]!;
+          values[k] = v;
+        }
+        let sum = 0;
+        for (let j = cells - kept; j < cells; j++) sum += values[j]!;
+        scores[y * rw + x] = sum / kept;
+      }
+    const at = (x: number, y: number) => scores[y * rw + x]!;
     let [bx, by, best] = [0, 0, -Infinity];
     for (let y = 0; y < rh; y++)
       for (let x = 0; x < rw; x++) {
@@ -140,8 +218,6 @@ function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, cost: (x: number, 
         if (v > best) [bx, by, best] = [x, y, v];
       }
     const score = at(bx, by);
-    // A flat patch (no texture) has no correlation: NaN, never the connector.
-    if (!Number.isFinite(score)) return { x: bx, y: by, sub: [0, 0], score: 0 };
     // Sub-pixel: the vertex of the parabola through the best match and its two neighbours,
     // along x and along y.
     const vertex = (lo: number, mid: number, hi: number) => {
@@ -152,7 +228,7 @@ function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, cost: (x: number, 
     const dy = by > 0 && by < rh - 1 ? vertex(at(bx, by - 1), score, at(bx, by + 1)) : 0;
     return { x: bx, y: by, sub: [dx, dy], score };
   } finally {
-    result.delete();
+    for (const m of mats) m.delete();
   }
 }
 
@@ -180,15 +256,16 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
     const [lx, ly] = [bx + track.shift[0] - search[0], by + track.shift[1] - search[1]];
     const d = spec.cable_diameter_mm / mmPerPx(spec);
     const moving = (x: number, y: number) => (CONNECTOR_MOTION_COST * Math.hypot(x - lx, y - ly)) / d;
+    const alongY = Math.abs(b[1] - a[1]) >= Math.abs(b[0] - a[0]);
     let [x0, y0] = [0, 0];
     if (f > 1) {
-      const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)), (x, y) => moving(x * f, y * f));
+      const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)), alongY, (x, y) => moving(x * f, y * f));
       [x0, y0] = [coarse.x * f, coarse.y * f];
     }
     // The fine window: one coarse step around the coarse place, within the search.
     const [fx, fy] = [Math.max(0, x0 - f), Math.max(0, y0 - f)];
     const [fw, fh] = [Math.min(search[2] - fx, bw + 3 * f), Math.min(search[3] - fy, bh + 3 * f)];
-    const fine = bestMatch(ocv, keep(image.roi(new ocv.Rect(fx, fy, fw, fh))), templ, (x, y) => moving(fx + x, fy + y));
+    const fine = bestMatch(ocv, keep(image.roi(new ocv.Rect(fx, fy, fw, fh))), templ, alongY, (x, y) => moving(fx + x, fy + y));
     if (fine.score < CONNECTOR_MIN_MATCH) return { ...track, score: fine.score, found: false };
     return { ...track, shift: [search[0] + fx + fine.x + fine.sub[0] - bx, search[1] + fy + fine.y + fine.sub[1] - by], score: fine.score, found: true };
   } finally {
@@ -201,4 +278,98 @@ export function shiftedSpec<S extends AnySpec>(spec: S, shift: Vec2): S {
   if (!isHarness(spec) || (shift[0] === 0 && shift[1] === 0)) return spec;
   const move = (p: Vec2): Vec2 => [p[0] + shift[0], p[1] + shift[1]];
   return { ...spec, connector: { ...spec.connector, first_corner: move(spec.connector.first_corner), second_corner: move(spec.connector.second_corner) } };
+}
+
+/** The cable diameter and the connector's frame: its first corner, the unit vector along it
+ *  (`t`, first to second corner), the exit direction (`n`) and its length, px. */
+function connectorAxes(spec: HarnessSpec): { d: number; a: Vec2; t: Vec2; n: Vec2; length: number } {
+  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
+  const length = Math.hypot(b[0] - a[0], b[1] - a[1]);
+  return { d: spec.cable_diameter_mm / mmPerPx(spec), a, t: [(b[0] - a[0]) / length, (b[1] - a[1]) / length], n: exitDirection(spec), length };
+}
+
+/** Step 4's reference: the first frame's colours along the corner line, as far behind, in
+ *  front and beyond the corners as a start's patch reaches. */
+function startLook(frame: Photo, spec: HarnessSpec): StartLook | null {
+  const { d, a, t, n, length } = connectorAxes(spec);
+  const side = START_LOOK_HALF_WIDTH_D * d;
+  const corners = [-START_LOOK_BEHIND_D * d, START_LOOK_FRONT_D * d].flatMap((u) =>
+    [-side, length + side].map((v) => [a[0] + u * n[0] + v * t[0], a[1] + u * n[1] + v * t[1]]),
+  );
+  const xs = corners.map((p) => p[0]!);
+  const ys = corners.map((p) => p[1]!);
+  const box = clipped(frame, Math.min(...xs), Math.min(...ys), Math.max(...xs) + 1, Math.max(...ys) + 1);
+  if (box[2] === 0 || box[3] === 0) return null;
+  const [x, y, w, h] = box;
+  const rgb = new Uint8Array(3 * w * h);
+  for (let r = 0; r < h; r++) rgb.set(frame.rgb.subarray(3 * ((y + r) * frame.width + x), 3 * ((y + r) * frame.width + x + w)), 3 * r * w);
+  return { rgb, box };
+}
+
+/** Step 4: the ids of the cables whose start `frame` shows otherwise than the annotated
+ *  frame did (`spec`: the annotation, its corners not moved). A cable's start is where its
+ *  curve's first point (`polyline`, this frame's px), less the connector's shift, meets the
+ *  corner line. Hidden: more than `START_HIDDEN_SHARE` of the patch around it changed by
+ *  more than `START_LOOK_CHANGED`, at every place and turn searched. A start whose patch lies
+ *  mostly outside either frame is not judged. */
+export function hiddenStarts(frame: Photo, track: ConnectorTrack, spec: HarnessSpec, cables: { id: string; polyline: Vec2[] }[]): string[] {
+  const look = track.look;
+  if (!look) return [];
+  const { d, a, t, n } = connectorAxes(spec);
+  const [lx, ly, lw, lh] = look.box;
+  // The patch's points around the start, whole pixels along the connector's own axes.
+  const grid: Vec2[] = [];
+  // Every other pixel each way: a quarter of the comparisons, about the same share.
+  for (let u = -START_LOOK_BEHIND_D * d; u <= START_LOOK_FRONT_D * d; u += 2)
+    for (let v = -START_LOOK_HALF_WIDTH_D * d; v <= START_LOOK_HALF_WIDTH_D * d; v += 2) grid.push([u * n[0] + v * t[0], u * n[1] + v * t[1]]);
+  // The turns searched, none first; under each, the places, nearest first: a start in view
+  // is settled at its own place.
+  const turns = [0];
+  for (let deg = START_LOOK_TURN_STEP_DEG; deg <= START_LOOK_TURN_DEG; deg += START_LOOK_TURN_STEP_DEG) turns.push(deg, -deg);
+  const reach = Math.round(START_LOOK_SEARCH_D * d);
+  const moves: Vec2[] = [];
+  for (let dy = -reach; dy <= reach; dy++) for (let dx = -reach; dx <= reach; dx++) if (dx * dx + dy * dy <= reach * reach) moves.push([dx, dy]);
+  moves.sort((p, q) => p[0] ** 2 + p[1] ** 2 - (q[0] ** 2 + q[1] ** 2));
+  const [r, c] = [frame.rgb, look.rgb];
+  const hidden: string[] = [];
+  for (const { id, polyline } of cables) {
+    const p = polyline[0];
+    if (!p || !Number.isFinite(p[0]) || !Number.isFinite(p[1])) continue;
+    // The start in the annotated frame: along the corner line from the first corner.
+    const along = (p[0] - track.shift[0] - a[0]) * t[0] + (p[1] - track.shift[1] - a[1]) * t[1];
+    const s0: Vec2 = [a[0] + along * t[0], a[1] + along * t[1]];
+    // Each patch pixel's colour in the annotated frame, where it lies inside the look, and its
+    // offset from the start.
+    const refs: { ref: number; ox: number; oy: number }[] = [];
+    for (const [ox, oy] of grid) {
+      const [rx, ry] = [Math.round(s0[0] + ox) - lx, Math.round(s0[1] + oy) - ly];
+      if (rx >= 0 && ry >= 0 && rx < lw && ry < lh) refs.push({ ref: 3 * (ry * lw + rx), ox, oy });
+    }
+    if (refs.length < grid.length / 2) continue;
+    // In this frame, around the curve's start.
+    const [cx, cy] = p;
+    let judged = false;
+    const shows = turns.some((deg) => {
+      const [cos, sin] = [Math.cos((deg * Math.PI) / 180), Math.sin((deg * Math.PI) / 180)];
+      const turned = refs.map(({ ref, ox, oy }) => ({ ref, x: Math.round(cx + cos * ox - sin * oy), y: Math.round(cy + sin * ox + cos * oy) }));
+      return moves.some(([dx, dy]) => {
+        let [compared, changed] = [0, 0];
+        for (const { ref, x, y } of turned) {
+          const [fx, fy] = [x + dx, y + dy];
+          if (fx < 0 || fy < 0 || fx >= frame.width || fy >= frame.height) continue;
+          const i = 3 * (fy * frame.width + fx);
+          compared++;
+          if (Math.abs(r[i]! - c[ref]!) > START_LOOK_CHANGED || Math.abs(r[i + 1]! - c[ref + 1]!) > START_LOOK_CHANGED || Math.abs(r[i + 2]! - c[ref + 2]!) > START_LOOK_CHANGED) {
+            // Past the share already: this place does not show it.
+            if (++changed > START_HIDDEN_SHARE * turned.length) return !(judged = true);
+          }
+        }
+        if (compared < grid.length / 2) return false;
+        judged = true;
+        return changed <= START_HIDDEN_SHARE * compared;
+      });
+    });
+    if (judged && !shows) hidden.push(id);
+  }
+  return hidden;
 }

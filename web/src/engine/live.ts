@@ -6,12 +6,14 @@
 // estimation. The previous frame's curves are the priors: they decide which cables need the
 // full work. The connector is followed as well (`connector-track.ts`): each frame is
 // estimated with the corners where the connector was found, and the priors move with it.
-// Free cables' start points are followed the same way (`start-track.ts`).
+// Free cables' start points are followed the same way (`start-track.ts`). A harness cable
+// whose start the frame shows otherwise than the annotated one (a hand over the connector)
+// is never `ok` in that frame (`start_visibility`, `connector-track.ts`).
 // Not the paper's method (it estimates one photo); our mechanisms `live_tracking`,
-// `connector_tracking` and `start_tracking`.
+// `connector_tracking`, `start_visibility` and `start_tracking`.
 
 import { isFreeSpec, type AnySpec, type CableResult, type HarnessSpec, type Vec2 } from '../contract/types.ts';
-import { followConnector, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
+import { followConnector, hiddenStarts, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
 import { annotatedStarts, followStarts, withStarts, type FreeStarts } from './start-track.ts';
 import { estimateSpec, type EngineDeps, type EngineKept, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 
@@ -24,6 +26,8 @@ export interface TrackedFrame {
   output: EstimateOutput;
   /** Cables estimated again with the critique in this frame. */
   lost: string[];
+  /** Cables whose start this frame did not show (`start_visibility`): never `ok` in it. */
+  hidden: string[];
   /** The connector followed (`connector-track.ts`), to pass to the next frame; null for free
    *  cables, or when the caller did not pass the last frame's. */
   connector: ConnectorTrack | null;
@@ -106,10 +110,26 @@ export function trackFrame(
   const prepared = new Map();
   const kept: EngineKept = {};
   try {
-    return { ...trackWith(deps, frame, moved, { ...options, prepared, kept }, priors), connector: track ?? null, starts: followed ?? null, spec: moved };
+    const { output, lost } = trackWith(deps, frame, moved, { ...options, prepared, kept }, priors);
+    // `start_visibility`: a harness cable whose start the frame shows otherwise than the
+    // annotated one did. (A free cable whose end the start tracker did not find is not
+    // demoted: on the development videos with a hand that gained nothing and cost 3 right
+    // cable-frames, `docs/history.md`.)
+    const hidden =
+      previous !== null && track
+        ? hiddenStarts(frame, track, spec as HarnessSpec, output.result.cables)
+        : [];
+    return { output: withHiddenStarts(output, hidden), lost, hidden, connector: track ?? null, starts: followed ?? null, spec: moved };
   } finally {
     kept.engine?.free();
   }
+}
+
+/** `output` with the cables of `hidden` marked `start_hidden` and not `ok`. */
+function withHiddenStarts(output: EstimateOutput, hidden: string[]): EstimateOutput {
+  if (hidden.length === 0) return output;
+  const cables = output.result.cables.map((c) => (hidden.includes(c.id) ? { ...c, start_hidden: true as const, status: c.status === 'ok' ? ('uncertain' as const) : c.status } : c));
+  return { ...output, result: { ...output.result, cables } };
 }
 
 function trackWith(deps: EngineDeps, frame: Photo, spec: AnySpec, options: EstimateOptions, previous: Map<string, CableResult> | null): Pick<TrackedFrame, 'output' | 'lost'> {

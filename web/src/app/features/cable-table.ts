@@ -7,6 +7,9 @@ import { sharesCurveText } from '../../engine/driver.ts';
 import type { CableDraft } from '../annotation.ts';
 import { dropZone, el } from '../dom.ts';
 
+/** Why a live frame's cable is `start_hidden` (`connector-track.ts`, step 4). */
+const START_HIDDEN_TEXT = "this frame does not show the cable's start as the annotated frame did (covered by a hand?): its curve was guessed from there, so it is not reported ok";
+
 export const hex = (c: Rgb) => '#' + c.map((v) => v.toString(16).padStart(2, '0')).join('');
 
 export const fromHex = (s: string): Rgb | null => {
@@ -45,6 +48,7 @@ export function cableRow(c: CableDraft, index: number, ctx: RowContext): HTMLTab
   const statusCell = el('td', {}, remove, ' ', el('span', { class: res ? `status-${res.status}` : '', 'data-testid': 'cable-status' }, res ? res.status : ''));
   if (res?.shares_curve_with)
     statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-shared', title: sharesCurveText(res.shares_curve_with) }, 'shared'));
+  if (res?.start_hidden) statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-start-hidden', title: START_HIDDEN_TEXT }, 'start hidden'));
   tr.append(el('td', {}, handle), el('td', {}, label), el('td', {}, swatch, ' ', hexIn), el('td', {}, len), el('td', {}, exclude), statusCell);
   label.value = c.label;
   hexIn.value = hex(c.color_rgb);
@@ -109,6 +113,7 @@ export function cableDetails(res: CableResult): Node[] {
     el('div', {}, el('b', {}, res.label ?? res.id), ` (${res.id}): `, el('span', { class: `status-${res.status}` }, res.status), `, ${res.iterations} iteration(s), ${res.polyline.length} points${by}${time}`),
     ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
     ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
+    ...(res.start_hidden ? [el('div', { class: 'status-uncertain' }, START_HIDDEN_TEXT)] : []),
     ...(res.unsupported_share !== undefined ? [el('div', {}, `curve off its own mask: ${(100 * res.unsupported_share).toFixed(0)} %${res.unsupported_share > 0.25 ? ' (more than 25 %: not reported ok)' : ''}`)] : []),
     ...(res.free_tail_from_px ? [el('div', {}, `loop or U-turn past the fan-out: followed along its own tangent from (${res.free_tail_from_px.map((v) => Math.round(v)).join(', ')}), through ${res.junctions ?? 0} crossing(s) or branch(es), ended: ${res.end ?? '—'}`)] : []),
     ...(!res.free_tail_from_px && res.end ? [el('div', {}, `ended: ${res.end}, through ${res.junctions ?? 0} crossing(s) or branch(es)`)] : []),

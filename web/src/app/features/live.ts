@@ -35,7 +35,7 @@ interface LoggedFrame {
   /** The connector's shift from the first frame, px, and whether this frame found it. */
   connector_shift_px: Vec2 | null;
   connector_found: boolean | null;
-  cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
+  cables: Pick<CableResult, 'id' | 'status' | 'polyline' | 'start_hidden'>[];
 }
 
 export function installLive(app: App): void {
@@ -110,7 +110,7 @@ export function installLive(app: App): void {
         lost,
         connector_shift_px: connector?.shift ?? null,
         connector_found: connector?.found ?? null,
-        cables: output.result.cables.map(({ id, status, polyline }) => ({ id, status, polyline })),
+        cables: output.result.cables.map(({ id, status, polyline, start_hidden }) => ({ id, status, polyline, ...(start_hidden ? { start_hidden } : {}) })),
       });
       // The next frame goes to the worker before this one is drawn: the two overlap.
       inFlight = false;
@@ -162,7 +162,7 @@ export function installLive(app: App): void {
     await showFrame(image, output);
     const span = (performance.now() - started) / 1000;
     const ok = output.result.cables.filter((c) => c.status === 'ok').length;
-    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}${startsNote()}`;
+    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}${startsNote()}${hiddenNote(output)}`;
     $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
   };
 
@@ -174,6 +174,12 @@ export function installLive(app: App): void {
   const startsNote = (): string => {
     const missed = Object.entries(starts ?? {}).filter(([, s]) => !s.found).map(([id]) => id);
     return missed.length ? `; start not found: ${missed.join(', ')} (last place kept)` : '';
+  };
+
+  /** Cables whose start this frame did not show as annotated (`start_visibility`). */
+  const hiddenNote = (output: EstimateOutput): string => {
+    const hidden = output.result.cables.filter((c) => c.start_hidden).map((c) => c.id);
+    return hidden.length ? `; start hidden (covered?), not ok: ${hidden.join(', ')}` : '';
   };
 
   /** Where the connector is, for the status line: nothing while it stays put. */
