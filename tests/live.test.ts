@@ -121,6 +121,9 @@ describe('live tracking', () => {
 describe('following the connector (connector-track.ts)', () => {
   const n = 60;
   const slid = async (k: number) => renderFrame((await loadEngine()).core, { ...frameScene({ slide_mm: 16 }, k, n), seed: 5 });
+  // Development seed 121: an arm reaching in over the connector between frames 15 and 45.
+  const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
+  const handOver = async (k: number) => renderFrame((await loadEngine()).core, { ...frameScene({ hand }, k, n), seed: 121 });
 
   it('finds the slid connector in every frame within a tenth of a diameter, and a static one where it was annotated', async () => {
     const deps = await loadEngine();
@@ -152,12 +155,10 @@ describe('following the connector (connector-track.ts)', () => {
     // The rest of a half-covered connector fits a place slid along the row of cables (by 32 px
     // here, frame 22, without the motion cost); the nearest of places that fit alike wins.
     const deps = await loadEngine();
-    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
-    const frame = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 121 });
-    const first = frame(0);
+    const first = await handOver(0);
     let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
     for (let k = 16; k <= 46; k += 2) {
-      track = followConnector(deps.cv, frame(k).photo, track, first.harness);
+      track = followConnector(deps.cv, (await handOver(k)).photo, track, first.harness);
       expect(Math.hypot(...track.shift), `frame ${k}: ${track.shift}`).toBeLessThan(1);
     }
     expect(track.found).toBe(true);
@@ -166,16 +167,33 @@ describe('following the connector (connector-track.ts)', () => {
   it('keeps a connector whose colours repeat where it is while a hand covers one end of it (connector_cells)', async () => {
     // Matched whole, the uncovered rest of the template fits a place one repeat of the colours
     // along (31.7 px at frames 27–35 on this video, development seed 125), better than the half-
-    // covered true place; matched as cells, the best half of them, it stays.
+    // covered true place; matched as cells, a covered cell counting as nothing, it stays (found,
+    // or kept where it was while too much of it is covered).
     const deps = await loadEngine();
-    const hand = { from: [-80, -40], to: [35, 175], width_px: 60, frames: [15, 45] };
-    const frame = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 125 });
+    const overOneEnd = { from: [-80, -40], to: [35, 175], width_px: 60, frames: [15, 45] };
+    const frame = (k: number) => renderFrame(deps.core, { ...frameScene({ hand: overOneEnd }, k, n), seed: 125 });
     const first = frame(0);
     let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
     for (let k = 20; k <= 40; k += 2) {
       track = followConnector(deps.cv, frame(k).photo, track, first.harness);
       expect(Math.hypot(...track.shift), `frame ${k}: ${track.shift}`).toBeLessThan(1);
-      expect(track.found, `frame ${k}`).toBe(true);
+    }
+    expect(track.found).toBe(true);
+  }, 60_000);
+
+  it('does not lag a pitch behind a sliding connector when frames are skipped, as a loaded browser does (connector_cells)', async () => {
+    // Every third frame of the e2e test's slid video: the best half of the cells alone (the
+    // connector's ends left out) let a place one cable's pitch behind score alike, and the
+    // motion cost kept it there (10.7 px).
+    const deps = await loadEngine();
+    const render = (k: number) => renderFrame(deps.core, { ...frameScene({ slide_mm: 16, motion_cycles: 0.5 }, k, n), seed: 5 });
+    const first = render(0);
+    let track = startConnectorTrack(deps.cv, first.photo, first.harness)!;
+    for (let k = 3; k < n; k += 3) {
+      const { photo, harness } = render(k);
+      track = followConnector(deps.cv, photo, track, first.harness);
+      const truth = [0, 1].map((i) => harness.connector.first_corner[i]! - first.harness.connector.first_corner[i]!);
+      expect(Math.hypot(track.shift[0] - truth[0]!, track.shift[1] - truth[1]!), `frame ${k}`).toBeLessThan(1);
     }
   }, 60_000);
 
@@ -199,7 +217,6 @@ describe('following the connector (connector-track.ts)', () => {
     // Development seed 121: the hand reaching over the connector (frame 21) and at full reach
     // (frame 30). A start deeper under it than its patch and search reach (3 D) is hidden; one
     // farther than that from it is not.
-    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
     const seen = follow({ hand }, 121, [21, 30]);
     let [under, clear] = [0, 0];
     for (const { truth, hidden } of seen) {
@@ -238,14 +255,12 @@ describe('following the connector (connector-track.ts)', () => {
 
   it('reports a cable whose start a hand covers as start_hidden and not ok in live mode', async () => {
     const deps = await loadEngine();
-    const hand = { from: [-80, 420], to: [60, 180], width_px: 80, frames: [15, 45] };
-    const render = (k: number) => renderFrame(deps.core, { ...frameScene({ hand }, k, n), seed: 121 });
-    const first = render(0);
+    const first = await handOver(0);
     let tracked = trackFrame(deps, first.photo, first.harness, DEFAULT_OPTIONS, null);
     expect(tracked.hidden).toEqual([]);
     for (let k = 10; k <= 30; k += 4) {
       const previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
-      tracked = trackFrame(deps, render(k).photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector);
+      tracked = trackFrame(deps, (await handOver(k)).photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector);
     }
     expect(tracked.hidden.length).toBeGreaterThan(0);
     for (const c of tracked.output.result.cables) {

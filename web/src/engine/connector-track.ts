@@ -161,12 +161,14 @@ function shrunk(cv: CvForTracking, m: Mat, f: number): Mat {
 }
 
 /** `connector_cells`: the template is matched as `CONNECTOR_CELLS` cells along the
- *  connector, and a place scores the mean of its best `CONNECTOR_CELLS_KEPT`: a hand or a
- *  tool over up to half the connector leaves the rest to be matched, instead of pulling the
- *  whole template's correlation down until a place slid along the row of cables (where
- *  repeated colours repeat the row) scores better than the true one. Ours; not tuned. */
+ *  connector, and a place scores the mean of its cells' correlations, each counted from
+ *  `CONNECTOR_CELL_FLOOR` up: a cell a hand or a tool covers matches nothing and counts as
+ *  nothing, instead of pulling the whole template's correlation down until a place slid along
+ *  the row of cables (where repeated colours repeat the row) scores better than the true one.
+ *  Every cell counts, the connector's ends too, which tell a place from one slid by a cable's
+ *  pitch. Ours; not tuned. */
 export const CONNECTOR_CELLS = 6;
-export const CONNECTOR_CELLS_KEPT = 3;
+export const CONNECTOR_CELL_FLOOR = 0;
 
 /** The best match of `templ` in `image`: its top-left corner in whole pixels, the sub-pixel
  *  offset from there, and its score (`connector_cells`; the template cut across `alongY`,
@@ -178,7 +180,6 @@ function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, alongY: boolean, c
   const length = alongY ? th : tw;
   // Cells at least 2 px long; a template too short for two is matched whole.
   const cells = Math.max(1, Math.min(CONNECTOR_CELLS, Math.floor(length / 2)));
-  const kept = cells === 1 ? 1 : Math.min(CONNECTOR_CELLS_KEPT, cells);
   const maps: { r: Float32Array; w: number }[] = [];
   const mats: Mat[] = [];
   try {
@@ -194,21 +195,15 @@ function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, alongY: boolean, c
       maps.push({ r: result.data32F, w: result.cols });
     }
     const scores = new Float32Array(rw * rh);
-    const values = new Float64Array(cells);
     for (let y = 0; y < rh; y++)
       for (let x = 0; x < rw; x++) {
-        // In increasing order, by insertion (a handful of cells).
-        for (let j = 0; j < cells; j++) {
-          const raw = maps[j]!.r[y * maps[j]!.w + x]!;
-          // A flat cell (no texture) has no correlation: NaN, the worst.
-          const v = Number.isFinite(raw) ? raw : -1;
-          let k = j;
-          for (; k > 0 && values[k - 1]! > v; k--) values[k] = values[k - 1]!;
-          values[k] = v;
-        }
         let sum = 0;
-        for (let j = cells - kept; j < cells; j++) sum += values[j]!;
-        scores[y * rw + x] = sum / kept;
+        for (const m of maps) {
+          const v = m.r[y * m.w + x]!;
+          // A flat cell (no texture) has no correlation (NaN): it counts as nothing.
+          sum += Number.isFinite(v) ? Math.max(CONNECTOR_CELL_FLOOR, v) : CONNECTOR_CELL_FLOOR;
+        }
+        scores[y * rw + x] = sum / cells;
       }
     const at = (x: number, y: number) => scores[y * rw + x]!;
     let [bx, by, best] = [0, 0, -Infinity];
