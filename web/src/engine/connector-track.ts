@@ -11,8 +11,8 @@
 //    (a static connector under swaying cables: within 0.03 px). Of places that match alike
 //    the nearest to the last one wins (`CONNECTOR_MOTION_COST`): a hand over part of the
 //    connector leaves a rest that also fits places slid along it. The template is matched
-//    as cells along the connector, a place scoring its best half (`connector_cells`), so
-//    that the covered part does not drag the true place below one slid along the row.
+//    as cells along the connector, a covered cell counting as nothing (`connector_cells`),
+//    so that the covered part does not drag the true place below one slid along the row.
 // 3. The frame is estimated with the corners moved by that shift. A match weaker than
 //    `CONNECTOR_MIN_MATCH` is no connector: the last shift stays, and the frame says so.
 // 4. `start_visibility`: where each cable leaves the connector, the frame is compared with
@@ -125,9 +125,7 @@ function clipped(frame: Photo, x0: number, y0: number, x1: number, y1: number): 
  *  cables) or a connector too close to the border to hold a patch. */
 export function startConnectorTrack(cv: OpenCv, frame: Photo, spec: AnySpec): ConnectorTrack | null {
   if (!isHarness(spec)) return null;
-  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
-  const l = Math.hypot(b[0] - a[0], b[1] - a[1]);
-  const [n, t] = [exitDirection(spec), [(b[0] - a[0]) / l, (b[1] - a[1]) / l]];
+  const { a, t, n, length: l } = connectorAxes(spec);
   const corners = [-CONNECTOR_BEHIND, CONNECTOR_FRONT].flatMap((u) =>
     [-CONNECTOR_SIDE, 1 + CONNECTOR_SIDE].map((v) => [a[0] + l * (u * n[0] + v * t[0]!), a[1] + l * (u * n[1] + v * t[1]!)]),
   );
@@ -233,8 +231,8 @@ function bestMatch(cv: CvForTracking, image: Mat, templ: Mat, alongY: boolean, c
 export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack, spec: HarnessSpec): ConnectorTrack {
   const ocv = cv as CvForTracking;
   const [bx, by, bw, bh] = track.box;
-  const [a, b] = [spec.connector.first_corner, spec.connector.second_corner];
-  const reach = Math.max(2, Math.round(CONNECTOR_REACH * Math.hypot(b[0] - a[0], b[1] - a[1])));
+  const { d, t, length } = connectorAxes(spec);
+  const reach = Math.max(2, Math.round(CONNECTOR_REACH * length));
   const [sx, sy] = track.shift.map(Math.round) as Vec2;
   const search = clipped(frame, bx + sx - reach, by + sy - reach, bx + sx + bw + reach, by + sy + bh + reach);
   // The template no longer fits in the frame there (the connector left the picture).
@@ -249,9 +247,8 @@ export function followConnector(cv: OpenCv, frame: Photo, track: ConnectorTrack,
     // Of places that fit alike the nearest wins (`CONNECTOR_MOTION_COST`): where a hand
     // covers part of the connector, the rest of it fits a place slid along the row of cables.
     const [lx, ly] = [bx + track.shift[0] - search[0], by + track.shift[1] - search[1]];
-    const d = spec.cable_diameter_mm / mmPerPx(spec);
     const moving = (x: number, y: number) => (CONNECTOR_MOTION_COST * Math.hypot(x - lx, y - ly)) / d;
-    const alongY = Math.abs(b[1] - a[1]) >= Math.abs(b[0] - a[0]);
+    const alongY = Math.abs(t[1]) >= Math.abs(t[0]);
     let [x0, y0] = [0, 0];
     if (f > 1) {
       const coarse = bestMatch(ocv, keep(shrunk(ocv, image, f)), keep(shrunk(ocv, templ, f)), alongY, (x, y) => moving(x * f, y * f));
@@ -343,27 +340,34 @@ export function hiddenStarts(frame: Photo, track: ConnectorTrack, spec: HarnessS
     if (refs.length < grid.length / 2) continue;
     // In this frame, around the curve's start.
     const [cx, cy] = p;
-    let judged = false;
-    const shows = turns.some((deg) => {
+    /** The share of `at` changed from the look, moved by (dx, dy); null where too little of it
+     *  lies in the frame. Counting stops once past `START_HIDDEN_SHARE`: not this place. */
+    const changedShare = (at: { ref: number; x: number; y: number }[], dx: number, dy: number): number | null => {
+      let [compared, changed] = [0, 0];
+      for (const { ref, x, y } of at) {
+        const [fx, fy] = [x + dx, y + dy];
+        if (fx < 0 || fy < 0 || fx >= frame.width || fy >= frame.height) continue;
+        const i = 3 * (fy * frame.width + fx);
+        compared++;
+        if (Math.abs(r[i]! - c[ref]!) > START_LOOK_CHANGED || Math.abs(r[i + 1]! - c[ref + 1]!) > START_LOOK_CHANGED || Math.abs(r[i + 2]! - c[ref + 2]!) > START_LOOK_CHANGED)
+          if (++changed > START_HIDDEN_SHARE * at.length) return 1;
+      }
+      return compared < grid.length / 2 ? null : changed / compared;
+    };
+    let [judged, shows] = [false, false];
+    search: for (const deg of turns) {
       const [cos, sin] = [Math.cos((deg * Math.PI) / 180), Math.sin((deg * Math.PI) / 180)];
       const turned = refs.map(({ ref, ox, oy }) => ({ ref, x: Math.round(cx + cos * ox - sin * oy), y: Math.round(cy + sin * ox + cos * oy) }));
-      return moves.some(([dx, dy]) => {
-        let [compared, changed] = [0, 0];
-        for (const { ref, x, y } of turned) {
-          const [fx, fy] = [x + dx, y + dy];
-          if (fx < 0 || fy < 0 || fx >= frame.width || fy >= frame.height) continue;
-          const i = 3 * (fy * frame.width + fx);
-          compared++;
-          if (Math.abs(r[i]! - c[ref]!) > START_LOOK_CHANGED || Math.abs(r[i + 1]! - c[ref + 1]!) > START_LOOK_CHANGED || Math.abs(r[i + 2]! - c[ref + 2]!) > START_LOOK_CHANGED) {
-            // Past the share already: this place does not show it.
-            if (++changed > START_HIDDEN_SHARE * turned.length) return !(judged = true);
-          }
-        }
-        if (compared < grid.length / 2) return false;
+      for (const [dx, dy] of moves) {
+        const share = changedShare(turned, dx, dy);
+        if (share === null) continue;
         judged = true;
-        return changed <= START_HIDDEN_SHARE * compared;
-      });
-    });
+        if (share <= START_HIDDEN_SHARE) {
+          shows = true;
+          break search;
+        }
+      }
+    }
     if (judged && !shows) hidden.push(id);
   }
   return hidden;
