@@ -91,15 +91,15 @@ describe('result and truth validation', () => {
     noLength.cables[0]!.shares_curve_with = 'c2' as unknown as unknown[];
     expect(() => validateResult(noLength)).toThrow(/shares_curve_with: must be a list/);
   });
-  it('takes the live flag start_hidden only as true and never on an ok cable', () => {
-    const hidden = structuredClone(result) as unknown as { cables: { status: string; start_hidden?: unknown }[] };
-    hidden.cables[0]!.status = 'uncertain';
-    hidden.cables[0]!.start_hidden = true;
-    expect(validateResult(hidden)).toBeTruthy();
-    hidden.cables[0]!.status = 'ok';
-    expect(() => validateResult(hidden)).toThrow(/cables\[0\]\.status: cannot be ok when start_hidden is true/);
-    hidden.cables[0]!.start_hidden = 'yes';
-    expect(() => validateResult(hidden)).toThrow(/cables\[0\]\.start_hidden: must be true when present, got/);
+  it.each(['start_hidden', 'occluded'])('takes the live flag %s only as true and never on an ok cable', (flag) => {
+    const flagged = structuredClone(result) as unknown as { cables: ({ status: string } & Record<string, unknown>)[] };
+    flagged.cables[0]!.status = 'uncertain';
+    flagged.cables[0]![flag] = true;
+    expect(validateResult(flagged)).toBeTruthy();
+    flagged.cables[0]!.status = 'ok';
+    expect(() => validateResult(flagged)).toThrow(new RegExp(`cables\\[0\\]\\.status: cannot be ok when ${flag} is true`));
+    flagged.cables[0]![flag] = 'yes';
+    expect(() => validateResult(flagged)).toThrow(new RegExp(`cables\\[0\\]\\.${flag}: must be true when present, got`));
   });
   it('takes a confidence in [0, 1] and names one outside it', () => {
     const sure = structuredClone(result);

@@ -3,13 +3,13 @@
 // critique.
 
 import { describe, expect, it } from 'vitest';
-import type { CableResult, HarnessSpec, TruthFile } from '../web/src/contract/types.ts';
+import type { CableResult, HarnessSpec, TruthFile, Vec2 } from '../web/src/contract/types.ts';
 import { scoreResult } from '../web/src/contract/scoring.ts';
 import { departs, MAX_FRAME_MOTION_D, trackFrame } from '../web/src/engine/live.ts';
 import { followConnector, hiddenStarts, startConnectorTrack } from '../web/src/engine/connector-track.ts';
 import { DEFAULT_OPTIONS, estimateSpec, type EngineKept, type Photo } from '../web/src/engine/driver.ts';
 import { loadEngine } from '../web/src/engine/node.ts';
-import { frameScene } from '../web/src/cli/synth-video.ts';
+import { frameScene, handAt, type VideoHand } from '../web/src/cli/synth-video.ts';
 import { pickedOn, readVideoTruth, renderFrame } from './helpers/live.ts';
 import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readdirSync } from 'node:fs';
@@ -20,6 +20,17 @@ async function videoFrame(k: number, n = 60): Promise<{ photo: Photo; spec: Harn
   const { photo, harness, truth } = renderFrame((await loadEngine()).core, { ...frameScene({}, k, n), seed: 5 });
   return { photo, spec: harness, truth };
 }
+
+/** How far `p` lies outside the arm (a capsule `width_px` wide from `from` to `to`), px;
+ *  negative inside it. */
+function capsuleGap(p: Vec2, hand: { from: number[]; to: number[]; width_px: number }): number {
+  const [a, b] = [hand.from, hand.to] as [Vec2, Vec2];
+  const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+  const t = Math.min(1, Math.max(0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)));
+  return Math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy) - hand.width_px / 2;
+}
+
+const lengthOf = (l: Vec2[]) => l.slice(1).reduce((sum, p, i) => sum + Math.hypot(p[0] - l[i]![0], p[1] - l[i]![1]), 0);
 
 describe('live tracking', () => {
   it('departs: whether a curve left its prior by more than a limit, over the stretch the prior covers', () => {
@@ -266,6 +277,61 @@ describe('following the connector (connector-track.ts)', () => {
     for (const c of tracked.output.result.cables) {
       expect(c.start_hidden === true, c.id).toBe(tracked.hidden.includes(c.id));
       if (c.start_hidden) expect(c.status, c.id).not.toBe('ok');
+    }
+  }, 120_000);
+
+  it('reports few of the cables a hand lies across ok, and calls none clear of the hand occluded (occluder_check)', async () => {
+    // Development seed 127: an arm across the middle of eight cables, the connector clear;
+    // every frame followed, as the app does at full speed.
+    const across = { from: [560, -60], to: [380, 250], width_px: 70, frames: [10, 45] };
+    const deps = await loadEngine();
+    const render = (k: number) => renderFrame(deps.core, { ...frameScene({ n_cables: 8, hand: across }, k, n), seed: 127 });
+    const first = render(0);
+    let tracked = trackFrame(deps, first.photo, first.harness, DEFAULT_OPTIONS, null);
+    expect(tracked.bench).not.toBeNull();
+    let [under, clear] = [0, 0];
+    const okUnder: string[] = [];
+    for (let k = 1; k <= 32; k++) {
+      const previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      const { photo, truth } = render(k);
+      tracked = trackFrame(deps, photo, first.harness, DEFAULT_OPTIONS, previous, tracked.connector, null, tracked.bench);
+      const hand = handAt(across as VideoHand, k);
+      if (!hand) {
+        expect(tracked.occluded, `frame ${k}, before the hand`).toEqual([]);
+        continue;
+      }
+      for (const c of tracked.output.result.cables) {
+        const t = truth.cables.find((x) => x.id === c.id)!;
+        // The length of the cable hidden deep under the arm (a diameter inside its edge, past
+        // its shading), and how near the arm it comes, in diameters.
+        const gaps = t.polyline.map((p) => capsuleGap(p, hand) / truth.D_px);
+        const coveredD = (gaps.filter((g) => g < -1).length * lengthOf(t.polyline)) / t.polyline.length / truth.D_px;
+        if (coveredD >= 2) {
+          under++;
+          if (c.status === 'ok') okUnder.push(`${k}:${c.id}`);
+        }
+        if (Math.min(...gaps) >= 3) {
+          clear++;
+          expect(c.occluded, `frame ${k}: ${c.id} clear of the hand`).toBeUndefined();
+        }
+        if (c.occluded) expect(c.status).not.toBe('ok');
+      }
+    }
+    // Measured: 21 of the 101 ok (75 without the check). What stays ok lies deep inside the
+    // row of cables, where no bare bench shows between them (README, live mode).
+    expect(under).toBeGreaterThan(50);
+    expect(okUnder.length, okUnder.join(' ')).toBeLessThan(under / 3);
+    expect(clear).toBeGreaterThan(50);
+  }, 180_000);
+
+  it('sees no occluder on the bundled video, whose cables sway', async () => {
+    const deps = await loadEngine();
+    const first = await videoFrame(0);
+    let tracked = trackFrame(deps, first.photo, first.spec, DEFAULT_OPTIONS, null);
+    for (let k = 1; k <= 40; k++) {
+      const previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
+      tracked = trackFrame(deps, (await videoFrame(k)).photo, first.spec, DEFAULT_OPTIONS, previous, tracked.connector, null, tracked.bench);
+      expect(tracked.occluded, `frame ${k}`).toEqual([]);
     }
   }, 120_000);
 

@@ -27,6 +27,7 @@ import { serveDirectory } from '../../web/src/cli/serve.ts';
 import { decodeVideoFrames, pickedOn, readVideoTruth, renderFrame, runLiveDemo, runLiveVideo, scoreFrame, scoreLive, type LiveScore } from '../helpers/live.ts';
 import { BEST_PIPELINE, PAPER_PIPELINE, estimateSpec } from '../../web/src/engine/driver.ts';
 import { trackFrame, type TrackedFrame } from '../../web/src/engine/live.ts';
+import type { BenchLook } from '../../web/src/engine/occluders.ts';
 import type { ConnectorTrack } from '../../web/src/engine/connector-track.ts';
 import type { FreeStarts } from '../../web/src/engine/start-track.ts';
 import { loadEngine } from '../../web/src/engine/node.ts';
@@ -55,9 +56,11 @@ async function followInNode(video: string): Promise<void> {
   let lostFrames = 0;
   let connector: ConnectorTrack | null = null;
   let starts: FreeStarts | null = null;
+  let bench: BenchLook | null = null;
   let startsMissed = 0;
   let connectorMissed = 0;
   let hiddenStarts = 0;
+  let occluded = 0;
   const decoded = values.decoded ? await decodeVideoFrames(`${video}.webm`, truth.fps, truth.frames.length) : null;
   // The colours as an operator would pick them on the frame shown (`--decoded`: the first
   // frame as decoded; the spec file's were picked before encoding); `--spec-colours` keeps
@@ -67,23 +70,25 @@ async function followInNode(video: string): Promise<void> {
     const frame = decoded ? decoded[k]! : renderFrame(deps.core, truth.frames[k]!.scene).photo;
     const t = performance.now();
     const tracked: TrackedFrame = values.independent
-      ? { output: estimateSpec(deps, frame, spec, options), lost: [], hidden: [], connector: null, starts: null, spec }
-      : trackFrame(deps, frame, spec, options, previous, values['fixed-connector'] ? null : connector, values['fixed-starts'] ? null : starts);
+      ? { output: estimateSpec(deps, frame, spec, options), lost: [], hidden: [], occluded: [], bench: null, connector: null, starts: null, spec }
+      : trackFrame(deps, frame, spec, options, previous, values['fixed-connector'] ? null : connector, values['fixed-starts'] ? null : starts, bench);
     ms.push(performance.now() - t);
     previous = new Map(tracked.output.result.cables.map((c) => [c.id, c]));
     connector = tracked.connector;
     starts = tracked.starts;
+    bench = tracked.bench;
     if (starts) startsMissed += Object.values(starts).filter((s) => !s.found).length;
     if (connector && !connector.found) connectorMissed++;
     if (tracked.lost.length) lostFrames++;
     hiddenStarts += tracked.hidden.length;
+    occluded += tracked.occluded.length;
     const score = scoreFrame(tracked.output.result.cables, truth, k);
     if (values.save) saved.push({ lost: tracked.lost, cables: tracked.output.result.cables.map(({ id, status, polyline, confidence }) => ({ id, status, polyline, confidence })) });
     perFrame.push(score);
-    if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}${tracked.hidden.length ? `; start hidden ${tracked.hidden.join(' ')}` : ''}`);
+    if (values.verbose) console.log(`  frame ${k}: estimated again ${tracked.lost.join(' ') || '-'}; wrong ${score.wrong.join(' ') || '-'}${tracked.hidden.length ? `; start hidden ${tracked.hidden.join(' ')}` : ''}${tracked.occluded.length ? `; occluded ${tracked.occluded.join(' ')}` : ''}`);
   }
   const sum = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => perFrame.reduce((a, f) => a + f[key], 0);
-  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${starts ? `${startsMissed} cable-frames with the start not found` : `${connectorMissed} with the connector not found`}, ${hiddenStarts} cable-frames with the start hidden, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
+  console.log(`${video} in Node, ${perFrame.length} frames ${decoded ? `as decoded by Chromium (colours ${spec === annotated ? "the spec file's" : 'picked on the decoded first frame'})` : 'before encoding'}${values.paper ? ', --paper' : ''}${values.without ? `, without ${values.without}` : ''}${values.independent ? ', each frame on its own with the critique' : ''}: ${sum('correct')} of ${sum('cables')} cables strictly correct (${((100 * sum('correct')) / sum('cables')).toFixed(1)} %), ok right ${sum('ok_right')} of ${sum('ok')}, ${lostFrames} frames with a cable estimated again, ${starts ? `${startsMissed} cable-frames with the start not found` : `${connectorMissed} with the connector not found`}, ${hiddenStarts} cable-frames with the start hidden, ${occluded} occluded, median ${[...ms].sort((a, b) => a - b)[Math.floor(ms.length / 2)]!.toFixed(1)} ms per frame`);
   console.log(`  wrong per frame: ${perFrame.map((f) => f.cables - f.correct).join('')}`);
   // A video with a hand over the bench (`synth:video`'s `hand`): the frames it is in apart.
   const handIn = (k: number) => (truth.frames[k]!.scene as { hand?: unknown }).hand !== undefined;

@@ -8,6 +8,7 @@ import { CancelledError, type EstimateOutput } from '../engine/driver.ts';
 import type { FromWorker, ToWorker, WorkerOptions } from './protocol.ts';
 import type { ConnectorTrack } from '../engine/connector-track.ts';
 import type { FreeStarts } from '../engine/start-track.ts';
+import type { BenchLook } from '../engine/occluders.ts';
 
 export interface DecodedPhoto {
   width: number;
@@ -100,7 +101,7 @@ export class EngineClient {
 
   /** Live mode: estimates one frame with the previous frame's curves as priors and the
    *  connector, or free cables' starts, followed from the last frame (`connector`, `starts`,
-   *  null on the first); the worker then holds this frame as its photo (what Freeze keeps). */
+   *  null on the first), and the curves checked against the first frame's bench (`bench`); the worker then holds this frame as its photo (what Freeze keeps). */
   async track(
     frame: DecodedPhoto,
     spec: AnySpec,
@@ -108,12 +109,13 @@ export class EngineClient {
     previous: CableResult[] | null,
     connector: ConnectorTrack | null,
     starts: FreeStarts | null = null,
-  ): Promise<{ output: EstimateOutput; lost: string[]; connector: ConnectorTrack | null; starts: FreeStarts | null; spec: AnySpec }> {
+    bench: BenchLook | null = null,
+  ): Promise<{ output: EstimateOutput; lost: string[]; connector: ConnectorTrack | null; starts: FreeStarts | null; bench: BenchLook | null; spec: AnySpec }> {
     const rgba = frame.rgba.slice();
-    const m = await this.send({ type: 'track', job: ++this.job, width: frame.width, height: frame.height, rgba, spec, options, previous, connector, starts }, undefined, [rgba.buffer]);
+    const m = await this.send({ type: 'track', job: ++this.job, width: frame.width, height: frame.height, rgba, spec, options, previous, connector, starts, bench }, undefined, [rgba.buffer]);
     if (m.type !== 'tracked') throw new EngineError('unexpected answer from the engine');
     this.photo = frame;
-    return { output: m.output, lost: m.lost, connector: m.connector, starts: m.starts, spec: m.spec };
+    return { output: m.output, lost: m.lost, connector: m.connector, starts: m.starts, bench: m.bench, spec: m.spec };
   }
 
   /** Hands `frame` to the worker as its photo (live mode's preview: the frame Freeze keeps,

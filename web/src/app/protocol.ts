@@ -4,6 +4,7 @@ import type { AnySpec, CableResult } from '../contract/types.ts';
 import type { EstimateOptions, EstimateOutput } from '../engine/driver.ts';
 import type { ConnectorTrack } from '../engine/connector-track.ts';
 import type { FreeStarts } from '../engine/start-track.ts';
+import type { BenchLook } from '../engine/occluders.ts';
 
 export type WorkerOptions = Omit<EstimateOptions, 'onProgress' | 'onIteration' | 'shouldCancel'>;
 
@@ -15,7 +16,7 @@ export type ToWorker =
   /** Either kind of spec: a harness, or free cables (no connector). */
   | { type: 'estimate'; job: number; spec: AnySpec; options: WorkerOptions }
   /** Live mode: one video frame (RGBA), estimated with the previous frame's curves as priors (engine/live.ts). */
-  | { type: 'track'; job: number; width: number; height: number; rgba: Uint8ClampedArray; spec: AnySpec; options: WorkerOptions; previous: CableResult[] | null; connector: ConnectorTrack | null; starts: FreeStarts | null };
+  | { type: 'track'; job: number; width: number; height: number; rgba: Uint8ClampedArray; spec: AnySpec; options: WorkerOptions; previous: CableResult[] | null; connector: ConnectorTrack | null; starts: FreeStarts | null; bench: BenchLook | null };
 
 export type FromWorker =
   | { type: 'ready' }
@@ -25,5 +26,5 @@ export type FromWorker =
   /** A critique iteration of cable number `index` (0-based) has ended. */
   | { type: 'iteration'; job: number; index: number; total: number; id: string; iteration: number; problem: string; action: string }
   | { type: 'result'; job: number; output: EstimateOutput }
-  | { type: 'tracked'; job: number; output: EstimateOutput; lost: string[]; connector: ConnectorTrack | null; starts: FreeStarts | null; spec: AnySpec }
+  | { type: 'tracked'; job: number; output: EstimateOutput; lost: string[]; connector: ConnectorTrack | null; starts: FreeStarts | null; bench: BenchLook | null; spec: AnySpec }
   | { type: 'error'; job: number; message: string; field?: string };

@@ -90,11 +90,11 @@ scope.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const engine = await deps;
       const frame: Photo = { width: msg.width, height: msg.height, orientation: 1, rgb: engine.core.rgba_to_rgb(new Uint8Array(msg.rgba.buffer, msg.rgba.byteOffset, msg.rgba.byteLength)) };
       const previous = msg.previous ? new Map(msg.previous.map((c) => [c.id, c])) : null;
-      const { output, lost, connector, starts, spec } = trackFrame(engine, frame, msg.spec, { ...msg.options, debug: false }, previous, msg.connector, msg.starts);
+      const { output, lost, connector, starts, bench, spec } = trackFrame(engine, frame, msg.spec, { ...msg.options, debug: false }, previous, msg.connector, msg.starts, msg.bench);
       // The frame the operator freezes is the one estimated last.
       photo = frame;
       forgetPhoto();
-      post({ type: 'tracked', job: msg.job, output, lost, connector, starts, spec });
+      post({ type: 'tracked', job: msg.job, output, lost, connector, starts, bench, spec });
     }
   } catch (e) {
     post({ type: 'error', job: msg.job, message: errorMessage(e), ...(e instanceof ContractError ? { field: e.field } : {}) });

@@ -112,6 +112,10 @@ export interface CableResult {
    * start as the annotated frame did (a hand over the connector, say; for a free cable, its
    * end not found). The curve was guessed from there and the cable is not `ok`. */
   start_hidden?: true;
+  /** Live mode (`occluder_check`): present, true, when the curve runs under something the
+   * annotated frame did not have on the bench (a hand, a glove, a tool): what lies under it
+   * was not seen, so the cable is not `ok`. */
+  occluded?: true;
   /** Free cables: the crossings and branches the propagation chose a way through. */
   junctions?: number;
   /** Free cables: why the curve ended: it left the photo (`border`), reached `length_mm`

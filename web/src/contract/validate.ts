@@ -257,6 +257,8 @@ export function validateResult(x: unknown): ResultFile {
       throw new ContractError(`cables[${i}].algorithm`, `must be fwp or bwp when present, got ${describe(c.algorithm)}`);
     if (c.start_hidden !== undefined && c.start_hidden !== true) throw new ContractError(`cables[${i}].start_hidden`, `must be true when present, got ${describe(c.start_hidden)}`);
     if (c.start_hidden === true && c.status === 'ok') throw new ContractError(`cables[${i}].status`, 'cannot be ok when start_hidden is true');
+    if (c.occluded !== undefined && c.occluded !== true) throw new ContractError(`cables[${i}].occluded`, `must be true when present, got ${describe(c.occluded)}`);
+    if (c.occluded === true && c.status === 'ok') throw new ContractError(`cables[${i}].status`, 'cannot be ok when occluded is true');
     if (c.shares_curve_with !== undefined) {
       if (!Array.isArray(c.shares_curve_with)) throw new ContractError(`cables[${i}].shares_curve_with`, 'must be a list when present');
       c.shares_curve_with.forEach((s, k) => {

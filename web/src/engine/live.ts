@@ -8,13 +8,16 @@
 // estimated with the corners where the connector was found, and the priors move with it.
 // Free cables' start points are followed the same way (`start-track.ts`). A harness cable
 // whose start the frame shows otherwise than the annotated one (a hand over the connector)
-// is never `ok` in that frame (`start_visibility`, `connector-track.ts`).
+// is never `ok` in that frame (`start_visibility`, `connector-track.ts`); nor is a cable
+// whose curve runs under something the annotated frame did not have on the bench, a hand
+// over the cables (`occluder_check`, `occluders.ts`).
 // Not the paper's method (it estimates one photo); our mechanisms `live_tracking`,
-// `connector_tracking`, `start_visibility` and `start_tracking`.
+// `connector_tracking`, `start_visibility`, `occluder_check` and `start_tracking`.
 
 import { isFreeSpec, type AnySpec, type CableResult, type HarnessSpec, type Vec2 } from '../contract/types.ts';
 import { followConnector, hiddenStarts, shiftedSpec, startConnectorTrack, type ConnectorTrack } from './connector-track.ts';
 import { annotatedStarts, followStarts, withStarts, type FreeStarts } from './start-track.ts';
+import { benchLook, connectorKeepOut, occludedCables, type BenchLook } from './occluders.ts';
 import { estimateSpec, type EngineDeps, type EngineKept, type EstimateOptions, type EstimateOutput, type Photo } from './driver.ts';
 
 /** How far (diameters) any point of a cable's curve may move between two frames and still be
@@ -28,6 +31,11 @@ export interface TrackedFrame {
   lost: string[];
   /** Cables whose start this frame did not show (`start_visibility`): never `ok` in it. */
   hidden: string[];
+  /** Cables whose curve runs under an occluder (`occluder_check`): never `ok` in it. */
+  occluded: string[];
+  /** The annotated frame's bench (`occluders.ts`), to pass to the next frame; null when the
+   *  caller did not pass the last frame's. */
+  bench: BenchLook | null;
   /** The connector followed (`connector-track.ts`), to pass to the next frame; null for free
    *  cables, or when the caller did not pass the last frame's. */
   connector: ConnectorTrack | null;
@@ -85,7 +93,8 @@ function diameterPx(out: EstimateOutput): number {
 /** Estimates one frame. `previous` holds the last frame's curves by cable id (none for the
  *  first frame), `connector` the last frame's `TrackedFrame.connector`: the first frame
  *  starts following the connector, and each frame given the last one's follows it. So with
- *  free cables' `starts`: given the last frame's, the starts are followed from there. */
+ *  free cables' `starts`: given the last frame's, the starts are followed from there; and
+ *  with the `bench`: the first frame takes it, each frame given it is checked against it. */
 export function trackFrame(
   deps: EngineDeps,
   frame: Photo,
@@ -94,6 +103,7 @@ export function trackFrame(
   previous: Map<string, CableResult> | null,
   connector: ConnectorTrack | null = null,
   starts: FreeStarts | null = null,
+  bench: BenchLook | null = null,
 ): TrackedFrame {
   const before = connector?.shift ?? [0, 0];
   const track = previous === null ? startConnectorTrack(deps.cv, frame, spec) : connector && followConnector(deps.cv, frame, connector, spec as HarnessSpec);
@@ -119,16 +129,27 @@ export function trackFrame(
       previous !== null && track
         ? hiddenStarts(frame, track, spec as HarnessSpec, output.result.cables)
         : [];
-    return { output: withHiddenStarts(output, hidden), lost, hidden, connector: track ?? null, starts: followed ?? null, spec: moved };
+    // `occluder_check`: the connector moves with the harness; its place then and now is left
+    // out of the comparison.
+    const dPx = diameterPx(output);
+    const keepOut = isFreeSpec(spec) ? [] : connectorKeepOut([spec as HarnessSpec, moved as HarnessSpec], dPx);
+    const look = previous === null ? benchLook(frame, output.result.cables.map((c) => c.polyline), dPx, keepOut) : bench;
+    const occluded = previous !== null && look ? occludedCables(frame, look, output.result.cables, keepOut) : [];
+    return { output: withVerdicts(output, hidden, occluded), lost, hidden, occluded, bench: look, connector: track ?? null, starts: followed ?? null, spec: moved };
   } finally {
     kept.engine?.free();
   }
 }
 
-/** `output` with the cables of `hidden` marked `start_hidden` and not `ok`. */
-function withHiddenStarts(output: EstimateOutput, hidden: string[]): EstimateOutput {
-  if (hidden.length === 0) return output;
-  const cables = output.result.cables.map((c) => (hidden.includes(c.id) ? { ...c, start_hidden: true as const, status: c.status === 'ok' ? ('uncertain' as const) : c.status } : c));
+/** `output` with the cables of `hidden` marked `start_hidden`, those of `occluded`
+ *  `occluded`, and neither `ok`. */
+function withVerdicts(output: EstimateOutput, hidden: string[], occluded: string[]): EstimateOutput {
+  if (hidden.length === 0 && occluded.length === 0) return output;
+  const cables = output.result.cables.map((c) => {
+    const [h, o] = [hidden.includes(c.id), occluded.includes(c.id)];
+    if (!h && !o) return c;
+    return { ...c, ...(h ? { start_hidden: true as const } : {}), ...(o ? { occluded: true as const } : {}), status: c.status === 'ok' ? ('uncertain' as const) : c.status };
+  });
   return { ...output, result: { ...output.result, cables } };
 }
 

@@ -10,6 +10,9 @@ import { dropZone, el } from '../dom.ts';
 /** Why a live frame's cable is `start_hidden` (`connector-track.ts`, step 4). */
 const START_HIDDEN_TEXT = "this frame does not show the cable's start as the annotated frame did (covered by a hand?): its curve was guessed from there, so it is not reported ok";
 
+/** Why a live frame's cable is `occluded` (`occluders.ts`). */
+const OCCLUDED_TEXT = 'its curve runs under something the annotated frame did not have on the bench (a hand?): what lies under it was not seen, so it is not reported ok';
+
 export const hex = (c: Rgb) => '#' + c.map((v) => v.toString(16).padStart(2, '0')).join('');
 
 export const fromHex = (s: string): Rgb | null => {
@@ -49,6 +52,7 @@ export function cableRow(c: CableDraft, index: number, ctx: RowContext): HTMLTab
   if (res?.shares_curve_with)
     statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-shared', title: sharesCurveText(res.shares_curve_with) }, 'shared'));
   if (res?.start_hidden) statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-start-hidden', title: START_HIDDEN_TEXT }, 'start hidden'));
+  if (res?.occluded) statusCell.append(' ', el('span', { class: 'status-uncertain', 'data-testid': 'cable-occluded', title: OCCLUDED_TEXT }, 'under something'));
   tr.append(el('td', {}, handle), el('td', {}, label), el('td', {}, swatch, ' ', hexIn), el('td', {}, len), el('td', {}, exclude), statusCell);
   label.value = c.label;
   hexIn.value = hex(c.color_rgb);
@@ -114,6 +118,7 @@ export function cableDetails(res: CableResult): Node[] {
     ...(res.error ? [el('div', { class: 'status-failed' }, res.error)] : []),
     ...(res.shares_curve_with ? [el('div', { class: 'status-uncertain' }, sharesCurveText(res.shares_curve_with))] : []),
     ...(res.start_hidden ? [el('div', { class: 'status-uncertain' }, START_HIDDEN_TEXT)] : []),
+    ...(res.occluded ? [el('div', { class: 'status-uncertain' }, OCCLUDED_TEXT)] : []),
     ...(res.unsupported_share !== undefined ? [el('div', {}, `curve off its own mask: ${(100 * res.unsupported_share).toFixed(0)} %${res.unsupported_share > 0.25 ? ' (more than 25 %: not reported ok)' : ''}`)] : []),
     ...(res.free_tail_from_px ? [el('div', {}, `loop or U-turn past the fan-out: followed along its own tangent from (${res.free_tail_from_px.map((v) => Math.round(v)).join(', ')}), through ${res.junctions ?? 0} crossing(s) or branch(es), ended: ${res.end ?? '—'}`)] : []),
     ...(!res.free_tail_from_px && res.end ? [el('div', {}, `ended: ${res.end}, through ${res.junctions ?? 0} crossing(s) or branch(es)`)] : []),

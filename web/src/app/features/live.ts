@@ -13,6 +13,7 @@
 import type { AnySpec, CableResult, HarnessSpec, Vec2 } from '../../contract/types.ts';
 import type { ConnectorTrack } from '../../engine/connector-track.ts';
 import type { FreeStarts } from '../../engine/start-track.ts';
+import type { BenchLook } from '../../engine/occluders.ts';
 import { parseJson, validateSpec } from '../../contract/validate.ts';
 import { fromSpec, withLiveCorners } from '../annotation.ts';
 import type { EstimateOutput } from '../../engine/driver.ts';
@@ -35,7 +36,7 @@ interface LoggedFrame {
   /** The connector's shift from the first frame, px, and whether this frame found it. */
   connector_shift_px: Vec2 | null;
   connector_found: boolean | null;
-  cables: Pick<CableResult, 'id' | 'status' | 'polyline' | 'start_hidden'>[];
+  cables: Pick<CableResult, 'id' | 'status' | 'polyline' | 'start_hidden' | 'occluded'>[];
 }
 
 export function installLive(app: App): void {
@@ -48,6 +49,8 @@ export function installLive(app: App): void {
   let connector: ConnectorTrack | null = null;
   /** Free cables' starts followed (`start-track.ts`). */
   let starts: FreeStarts | null = null;
+  /** The first frame's bench (`occluder_check`). */
+  let bench: BenchLook | null = null;
   /** The spec the last frame was estimated with (its corners where the connector was found). */
   let tracked: AnySpec | null = null;
   let log: LoggedFrame[] = [];
@@ -95,12 +98,13 @@ export function installLive(app: App): void {
     if (!spec) return preview(image);
     try {
       const frame = { width: image.width, height: image.height, orientation: 1, rgba: image.data };
-      const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector, starts);
+      const answer = await app.engine.track(frame, spec, workerOptions(readEstimateSettings()), previous, connector, starts, bench);
       const { output, lost } = answer;
       const elapsed = performance.now() - t0;
       previous = output.result.cables;
       connector = answer.connector;
       starts = answer.starts;
+      bench = answer.bench;
       tracked = answer.spec;
       log.push({
         media_time_s: mediaTime,
@@ -110,7 +114,7 @@ export function installLive(app: App): void {
         lost,
         connector_shift_px: connector?.shift ?? null,
         connector_found: connector?.found ?? null,
-        cables: output.result.cables.map(({ id, status, polyline, start_hidden }) => ({ id, status, polyline, ...(start_hidden ? { start_hidden } : {}) })),
+        cables: output.result.cables.map(({ id, status, polyline, start_hidden, occluded }) => ({ id, status, polyline, ...(start_hidden ? { start_hidden } : {}), ...(occluded ? { occluded } : {}) })),
       });
       // The next frame goes to the worker before this one is drawn: the two overlap.
       inFlight = false;
@@ -162,7 +166,7 @@ export function installLive(app: App): void {
     await showFrame(image, output);
     const span = (performance.now() - started) / 1000;
     const ok = output.result.cables.filter((c) => c.status === 'ok').length;
-    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}${startsNote()}${hiddenNote(output)}`;
+    status.textContent = `live: ${log.length} frames in ${span.toFixed(1)} s (${(log.length / span).toFixed(1)} frames/s), this one ${elapsed.toFixed(0)} ms; ${ok} / ${output.result.cables.length} cables ok${lost.length ? `; estimated again: ${lost.join(', ')}` : ''}${connectorNote()}${startsNote()}${hiddenNote(output)}${occludedNote(output)}`;
     $('result-summary').textContent = `${ok} / ${output.result.cables.length} cables ok`;
   };
 
@@ -180,6 +184,12 @@ export function installLive(app: App): void {
   const hiddenNote = (output: EstimateOutput): string => {
     const hidden = output.result.cables.filter((c) => c.start_hidden).map((c) => c.id);
     return hidden.length ? `; start hidden (covered?), not ok: ${hidden.join(', ')}` : '';
+  };
+
+  /** Cables whose curve runs under something new on the bench (`occluder_check`). */
+  const occludedNote = (output: EstimateOutput): string => {
+    const occluded = output.result.cables.filter((c) => c.occluded).map((c) => c.id);
+    return occluded.length ? `; under something new on the bench (a hand?), not ok: ${occluded.join(', ')}` : '';
   };
 
   /** Where the connector is, for the status line: nothing while it stays put. */
@@ -245,6 +255,7 @@ export function installLive(app: App): void {
     previous = null;
     connector = null;
     starts = null;
+    bench = null;
     tracked = null;
     log = [];
     lastMediaTime = -1;

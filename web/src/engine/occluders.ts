@@ -1,0 +1,236 @@
+// `occluder_check` (live mode; ours, beyond the paper, which estimates one photo): a cable
+// whose curve runs under something that was not on the bench in the annotated frame (a hand,
+// a glove, a tool) is never `ok` in that frame. Skin and a glove's rims pass for a cable's
+// colour, so the critique cannot tell a curve guessed under a hand from one seen.
+//
+// 1. The annotated frame's bench: its colours on a grid of cells about D/3 wide, except
+//    where a cable or the connector lay (its curves, and the connector, with a margin).
+// 2. In a later frame, a cell of that bench is changed when a channel differs by more than
+//    `OCCLUDER_CHANGED` and no curve of this frame runs there (a cable moved onto it).
+// 3. The occluders are the changed cells, closed over the channels the curves carve through
+//    them, that an opening of `OCCLUDER_MIN_WIDTH_D` keeps, and only where they hold a patch
+//    of bare bench changed as wide: a cable the curves missed, or a cable's shadow where it
+//    lay and where it lies, changes strips one cable wide; a hand a blob many wide. They are
+//    grown by `OCCLUDER_MARGIN_D`. A hand that covers only cables and the narrow gaps between
+//    them, no bare bench, is not seen.
+// 4. A cable whose curve runs `OCCLUDER_MIN_RUN_D` or more within them is occluded.
+
+import type { HarnessSpec, Vec2 } from '../contract/types.ts';
+import type { Photo } from './driver.ts';
+
+/** A change in a channel (0–255) that is not the camera's noise or a codec's error: as in
+ *  `start_visibility` (`START_LOOK_CHANGED`). */
+export const OCCLUDER_CHANGED = 40;
+/** The narrowest occluder, diameters: wider than a cable and its shadow, or a blurred one. */
+export const OCCLUDER_MIN_WIDTH_D = 3;
+/** How far past an occluder's edge a curve counts as under it, diameters (the curves through
+ *  it carve channels D wide; a cable beside it is half hidden). */
+export const OCCLUDER_MARGIN_D = 1;
+/** The least length of a curve under an occluder that makes it occluded, diameters. */
+export const OCCLUDER_MIN_RUN_D = 1;
+/** How far from a changed cell an unjudged one counts as changed, diameters. */
+export const OCCLUDER_FILL_D = 1;
+/** Around the connector's corner line, diameters: its body behind and the cables' fan-out. */
+export const OCCLUDER_CONNECTOR_D = 3;
+/** Cells per diameter. */
+const CELLS_PER_D = 3;
+
+/** Step 1's bench: one RGB sample per cell, and whether the cell was bench. */
+export interface BenchLook {
+  /** The cable diameter, px, and the pixels per cell (`CELLS_PER_D` cells per D). */
+  dPx: number;
+  cell: number;
+  /** The grid, cells. */
+  width: number;
+  height: number;
+  /** The annotated frame's colour at each cell's centre, row by row. */
+  rgb: Uint8Array;
+  /** 1 where that cell showed the bench. */
+  bench: Uint8Array;
+}
+
+/** A segment and the distance around it (px) left out of the comparison: the connector. */
+export interface KeepOut {
+  from: Vec2;
+  to: Vec2;
+  radius: number;
+}
+
+/** The connector's corner line where it was annotated and where this frame has it, with
+ *  `OCCLUDER_CONNECTOR_D` around: its body and the cables' fan-out, which move with it. */
+export function connectorKeepOut(specs: HarnessSpec[], dPx: number): KeepOut[] {
+  return specs.map((s) => ({ from: s.connector.first_corner, to: s.connector.second_corner, radius: OCCLUDER_CONNECTOR_D * dPx }));
+}
+
+/** Step 1: the bench of `frame`, whose cables' curves are `curves`. */
+export function benchLook(frame: Photo, curves: Vec2[][], dPx: number, keepOut: KeepOut[]): BenchLook {
+  const cell = Math.max(1, dPx / CELLS_PER_D);
+  const [width, height] = [Math.max(1, Math.floor(frame.width / cell)), Math.max(1, Math.floor(frame.height / cell))];
+  const rgb = sampleCells(frame, cell, width, height);
+  const near = nearMask(width, height, cell, curves, dPx / 2 + 1, keepOut);
+  const bench = cellsWhere(near.length, (i) => !near[i]);
+  return { dPx, cell, width, height, rgb, bench };
+}
+
+/** Steps 2 and 3: for each cell, 1 under an occluder (grown by the margin); null when
+ *  `frame` is not the size of the annotated one, or nothing covers the bench. */
+export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], keepOut: KeepOut[]): Uint8Array | null {
+  const { dPx, cell, width, height } = look;
+  if (Math.floor(frame.width / cell) !== width || Math.floor(frame.height / cell) !== height) return null;
+  const now = sampleCells(frame, cell, width, height);
+  const near = nearMask(width, height, cell, curves, dPx / 2 + 1, keepOut);
+  const dCells = dPx / cell;
+  // Step 2.
+  const changed = new Uint8Array(width * height);
+  for (let i = 0; i < width * height; i++) {
+    if (!look.bench[i] || near[i]) continue;
+    const j = 3 * i;
+    if (Math.abs(now[j]! - look.rgb[j]!) > OCCLUDER_CHANGED || Math.abs(now[j + 1]! - look.rgb[j + 1]!) > OCCLUDER_CHANGED || Math.abs(now[j + 2]! - look.rgb[j + 2]!) > OCCLUDER_CHANGED) changed[i] = 1;
+  }
+  // Step 3. Cells not judged (a cable lay there then, or lies there now) between changed ones
+  // count as changed: a hand over a row of cables leaves only the thin gaps between them to
+  // compare. A closing: grown by `OCCLUDER_FILL_D`, shrunk back by as much, never onto an
+  // unchanged cell of bench; a single strip stays a strip.
+  const fill = OCCLUDER_FILL_D * dCells;
+  const toChanged = chamfer(changed, width, height);
+  const toOutside = chamfer(cellsWhere(toChanged.length, (i) => toChanged[i]! > fill), width, height);
+  const filled = cellsWhere(changed.length, (i) => changed[i] === 1 || ((!look.bench[i] || near[i] === 1) && toOutside[i]! > fill));
+  // The opening: the cells deeper than half the narrowest width, grown back by as much and
+  // the margin.
+  const half = (OCCLUDER_MIN_WIDTH_D * dCells) / 2;
+  const inside = chamfer(cellsWhere(filled.length, (i) => !filled[i]), width, height);
+  const deep = cellsWhere(inside.length, (i) => inside[i]! > half);
+  // Only the parts that hold a patch of plain bench changed as wide: a cable that moved
+  // leaves strips (its shadow's old and new places) that the closing can join across its
+  // channels, never such a patch.
+  const plain = chamfer(cellsWhere(changed.length, (i) => !changed[i]), width, height);
+  const seeds: number[] = [];
+  for (let i = 0; i < plain.length; i++) if (deep[i] && plain[i]! > half) seeds.push(i);
+  if (seeds.length === 0) return null;
+  const joined = connected(filled, width, height, seeds);
+  const kept = cellsWhere(deep.length, (i) => deep[i] === 1 && joined[i] === 1);
+  const reach = half + OCCLUDER_MARGIN_D * dCells;
+  const toKept = chamfer(kept, width, height);
+  return cellsWhere(toKept.length, (i) => toKept[i]! <= reach);
+}
+
+/** Step 4: the ids of the cables whose curve runs under an occluder in `frame`. */
+export function occludedCables(frame: Photo, look: BenchLook, cables: { id: string; polyline: Vec2[] }[], keepOut: KeepOut[]): string[] {
+  const mask = occluderMask(frame, look, cables.map((c) => c.polyline), keepOut);
+  if (!mask) return [];
+  const { dPx, cell, width, height } = look;
+  const under = (p: Vec2) => {
+    const [x, y] = [Math.floor(p[0] / cell), Math.floor(p[1] / cell)];
+    return x >= 0 && y >= 0 && x < width && y < height && mask[y * width + x] === 1;
+  };
+  return cables
+    .filter(({ polyline }) => {
+      let run = 0;
+      for (let k = 1; k < polyline.length; k++) {
+        const [a, b] = [polyline[k - 1]!, polyline[k]!];
+        if (under([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2])) run += Math.hypot(b[0] - a[0], b[1] - a[1]);
+      }
+      return run >= OCCLUDER_MIN_RUN_D * dPx;
+    })
+    .map((c) => c.id);
+}
+
+/** The frame's colour at each cell's centre. */
+function sampleCells(frame: Photo, cell: number, width: number, height: number): Uint8Array {
+  const out = new Uint8Array(3 * width * height);
+  for (let y = 0; y < height; y++) {
+    const py = Math.min(frame.height - 1, Math.floor((y + 0.5) * cell));
+    for (let x = 0; x < width; x++) {
+      const px = Math.min(frame.width - 1, Math.floor((x + 0.5) * cell));
+      const [i, j] = [3 * (py * frame.width + px), 3 * (y * width + x)];
+      out[j] = frame.rgb[i]!;
+      out[j + 1] = frame.rgb[i + 1]!;
+      out[j + 2] = frame.rgb[i + 2]!;
+    }
+  }
+  return out;
+}
+
+/** 1 where a cell's centre lies within `radius` px of a curve, or of a keep-out segment
+ *  within its own radius. */
+function nearMask(width: number, height: number, cell: number, curves: Vec2[][], radius: number, keepOut: KeepOut[]): Uint8Array {
+  const out = new Uint8Array(width * height);
+  const mark = (a: Vec2, b: Vec2, r: number) => {
+    const [x0, x1] = [Math.max(0, Math.floor((Math.min(a[0], b[0]) - r) / cell)), Math.min(width - 1, Math.ceil((Math.max(a[0], b[0]) + r) / cell))];
+    const [y0, y1] = [Math.max(0, Math.floor((Math.min(a[1], b[1]) - r) / cell)), Math.min(height - 1, Math.ceil((Math.max(a[1], b[1]) + r) / cell))];
+    const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+    const l2 = dx * dx + dy * dy;
+    for (let y = y0; y <= y1; y++)
+      for (let x = x0; x <= x1; x++) {
+        const [cx, cy] = [(x + 0.5) * cell - a[0], (y + 0.5) * cell - a[1]];
+        const t = l2 > 0 ? Math.min(1, Math.max(0, (cx * dx + cy * dy) / l2)) : 0;
+        if ((cx - t * dx) ** 2 + (cy - t * dy) ** 2 <= r * r) out[y * width + x] = 1;
+      }
+  };
+  for (const c of curves) for (let k = 1; k < c.length; k++) mark(c[k - 1]!, c[k]!, radius);
+  for (const k of keepOut) mark(k.from, k.to, k.radius);
+  return out;
+}
+
+/** 1 where `test` holds, over `n` cells (a plain loop: typed arrays' own `map` and `from`
+ *  with a callback cost a frame's budget here). */
+function cellsWhere(n: number, test: (i: number) => boolean): Uint8Array {
+  const out = new Uint8Array(n);
+  for (let i = 0; i < n; i++) if (test(i)) out[i] = 1;
+  return out;
+}
+
+/** The cells of `mask` connected (8-neighbours) to one of `seeds`. */
+function connected(mask: Uint8Array, width: number, height: number, seeds: number[]): Uint8Array {
+  const out = new Uint8Array(mask.length);
+  const stack = seeds.filter((i) => mask[i]);
+  for (const i of stack) out[i] = 1;
+  while (stack.length > 0) {
+    const i = stack.pop()!;
+    const [x, y] = [i % width, Math.floor(i / width)];
+    for (let dy = -1; dy <= 1; dy++)
+      for (let dx = -1; dx <= 1; dx++) {
+        const [nx, ny] = [x + dx, y + dy];
+        if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+        const j = ny * width + nx;
+        if (mask[j] && !out[j]) {
+          out[j] = 1;
+          stack.push(j);
+        }
+      }
+  }
+  return out;
+}
+
+/** Each cell's distance (cells, 3-4 chamfer) to the nearest cell where `source` is 1; far
+ *  everywhere when there is none. */
+function chamfer(source: Uint8Array, width: number, height: number): Float32Array {
+  const far = 1e9;
+  const d = new Float32Array(width * height);
+  for (let i = 0; i < d.length; i++) d[i] = source[i] ? 0 : far;
+  const relax = (i: number, j: number, w: number) => {
+    if (d[j]! + w < d[i]!) d[i] = d[j]! + w;
+  };
+  for (let y = 0; y < height; y++)
+    for (let x = 0; x < width; x++) {
+      const i = y * width + x;
+      if (x > 0) relax(i, i - 1, 3);
+      if (y > 0) {
+        relax(i, i - width, 3);
+        if (x > 0) relax(i, i - width - 1, 4);
+        if (x < width - 1) relax(i, i - width + 1, 4);
+      }
+    }
+  for (let y = height - 1; y >= 0; y--)
+    for (let x = width - 1; x >= 0; x--) {
+      const i = y * width + x;
+      if (x < width - 1) relax(i, i + 1, 3);
+      if (y < height - 1) {
+        relax(i, i + width, 3);
+        if (x < width - 1) relax(i, i + width + 1, 4);
+        if (x > 0) relax(i, i + width - 1, 4);
+      }
+    }
+  for (let i = 0; i < d.length; i++) d[i] = d[i]! / 3;
+  return d;
+}
