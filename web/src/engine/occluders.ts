@@ -87,7 +87,16 @@ export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], ke
     const j = 3 * i;
     if (Math.abs(now[j]! - look.rgb[j]!) > OCCLUDER_CHANGED || Math.abs(now[j + 1]! - look.rgb[j + 1]!) > OCCLUDER_CHANGED || Math.abs(now[j + 2]! - look.rgb[j + 2]!) > OCCLUDER_CHANGED) changed[i] = 1;
   }
-  // Step 3. Cells not judged (a cable lay there then, or lies there now) between changed ones
+  // Step 3. Only where a patch of bare bench changed as wide as the narrowest occluder: a
+  // cable that moved leaves strips (its shadow's old and new places) that the closing below
+  // can join across its channels, never such a patch. (Such a patch lies within the opening
+  // below, which only grows what it is given.) None on most frames without a hand.
+  const half = (OCCLUDER_MIN_WIDTH_D * dCells) / 2;
+  const plain = chamfer(cellsWhere(changed.length, (i) => !changed[i]), width, height);
+  const seeds: number[] = [];
+  for (let i = 0; i < plain.length; i++) if (plain[i]! > half) seeds.push(i);
+  if (seeds.length === 0) return null;
+  // Cells not judged (a cable lay there then, or lies there now) between changed ones
   // count as changed: a hand over a row of cables leaves only the thin gaps between them to
   // compare. A closing: grown by `OCCLUDER_FILL_D`, shrunk back by as much, never onto an
   // unchanged cell of bench; a single strip stays a strip.
@@ -96,17 +105,9 @@ export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], ke
   const toOutside = chamfer(cellsWhere(toChanged.length, (i) => toChanged[i]! > fill), width, height);
   const filled = cellsWhere(changed.length, (i) => changed[i] === 1 || ((!look.bench[i] || near[i] === 1) && toOutside[i]! > fill));
   // The opening: the cells deeper than half the narrowest width, grown back by as much and
-  // the margin.
-  const half = (OCCLUDER_MIN_WIDTH_D * dCells) / 2;
+  // the margin, of the parts joined to a patch of bare bench.
   const inside = chamfer(cellsWhere(filled.length, (i) => !filled[i]), width, height);
   const deep = cellsWhere(inside.length, (i) => inside[i]! > half);
-  // Only the parts that hold a patch of plain bench changed as wide: a cable that moved
-  // leaves strips (its shadow's old and new places) that the closing can join across its
-  // channels, never such a patch.
-  const plain = chamfer(cellsWhere(changed.length, (i) => !changed[i]), width, height);
-  const seeds: number[] = [];
-  for (let i = 0; i < plain.length; i++) if (deep[i] && plain[i]! > half) seeds.push(i);
-  if (seeds.length === 0) return null;
   const joined = connected(filled, width, height, seeds);
   const kept = cellsWhere(deep.length, (i) => deep[i] === 1 && joined[i] === 1);
   const reach = half + OCCLUDER_MARGIN_D * dCells;
@@ -205,31 +206,32 @@ function connected(mask: Uint8Array, width: number, height: number, seeds: numbe
 /** Each cell's distance (cells, 3-4 chamfer) to the nearest cell where `source` is 1; far
  *  everywhere when there is none. */
 function chamfer(source: Uint8Array, width: number, height: number): Float32Array {
-  const far = 1e9;
   const d = new Float32Array(width * height);
-  for (let i = 0; i < d.length; i++) d[i] = source[i] ? 0 : far;
-  const relax = (i: number, j: number, w: number) => {
-    if (d[j]! + w < d[i]!) d[i] = d[j]! + w;
-  };
+  for (let i = 0; i < d.length; i++) d[i] = source[i] ? 0 : 1e9;
+  // Two passes, each cell relaxed from the neighbours already visited (3 across, 4 diagonal).
   for (let y = 0; y < height; y++)
     for (let x = 0; x < width; x++) {
       const i = y * width + x;
-      if (x > 0) relax(i, i - 1, 3);
+      let v = d[i]!;
+      if (x > 0) v = Math.min(v, d[i - 1]! + 3);
       if (y > 0) {
-        relax(i, i - width, 3);
-        if (x > 0) relax(i, i - width - 1, 4);
-        if (x < width - 1) relax(i, i - width + 1, 4);
+        v = Math.min(v, d[i - width]! + 3);
+        if (x > 0) v = Math.min(v, d[i - width - 1]! + 4);
+        if (x < width - 1) v = Math.min(v, d[i - width + 1]! + 4);
       }
+      d[i] = v;
     }
   for (let y = height - 1; y >= 0; y--)
     for (let x = width - 1; x >= 0; x--) {
       const i = y * width + x;
-      if (x < width - 1) relax(i, i + 1, 3);
+      let v = d[i]!;
+      if (x < width - 1) v = Math.min(v, d[i + 1]! + 3);
       if (y < height - 1) {
-        relax(i, i + width, 3);
-        if (x < width - 1) relax(i, i + width + 1, 4);
-        if (x > 0) relax(i, i + width - 1, 4);
+        v = Math.min(v, d[i + width]! + 3);
+        if (x < width - 1) v = Math.min(v, d[i + width + 1]! + 4);
+        if (x > 0) v = Math.min(v, d[i + width - 1]! + 4);
       }
+      d[i] = v;
     }
   for (let i = 0; i < d.length; i++) d[i] = d[i]! / 3;
   return d;
