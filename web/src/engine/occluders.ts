@@ -3,8 +3,10 @@
 // a glove, a tool) is never `ok` in that frame. Skin and a glove's rims pass for a cable's
 // colour, so the critique cannot tell a curve guessed under a hand from one seen.
 //
-// 1. The annotated frame's bench: its colours on a grid of cells about D/3 wide, except
-//    where a cable or the connector lay (its curves, and the connector, with a margin).
+// 1. The bench of the first frame followed (the annotated harness, no hand over it): its
+//    colours on a grid of cells about D/3 wide, except where a cable or the connector lay
+//    (its curves, and the connector, with a margin). A hand already in it would make its
+//    place look changed once it leaves.
 // 2. In a later frame, a cell of that bench is changed when a channel differs by more than
 //    `OCCLUDER_CHANGED` and no curve of this frame runs there (a cable moved onto it).
 // 3. The occluders are the changed cells, closed over the channels the curves carve through
