@@ -587,6 +587,32 @@ describe('browser app', () => {
     await context.close();
   }, 120_000);
 
+  it('live mode marks the cables a hand lies across occluded, in the cable table and the live log, and never ok', async () => {
+    // Development seed 127's arm across the middle of eight cables, in from frame 5 to 55.
+    const dir = mkdtempSync(join(tmpdir(), 'dlo-hand-'));
+    const hand = { from: [560, -60], to: [380, 250], width_px: 70, frames: [5, 55] };
+    const files = await writeVideo(dir, 'hand', { frames: 60, fps: 30, seed: 127, config: { n_cables: 8, hand } });
+    const { context, page, errors } = await newPage();
+    await page.goto(server.url);
+    await page.getByTestId('spec-input').setInputFiles(files.harness);
+    await page.getByTestId('video-input').setInputFiles(files.video);
+    // The status line and the cable table say so on the same frame.
+    await expect.poll(() => page.getByTestId('live-status').textContent(), { timeout: 60_000, interval: 50 }).toMatch(/under something new on the bench \(a hand\?\), not ok: c\d/);
+    await expect.poll(() => page.getByTestId('cable-occluded').count(), WAIT).toBeGreaterThan(0);
+    await page.getByTestId('live-freeze').click();
+    await expect.poll(() => page.getByTestId('live-status').textContent(), WAIT).toMatch(/frozen/);
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.getByTestId('live-log').click()]);
+    const log = JSON.parse(readFileSync((await dl.path())!, 'utf8')) as LiveLog;
+    const flagged = log.frames.flatMap((f) => f.cables.filter((c) => c.occluded));
+    expect(flagged.length).toBeGreaterThan(0);
+    expect(flagged.every((c) => c.status !== 'ok')).toBe(true);
+    // Before the hand comes in, nothing is under anything.
+    const before = log.frames.filter((f) => Math.round(f.media_time_s * 30) <= hand.frames[0]!);
+    expect(before.flatMap((f) => f.cables.filter((c) => c.occluded))).toEqual([]);
+    expect(errors).toEqual([]);
+    await context.close();
+  }, 120_000);
+
   it('live mode follows loose cables moved on the bench from their new ends, and a frozen frame keeps the starts where they went', async () => {
     // A free-cable video (development seed 94): each cable slides and turns its own way over
     // 2 s and stays there (half a loop of `motion_px`, `motion_deg`).

@@ -21,7 +21,7 @@ export interface LiveLog {
     lost: string[];
     connector_shift_px: [number, number] | null;
     connector_found: boolean | null;
-    cables: Pick<CableResult, 'id' | 'status' | 'polyline'>[];
+    cables: Pick<CableResult, 'id' | 'status' | 'polyline' | 'start_hidden' | 'occluded'>[];
   }[];
 }
 
