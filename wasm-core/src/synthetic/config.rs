@@ -38,8 +38,8 @@ pub enum Occluder {
 
 /// A hand over the bench (issue 17: an operator reaching in under the camera), painted over
 /// everything else, the connector included: a skin-coloured arm and hand as one capsule from
-/// `from` (off the photo, where the arm comes from) to `to` (the fingertips), `width_px`
-/// wide, shaded across as a cylinder.
+/// `from` (off the photo, where the arm comes from) to `to` (the fingertips, or where the
+/// fingers start), `width_px` wide, shaded across as a cylinder, and `fingers` past it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Hand {
@@ -50,9 +50,41 @@ pub struct Hand {
     /// gloves are blue or black on many benches). Default [`Hand::COLOR`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub color_rgb: Option<[f64; 3]>,
+    /// How many fingers reach on past `to` (0–5; none: the capsule alone, a fist or a mitt):
+    /// each [`Hand::FINGER_LENGTH`] × `width_px` long from `to`, [`Hand::FINGER_WIDTH`] ×
+    /// `width_px` wide, [`Hand::FINGER_PITCH`] × `width_px` apart, the bench between them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingers: Option<u32>,
 }
 
 impl Hand {
+    /// A finger's length from `to`, width and pitch across, in hand widths (a hand about
+    /// 85 mm wide with fingers 75 mm long, 18 mm wide, 20 mm apart).
+    pub const FINGER_LENGTH: f64 = 0.9;
+    pub const FINGER_WIDTH: f64 = 0.2;
+    pub const FINGER_PITCH: f64 = 0.24;
+
+    /// The capsules it is made of (ends and radius, px): the arm, then each finger.
+    pub fn capsules(&self) -> Vec<(crate::geometry::Point, crate::geometry::Point, f64)> {
+        use crate::geometry::Point;
+        let (a, b) = (Point::new(self.from[0], self.from[1]), Point::new(self.to[0], self.to[1]));
+        let mut out = vec![(a, b, self.width_px / 2.0)];
+        let n = self.fingers.unwrap_or(0);
+        let len = a.dist(b).max(1e-9);
+        let (tx, ty) = ((b.x - a.x) / len, (b.y - a.y) / len);
+        for i in 0..n {
+            let across = (f64::from(i) - f64::from(n - 1) / 2.0) * Self::FINGER_PITCH * self.width_px;
+            let base = Point::new(b.x - ty * across, b.y + tx * across);
+            let reach = Self::FINGER_LENGTH * self.width_px;
+            out.push((
+                base,
+                Point::new(base.x + tx * reach, base.y + ty * reach),
+                Self::FINGER_WIDTH * self.width_px / 2.0,
+            ));
+        }
+        out
+    }
+
     /// The hand's colour before shading (a light skin tone).
     pub const COLOR: [f64; 3] = [222.0, 170.0, 138.0];
 
@@ -63,11 +95,7 @@ impl Hand {
 
     /// Whether the hand lies over `p` (image px).
     pub fn covers(&self, p: crate::geometry::Point) -> bool {
-        let (a, b) = (
-            crate::geometry::Point::new(self.from[0], self.from[1]),
-            crate::geometry::Point::new(self.to[0], self.to[1]),
-        );
-        crate::geometry::segment_dist2(p, a, b) <= (self.width_px / 2.0).powi(2)
+        self.capsules().iter().any(|&(a, b, r)| crate::geometry::segment_dist2(p, a, b) <= r * r)
     }
 
     /// Every field finite and the width positive, each fault named.
@@ -77,6 +105,9 @@ impl Hand {
         }
         if !(self.width_px.is_finite() && self.width_px > 0.0) {
             return Err(format!("hand: width_px must be positive, got {}", self.width_px));
+        }
+        if self.fingers.is_some_and(|n| n > 5) {
+            return Err(format!("hand: fingers must be 0 to 5, got {}", self.fingers.unwrap_or(0)));
         }
         if let Some(c) = self.color_rgb {
             if !c.iter().all(|v| v.is_finite() && (0.0..=255.0).contains(v)) {

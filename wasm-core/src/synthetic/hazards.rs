@@ -153,10 +153,15 @@ pub(super) fn motion_blur(img: &[[f64; 3]], w: usize, h: usize, length: f64, deg
 }
 
 /// Paints `hand` over `img` (before exposure, so that blur and noise reach it as they reach
-/// the rest): its edge anti-aliased over a pixel, shaded across as a cylinder.
+/// the rest): the arm, then each finger over it, each edge anti-aliased over a pixel and each
+/// shaded across as a cylinder.
 pub(super) fn paint_hand(img: &mut [[f64; 3]], w: usize, h: usize, hand: &Hand) {
-    let (a, b) = (Point::new(hand.from[0], hand.from[1]), Point::new(hand.to[0], hand.to[1]));
-    let r = hand.width_px / 2.0;
+    for (a, b, r) in hand.capsules() {
+        paint_capsule(img, w, h, (a, b, r), hand.color());
+    }
+}
+
+fn paint_capsule(img: &mut [[f64; 3]], w: usize, h: usize, (a, b, r): (Point, Point, f64), color: [f64; 3]) {
     let (x0, x1) = (a.x.min(b.x) - r - 1.0, a.x.max(b.x) + r + 1.0);
     let (y0, y1) = (a.y.min(b.y) - r - 1.0, a.y.max(b.y) + r + 1.0);
     let len = a.dist(b).max(1e-9);
@@ -171,9 +176,9 @@ pub(super) fn paint_hand(img: &mut [[f64; 3]], w: usize, h: usize, hand: &Hand) 
             if alpha <= 0.0 {
                 continue;
             }
-            // Shaded by the offset across the arm, the round fingertips too.
+            // Shaded by the offset across the capsule, its round end too.
             let across = (p.x - a.x) * ty - (p.y - a.y) * tx;
-            let c = cylinder_shade(hand.color(), (across / r).clamp(-1.0, 1.0), 1.0);
+            let c = cylinder_shade(color, (across / r).clamp(-1.0, 1.0), 1.0);
             let i = y * w + x;
             img[i] = std::array::from_fn(|k| img[i][k] * (1.0 - alpha) + c[k] * alpha);
         }

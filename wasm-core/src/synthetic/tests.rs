@@ -247,7 +247,7 @@ fn moved_free_cables_swing_from_the_scene_unmoved_and_come_in_from_the_border() 
 #[test]
 fn a_hand_covers_what_it_lies_over_and_nothing_else() {
     let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
-    let hand = Hand { from: [200.0, -40.0], to: [200.0, 150.0], width_px: 60.0, color_rgb: None };
+    let hand = Hand { from: [200.0, -40.0], to: [200.0, 150.0], width_px: 60.0, color_rgb: None, fingers: None };
     let (bare, covered) = (render(&cfg).unwrap(), render(&SceneConfig { hand: Some(hand), ..cfg.clone() }).unwrap());
     let px = |s: &Scene, x: usize, y: usize| [0, 1, 2].map(|k| s.rgb[3 * (y * 400 + x) + k] as f64);
     // Under the middle of the arm: skin, whatever lay there.
@@ -277,6 +277,33 @@ fn a_hand_covers_what_it_lies_over_and_nothing_else() {
     assert!((0..3).all(|k| (glove[k] - blue[k]).abs() < 40.0), "{glove:?}");
     let bad = SceneConfig { hand: Some(Hand { width_px: f64::NAN, ..hand }), ..cfg.clone() };
     assert!(render(&bad).unwrap_err().contains("hand: width_px"));
-    let bad = SceneConfig { hand: Some(Hand { color_rgb: Some([0.0, 256.0, 0.0]), ..hand }), ..cfg };
+    let bad = SceneConfig { hand: Some(Hand { color_rgb: Some([0.0, 256.0, 0.0]), ..hand }), ..cfg.clone() };
     assert!(render(&bad).unwrap_err().contains("hand: color_rgb"));
+    let bad = SceneConfig { hand: Some(Hand { fingers: Some(6), ..hand }), ..cfg };
+    assert!(render(&bad).unwrap_err().contains("hand: fingers must be 0 to 5, got 6"));
+}
+
+#[test]
+fn a_hand_with_fingers_covers_them_and_leaves_the_bench_between_them() {
+    let cfg = SceneConfig { width: 400, height: 300, px_per_mm: 4.0, n_cables: 4, ..Default::default() };
+    let fist = Hand { from: [200.0, -40.0], to: [200.0, 100.0], width_px: 60.0, color_rgb: None, fingers: None };
+    let open = Hand { fingers: Some(4), ..fist };
+    let (bare, fisted, opened) =
+        [None, Some(fist), Some(open)].map(|hand| render(&SceneConfig { hand, ..cfg.clone() }).unwrap()).into();
+    let px = |s: &Scene, x: usize, y: usize| [0, 1, 2].map(|k| s.rgb[3 * (y * 400 + x) + k] as f64);
+    // 0.7 of a hand width past the palm's end: on a finger (1.5 pitches off the axis), painted;
+    // between two fingers (on the axis) and beyond the fist, the photo as it was.
+    let (finger_x, gap_x, y) = (200 + (1.5 * Hand::FINGER_PITCH * 60.0) as usize, 200, 142);
+    assert!(open.covers(crate::geometry::Point::new(finger_x as f64, y as f64)));
+    assert!(!open.covers(crate::geometry::Point::new(gap_x as f64, y as f64)));
+    let (skin, under) = (px(&opened, finger_x, y), px(&bare, finger_x, y));
+    assert!((0..3).any(|k| (skin[k] - under[k]).abs() > 40.0), "{skin:?} against {under:?}");
+    // (The blur carries a little of the fingers into the gap.)
+    let near = |s: &Scene, x: usize| (0..3).all(|k| (px(s, x, y)[k] - px(&bare, x, y)[k]).abs() <= 16.0);
+    assert!(near(&opened, gap_x), "{:?} against {:?}", px(&opened, gap_x, y), px(&bare, gap_x, y));
+    assert!(near(&fisted, finger_x));
+    // The fist is painted as before fingers existed: the arm alone.
+    assert_eq!(px(&fisted, 200, 60), px(&opened, 200, 60));
+    assert_eq!(opened.description["truth"]["scene"]["hand"]["fingers"], 4);
+    assert!(fisted.description["truth"]["scene"]["hand"].get("fingers").is_none());
 }

@@ -51,15 +51,17 @@ export const swingSpeedOf = (k: number, n: number) => Math.abs(Math.cos((2 * Mat
  *  the generator's) blurs each frame along the cables' sway, across the run, by that many
  *  pixels at the fastest swing, as a camera's exposure blurs a cable moved by hand. */
 /** `hand` (the video's own option): an operator's arm reaching in over the bench and out
- *  again, from `from` (px, off the photo) towards `to` (the fingertips at full reach),
- *  `width_px` wide, between frames `frames[0]` and `frames[1]` (in neither of them);
- *  `color_rgb`, another skin tone or a glove (the generator's default: a light skin tone). */
+ *  again, from `from` (px, off the photo) towards `to` (the fingertips at full reach, or
+ *  where the fingers start), `width_px` wide, between frames `frames[0]` and `frames[1]` (in
+ *  neither of them); `color_rgb`, another skin tone or a glove (the generator's default: a
+ *  light skin tone); `fingers`, how many reach on past `to` (0–5, the generator's `Hand`). */
 export interface VideoHand {
   from: [number, number];
   to: [number, number];
   width_px: number;
   frames: [number, number];
   color_rgb?: [number, number, number];
+  fingers?: number;
 }
 
 /** The generator's `hand` in frame `k`, or none: the fingertips go from `from` to `to` and
@@ -68,15 +70,15 @@ export function handAt(hand: VideoHand | undefined, k: number): Omit<VideoHand, 
   if (!hand || k <= hand.frames[0] || k >= hand.frames[1]) return undefined;
   const reach = Math.sin((Math.PI * (k - hand.frames[0])) / (hand.frames[1] - hand.frames[0]));
   const tip: [number, number] = [hand.from[0] + reach * (hand.to[0] - hand.from[0]), hand.from[1] + reach * (hand.to[1] - hand.from[1])];
-  return { from: hand.from, to: tip, width_px: hand.width_px, ...(hand.color_rgb ? { color_rgb: hand.color_rgb } : {}) };
+  return { from: hand.from, to: tip, width_px: hand.width_px, ...(hand.color_rgb ? { color_rgb: hand.color_rgb } : {}), ...(hand.fingers ? { fingers: hand.fingers } : {}) };
 }
 
 /** Why `hand` cannot be a video's `hand` option, or null when it can. */
 export function handProblem(hand: unknown, frames: number): string | null {
   const h = hand as Partial<VideoHand> | null;
   const point = (p: unknown) => Array.isArray(p) && p.length === 2 && p.every((v) => typeof v === 'number' && Number.isFinite(v) && Math.abs(v) <= 100_000);
-  if (typeof h !== 'object' || h === null || Array.isArray(h)) return 'must be an object { from, to, width_px, frames[, color_rgb] }';
-  for (const key of Object.keys(h)) if (!['from', 'to', 'width_px', 'frames', 'color_rgb'].includes(key)) return `has no field ${JSON.stringify(key).slice(0, 40)} (it takes from, to, width_px, frames, color_rgb)`;
+  if (typeof h !== 'object' || h === null || Array.isArray(h)) return 'must be an object { from, to, width_px, frames[, color_rgb][, fingers] }';
+  for (const key of Object.keys(h)) if (!['from', 'to', 'width_px', 'frames', 'color_rgb', 'fingers'].includes(key)) return `has no field ${JSON.stringify(key).slice(0, 40)} (it takes from, to, width_px, frames, color_rgb, fingers)`;
   if (!point(h.from) || !point(h.to)) return 'from and to must be two finite pixel coordinates each';
   if (typeof h.width_px !== 'number' || !(h.width_px > 0 && h.width_px <= 2000)) return `width_px must be a number of pixels above 0 and at most 2000, got ${JSON.stringify(h.width_px)}`;
   const f = h.frames;
@@ -85,6 +87,7 @@ export function handProblem(hand: unknown, frames: number): string | null {
   const c = h.color_rgb;
   if (c !== undefined && !(Array.isArray(c) && c.length === 3 && c.every((v) => typeof v === 'number' && v >= 0 && v <= 255)))
     return 'color_rgb must be three numbers from 0 to 255';
+  if (h.fingers !== undefined && !(Number.isInteger(h.fingers) && h.fingers >= 0 && h.fingers <= 5)) return `fingers must be a whole number from 0 to 5, got ${JSON.stringify(h.fingers).slice(0, 40)}`;
   return null;
 }
 
