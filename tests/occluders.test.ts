@@ -4,6 +4,9 @@ import { describe, expect, it } from 'vitest';
 import type { Vec2 } from '../web/src/contract/types.ts';
 import type { Photo } from '../web/src/engine/driver.ts';
 import { benchLook, occludedCables } from '../web/src/engine/occluders.ts';
+import { loadEngine } from '../web/src/engine/node.ts';
+
+const { cv } = await loadEngine();
 
 const [W, H, D] = [320, 200, 6];
 const COLOURS: [number, number, number][] = [
@@ -40,29 +43,29 @@ describe('occluder_check', () => {
   it('calls the cables a hand lies over occluded, and those clear of it not', () => {
     // An arm 8 D wide reaching down over c1 to c3, its end 5 D above c4.
     const covered = frame(ys, [160, 90, 24]);
-    expect(occludedCables(covered, look, curves(ys), [])).toEqual(['c1', 'c2', 'c3']);
+    expect(occludedCables(cv, covered, look, curves(ys), [])).toEqual(['c1', 'c2', 'c3']);
   });
 
   it('sees no occluder where the cables moved and their curves with them', () => {
     const moved = ys.map((y) => y + 2 * D);
-    expect(occludedCables(frame(moved), look, curves(moved), [])).toEqual([]);
+    expect(occludedCables(cv, frame(moved), look, curves(moved), [])).toEqual([]);
   });
 
   it('takes a cable the curves missed for a cable, not for an occluder', () => {
     // c4 moved 4 D down, its curve left where it was: the strip it changed is one cable wide.
     const moved = [...ys.slice(0, 3), ys[3]! + 4 * D];
-    expect(occludedCables(frame(moved), look, curves(ys), [])).toEqual([]);
+    expect(occludedCables(cv, frame(moved), look, curves(ys), [])).toEqual([]);
   });
 
   it('leaves out what lies around a keep-out segment (the connector, which moves with the harness)', () => {
     const covered = frame(ys, [160, 90, 24]);
     const keepOut = [{ from: [100, 40] as Vec2, to: [220, 160] as Vec2, radius: 70 }];
     const lookKept = benchLook(frame(ys), curves(ys).map((c) => c.polyline), D, keepOut);
-    expect(occludedCables(covered, lookKept, curves(ys), keepOut)).toEqual([]);
+    expect(occludedCables(cv, covered, lookKept, curves(ys), keepOut)).toEqual([]);
   });
 
   it('judges nothing on a frame of another size than the annotated one', () => {
     const other = { ...frame(ys, [160, 90, 24]), width: W - 40 };
-    expect(occludedCables({ ...other, rgb: other.rgb.subarray(0, 3 * other.width * H) }, look, curves(ys), [])).toEqual([]);
+    expect(occludedCables(cv, { ...other, rgb: other.rgb.subarray(0, 3 * other.width * H) }, look, curves(ys), [])).toEqual([]);
   });
 });

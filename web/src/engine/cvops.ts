@@ -10,6 +10,7 @@ import { DEFAULT_CANNY, type CannySettings } from './pipeline-options.generated.
 export interface Mat {
   data: Uint8Array;
   data32F: Float32Array;
+  data32S: Int32Array;
   rows: number;
   cols: number;
   /** The sub-matrix in a `Rect` (shares the pixels). */
@@ -27,9 +28,11 @@ export interface OpenCv {
   bitwise_not(src: Mat, dst: Mat): void;
   distanceTransform(src: Mat, dst: Mat, type: number, maskSize: number): void;
   erode(src: Mat, dst: Mat, kernel: Mat): void;
+  connectedComponents(src: Mat, labels: Mat, connectivity: number, ltype: number): number;
   getStructuringElement(shape: number, size: unknown): Mat;
   CV_8UC1: number;
   CV_8UC3: number;
+  CV_32S: number;
   CV_64F: number;
   INTER_AREA: number;
   INTER_LINEAR: number;

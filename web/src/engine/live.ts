@@ -134,7 +134,7 @@ export function trackFrame(
     const dPx = diameterPx(output);
     const keepOut = isFreeSpec(spec) ? [] : connectorKeepOut([spec as HarnessSpec, moved as HarnessSpec], dPx);
     const look = previous === null ? benchLook(frame, output.result.cables.map((c) => c.polyline), dPx, keepOut) : bench;
-    const occluded = previous !== null && look ? occludedCables(frame, look, output.result.cables, keepOut) : [];
+    const occluded = previous !== null && look ? occludedCables(deps.cv, frame, look, output.result.cables, keepOut) : [];
     return { output: withVerdicts(output, hidden, occluded), lost, hidden, occluded, bench: look, connector: track ?? null, starts: followed ?? null, spec: moved };
   } finally {
     kept.engine?.free();

@@ -18,6 +18,7 @@
 // 4. A cable whose curve runs `OCCLUDER_MIN_RUN_D` or more within them is occluded.
 
 import type { HarnessSpec, Vec2 } from '../contract/types.ts';
+import type { OpenCv } from './cvops.ts';
 import type { Photo } from './driver.ts';
 
 /** A change in a channel (0–255) that is not the camera's noise or a codec's error: as in
@@ -76,12 +77,13 @@ export function benchLook(frame: Photo, curves: Vec2[][], dPx: number, keepOut: 
 
 /** Steps 2 and 3: for each cell, 1 under an occluder (grown by the margin); null when
  *  `frame` is not the size of the annotated one, or nothing covers the bench. */
-export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], keepOut: KeepOut[]): Uint8Array | null {
+export function occluderMask(cv: OpenCv, frame: Photo, look: BenchLook, curves: Vec2[][], keepOut: KeepOut[]): Uint8Array | null {
   const { dPx, cell, width, height } = look;
   if (Math.floor(frame.width / cell) !== width || Math.floor(frame.height / cell) !== height) return null;
   const now = sampleCells(frame, cell, width, height);
   const near = nearMask(width, height, cell, curves, dPx / 2 + 1, keepOut);
   const dCells = dPx / cell;
+  const distanceTo = (source: Uint8Array) => distanceMap(cv, source, width, height);
   // Step 2.
   const changed = new Uint8Array(width * height);
   for (let i = 0; i < width * height; i++) {
@@ -94,7 +96,7 @@ export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], ke
   // can join across its channels, never such a patch. (Such a patch lies within the opening
   // below, which only grows what it is given.) None on most frames without a hand.
   const half = (OCCLUDER_MIN_WIDTH_D * dCells) / 2;
-  const plain = chamfer(cellsWhere(changed.length, (i) => !changed[i]), width, height);
+  const plain = distanceTo(cellsWhere(changed.length, (i) => !changed[i]));
   const seeds: number[] = [];
   for (let i = 0; i < plain.length; i++) if (plain[i]! > half) seeds.push(i);
   if (seeds.length === 0) return null;
@@ -103,23 +105,23 @@ export function occluderMask(frame: Photo, look: BenchLook, curves: Vec2[][], ke
   // compare. A closing: grown by `OCCLUDER_FILL_D`, shrunk back by as much, never onto an
   // unchanged cell of bench; a single strip stays a strip.
   const fill = OCCLUDER_FILL_D * dCells;
-  const toChanged = chamfer(changed, width, height);
-  const toOutside = chamfer(cellsWhere(toChanged.length, (i) => toChanged[i]! > fill), width, height);
+  const toChanged = distanceTo(changed);
+  const toOutside = distanceTo(cellsWhere(toChanged.length, (i) => toChanged[i]! > fill));
   const filled = cellsWhere(changed.length, (i) => changed[i] === 1 || ((!look.bench[i] || near[i] === 1) && toOutside[i]! > fill));
   // The opening: the cells deeper than half the narrowest width, grown back by as much and
   // the margin, of the parts joined to a patch of bare bench.
-  const inside = chamfer(cellsWhere(filled.length, (i) => !filled[i]), width, height);
+  const inside = distanceTo(cellsWhere(filled.length, (i) => !filled[i]));
   const deep = cellsWhere(inside.length, (i) => inside[i]! > half);
-  const joined = connected(filled, width, height, seeds);
+  const joined = connectedTo(cv, filled, width, height, seeds);
   const kept = cellsWhere(deep.length, (i) => deep[i] === 1 && joined[i] === 1);
   const reach = half + OCCLUDER_MARGIN_D * dCells;
-  const toKept = chamfer(kept, width, height);
+  const toKept = distanceTo(kept);
   return cellsWhere(toKept.length, (i) => toKept[i]! <= reach);
 }
 
 /** Step 4: the ids of the cables whose curve runs under an occluder in `frame`. */
-export function occludedCables(frame: Photo, look: BenchLook, cables: { id: string; polyline: Vec2[] }[], keepOut: KeepOut[]): string[] {
-  const mask = occluderMask(frame, look, cables.map((c) => c.polyline), keepOut);
+export function occludedCables(cv: OpenCv, frame: Photo, look: BenchLook, cables: { id: string; polyline: Vec2[] }[], keepOut: KeepOut[]): string[] {
+  const mask = occluderMask(cv, frame, look, cables.map((c) => c.polyline), keepOut);
   if (!mask) return [];
   const { dPx, cell, width, height } = look;
   const under = (p: Vec2) => {
@@ -183,58 +185,38 @@ function cellsWhere(n: number, test: (i: number) => boolean): Uint8Array {
   return out;
 }
 
-/** The cells of `mask` connected (8-neighbours) to one of `seeds`. */
-function connected(mask: Uint8Array, width: number, height: number, seeds: number[]): Uint8Array {
-  const out = new Uint8Array(mask.length);
-  const stack = seeds.filter((i) => mask[i]);
-  for (const i of stack) out[i] = 1;
-  while (stack.length > 0) {
-    const i = stack.pop()!;
-    const [x, y] = [i % width, Math.floor(i / width)];
-    for (let dy = -1; dy <= 1; dy++)
-      for (let dx = -1; dx <= 1; dx++) {
-        const [nx, ny] = [x + dx, y + dy];
-        if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
-        const j = ny * width + nx;
-        if (mask[j] && !out[j]) {
-          out[j] = 1;
-          stack.push(j);
-        }
-      }
+/** The cells of `mask` in a component (8-neighbours, opencv.js's `connectedComponents`)
+ *  that holds a seed (`seeds`: cell indices). */
+function connectedTo(cv: OpenCv, mask: Uint8Array, width: number, height: number, seeds: number[]): Uint8Array {
+  const src = new cv.Mat(height, width, cv.CV_8UC1);
+  src.data.set(mask);
+  const labels = new cv.Mat();
+  try {
+    cv.connectedComponents(src, labels, 8, cv.CV_32S);
+    const label = labels.data32S;
+    const seeded = new Set(seeds.filter((i) => mask[i]).map((i) => label[i]!));
+    return cellsWhere(mask.length, (i) => mask[i] === 1 && seeded.has(label[i]!));
+  } finally {
+    src.delete();
+    labels.delete();
   }
-  return out;
 }
 
-/** Each cell's distance (cells, 3-4 chamfer) to the nearest cell where `source` is 1; far
- *  everywhere when there is none. */
-function chamfer(source: Uint8Array, width: number, height: number): Float32Array {
-  const d = new Float32Array(width * height);
-  for (let i = 0; i < d.length; i++) d[i] = source[i] ? 0 : 1e9;
-  // Two passes, each cell relaxed from the neighbours already visited (3 across, 4 diagonal).
-  for (let y = 0; y < height; y++)
-    for (let x = 0; x < width; x++) {
-      const i = y * width + x;
-      let v = d[i]!;
-      if (x > 0) v = Math.min(v, d[i - 1]! + 3);
-      if (y > 0) {
-        v = Math.min(v, d[i - width]! + 3);
-        if (x > 0) v = Math.min(v, d[i - width - 1]! + 4);
-        if (x < width - 1) v = Math.min(v, d[i - width + 1]! + 4);
-      }
-      d[i] = v;
-    }
-  for (let y = height - 1; y >= 0; y--)
-    for (let x = width - 1; x >= 0; x--) {
-      const i = y * width + x;
-      let v = d[i]!;
-      if (x < width - 1) v = Math.min(v, d[i + 1]! + 3);
-      if (y < height - 1) {
-        v = Math.min(v, d[i + width]! + 3);
-        if (x < width - 1) v = Math.min(v, d[i + width + 1]! + 4);
-        if (x > 0) v = Math.min(v, d[i + width - 1]! + 4);
-      }
-      d[i] = v;
-    }
-  for (let i = 0; i < d.length; i++) d[i] = d[i]! / 3;
-  return d;
+/** Each cell's distance (cells) to the nearest cell where `source` is 1 (opencv.js's
+ *  `distanceTransform`, as for the edge distance map in `cvops.ts`); far everywhere when
+ *  there is none. The 3×3 mask (0.96 across, 1.37 diagonally), not the near-Euclidean 5×5:
+ *  with it, 34 of the 101 cable-frames hidden under development 127's arm stayed `ok`,
+ *  against 21 (`tests/live.test.ts`). */
+function distanceMap(cv: OpenCv, source: Uint8Array, width: number, height: number): Float32Array {
+  const src = new cv.Mat(height, width, cv.CV_8UC1);
+  const pixels = src.data; // opencv.js makes a new view at each `data`
+  for (let i = 0; i < source.length; i++) pixels[i] = source[i] ? 0 : 255;
+  const dist = new cv.Mat();
+  try {
+    cv.distanceTransform(src, dist, cv.DIST_L2, 3);
+    return new Float32Array(dist.data32F);
+  } finally {
+    src.delete();
+    dist.delete();
+  }
 }
