@@ -95,7 +95,8 @@ async function followInNode(video: string): Promise<void> {
   if (perFrame.some((_, k) => handIn(k)))
     for (const [label, frames] of [['with the hand in the picture', perFrame.filter((_, k) => handIn(k))], ['without', perFrame.filter((_, k) => !handIn(k))]] as const) {
       const part = (key: 'correct' | 'cables' | 'ok' | 'ok_right') => frames.reduce((a, f) => a + f[key], 0);
-      console.log(`  ${label} (${frames.length} frames): ${part('correct')} of ${part('cables')} strictly correct, ok right ${part('ok_right')} of ${part('ok')}`);
+      const times = ms.filter((_, k) => handIn(k) === (label !== 'without')).sort((a, b) => a - b);
+      console.log(`  ${label} (${frames.length} frames): ${part('correct')} of ${part('cables')} strictly correct, ok right ${part('ok_right')} of ${part('ok')}, median ${times[Math.floor(times.length / 2)]!.toFixed(1)} ms per frame`);
     }
   // Every frame's curves, to compare two versions of the code (`cmp`).
   if (values.save) writeFileSync(values.save, JSON.stringify(saved));

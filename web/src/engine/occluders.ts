@@ -71,7 +71,7 @@ export function benchLook(frame: Photo, curves: Vec2[][], dPx: number, keepOut: 
   const [width, height] = [Math.max(1, Math.floor(frame.width / cell)), Math.max(1, Math.floor(frame.height / cell))];
   const rgb = sampleCells(frame, cell, width, height);
   const near = nearMask(width, height, cell, curves, dPx / 2 + 1, keepOut);
-  const bench = cellsWhere(near.length, (i) => !near[i]);
+  const bench = not(near);
   return { dPx, cell, width, height, rgb, bench };
 }
 
@@ -96,7 +96,7 @@ export function occluderMask(cv: OpenCv, frame: Photo, look: BenchLook, curves: 
   // can join across its channels, never such a patch. (Such a patch lies within the opening
   // below, which only grows what it is given.) None on most frames without a hand.
   const half = (OCCLUDER_MIN_WIDTH_D * dCells) / 2;
-  const plain = distanceTo(cellsWhere(changed.length, (i) => !changed[i]));
+  const plain = distanceTo(not(changed));
   const seeds: number[] = [];
   for (let i = 0; i < plain.length; i++) if (plain[i]! > half) seeds.push(i);
   if (seeds.length === 0) return null;
@@ -106,22 +106,25 @@ export function occluderMask(cv: OpenCv, frame: Photo, look: BenchLook, curves: 
   // unchanged cell of bench; a single strip stays a strip.
   const fill = OCCLUDER_FILL_D * dCells;
   const toChanged = distanceTo(changed);
-  const toOutside = distanceTo(cellsWhere(toChanged.length, (i) => toChanged[i]! > fill));
-  const filled = cellsWhere(changed.length, (i) => changed[i] === 1 || ((!look.bench[i] || near[i] === 1) && toOutside[i]! > fill));
+  const toOutside = distanceTo(above(toChanged, fill));
+  const filled = new Uint8Array(changed.length);
+  for (let i = 0; i < filled.length; i++) if (changed[i] === 1 || ((!look.bench[i] || near[i] === 1) && toOutside[i]! > fill)) filled[i] = 1;
   // The opening: the cells deeper than half the narrowest width, grown back by as much and
   // the margin, of the parts joined to a patch of bare bench.
-  const inside = distanceTo(cellsWhere(filled.length, (i) => !filled[i]));
-  const deep = cellsWhere(inside.length, (i) => inside[i]! > half);
+  const deep = above(distanceTo(not(filled)), half);
   const joined = connectedTo(cv, filled, width, height, seeds);
-  const kept = cellsWhere(deep.length, (i) => deep[i] === 1 && joined[i] === 1);
+  const kept = both(deep, joined);
   const reach = half + OCCLUDER_MARGIN_D * dCells;
-  const toKept = distanceTo(kept);
-  return cellsWhere(toKept.length, (i) => toKept[i]! <= reach);
+  return atMost(distanceTo(kept), reach);
 }
 
 /** Step 4: the ids of the cables whose curve runs under an occluder in `frame`. */
 export function occludedCables(cv: OpenCv, frame: Photo, look: BenchLook, cables: { id: string; polyline: Vec2[] }[], keepOut: KeepOut[]): string[] {
-  const mask = occluderMask(cv, frame, look, cables.map((c) => c.polyline), keepOut);
+  return cablesUnder(look, occluderMask(cv, frame, look, cables.map((c) => c.polyline), keepOut), cables);
+}
+
+/** Step 4 on a mask from `occluderMask` (null: none). */
+function cablesUnder(look: BenchLook, mask: Uint8Array | null, cables: { id: string; polyline: Vec2[] }[]): string[] {
   if (!mask) return [];
   const { dPx, cell, width, height } = look;
   const under = (p: Vec2) => {
@@ -177,11 +180,34 @@ function nearMask(width: number, height: number, cell: number, curves: Vec2[][],
   return out;
 }
 
-/** 1 where `test` holds, over `n` cells (a plain loop: typed arrays' own `map` and `from`
- *  with a callback cost a frame's budget here). */
-function cellsWhere(n: number, test: (i: number) => boolean): Uint8Array {
-  const out = new Uint8Array(n);
-  for (let i = 0; i < n; i++) if (test(i)) out[i] = 1;
+// Cell-wise operations as plain loops, one per operation: a shared loop calling a different
+// callback each time (or typed arrays' `map` and `from`) cost a frame's budget here.
+
+/** 1 where `a` is 0. */
+function not(a: Uint8Array): Uint8Array {
+  const out = new Uint8Array(a.length);
+  for (let i = 0; i < a.length; i++) if (a[i] === 0) out[i] = 1;
+  return out;
+}
+
+/** 1 where both are 1. */
+function both(a: Uint8Array, b: Uint8Array): Uint8Array {
+  const out = new Uint8Array(a.length);
+  for (let i = 0; i < a.length; i++) if (a[i] === 1 && b[i] === 1) out[i] = 1;
+  return out;
+}
+
+/** 1 where `d` exceeds `t`. */
+function above(d: Float32Array, t: number): Uint8Array {
+  const out = new Uint8Array(d.length);
+  for (let i = 0; i < d.length; i++) if (d[i]! > t) out[i] = 1;
+  return out;
+}
+
+/** 1 where `d` is at most `t`. */
+function atMost(d: Float32Array, t: number): Uint8Array {
+  const out = new Uint8Array(d.length);
+  for (let i = 0; i < d.length; i++) if (d[i]! <= t) out[i] = 1;
   return out;
 }
 
@@ -194,8 +220,11 @@ function connectedTo(cv: OpenCv, mask: Uint8Array, width: number, height: number
   try {
     cv.connectedComponents(src, labels, 8, cv.CV_32S);
     const label = labels.data32S;
-    const seeded = new Set(seeds.filter((i) => mask[i]).map((i) => label[i]!));
-    return cellsWhere(mask.length, (i) => mask[i] === 1 && seeded.has(label[i]!));
+    const seeded = new Uint8Array(width * height + 1);
+    for (const i of seeds) if (mask[i]) seeded[label[i]!] = 1;
+    const out = new Uint8Array(mask.length);
+    for (let i = 0; i < mask.length; i++) if (mask[i] === 1 && seeded[label[i]!] === 1) out[i] = 1;
+    return out;
   } finally {
     src.delete();
     labels.delete();
