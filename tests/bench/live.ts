@@ -15,7 +15,9 @@
 // spec file's, picked before encoding); so are the app's, played in Chromium.
 // A video with a hand over the bench (`synth:video`'s `hand`) also gets the frames the hand
 // is in scored apart from the others.
-//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --fixed-starts --save FILE] --out bench-out/live.json]
+// `--node --against DIR` times this code's tracking against DIR's (another checkout, built)
+// frame by frame instead (`timedAgainst`).
+//   npm run bench:live [-- --runs N --px-per-d P --video DIR/NAME --paper --node [--decoded [--spec-colours] --verbose --without a,b --independent --fixed-connector --fixed-starts --save FILE | --against DIR] --out bench-out/live.json]
 
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -34,12 +36,58 @@ import { loadEngine } from '../../web/src/engine/node.ts';
 import { validateSpec } from '../../web/src/contract/validate.ts';
 import type { CableResult } from '../../web/src/contract/types.ts';
 
-const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'spec-colours': { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, 'fixed-starts': { type: 'boolean' }, save: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { runs: { type: 'string' }, 'px-per-d': { type: 'string' }, video: { type: 'string' }, paper: { type: 'boolean' }, node: { type: 'boolean' }, verbose: { type: 'boolean' }, without: { type: 'string' }, independent: { type: 'boolean' }, decoded: { type: 'boolean' }, 'spec-colours': { type: 'boolean' }, 'fixed-connector': { type: 'boolean' }, 'fixed-starts': { type: 'boolean' }, against: { type: 'string' }, save: { type: 'string' }, out: { type: 'string' } } });
 const runs = Number(values.runs ?? 3);
 const root = join(import.meta.dirname, '..', '..');
 if (values.node) {
-  await followInNode(values.video ? resolve(values.video) : join(root, 'public', 'samples', 'live-demo'));
+  const video = values.video ? resolve(values.video) : join(root, 'public', 'samples', 'live-demo');
+  await (values.against ? timedAgainst(video, resolve(values.against)) : followInNode(video));
   process.exit(0);
+}
+
+/** `--node --against DIR`: this code's `trackFrame` and DIR's (a checkout of other code, its
+ *  WASM built), frame by frame on the same frames before encoding, which one goes first
+ *  alternating; `--runs` passes over the video. The medians of each one's time per frame,
+ *  with the hand in the picture and without, and in how many frames the two gave the same
+ *  cables (status and curve). */
+async function timedAgainst(video: string, dir: string): Promise<void> {
+  const other = {
+    live: (await import(join(dir, 'web/src/engine/live.ts'))) as typeof import('../../web/src/engine/live.ts'),
+    deps: await ((await import(join(dir, 'web/src/engine/node.ts'))) as typeof import('../../web/src/engine/node.ts')).loadEngine(),
+  };
+  const mine = { live: { trackFrame }, deps: await loadEngine() };
+  const truth = readVideoTruth(`${video}.truth.json`);
+  const spec = validateSpec(JSON.parse(readFileSync(`${video}.harness.json`, 'utf8')));
+  const frames = truth.frames.map((f) => renderFrame(mine.deps.core, f.scene).photo);
+  const handIn = (k: number) => (truth.frames[k]!.scene as { hand?: unknown }).hand !== undefined;
+  const options = { algorithm: 'bwp' as const, critique: true, pxPerD: Number(values['px-per-d'] ?? 4), pipeline: values.paper ? PAPER_PIPELINE : BEST_PIPELINE };
+  type Side = typeof mine;
+  const ms = new Map<Side, { hand: number[]; without: number[] }>([[mine, { hand: [], without: [] }], [other as Side, { hand: [], without: [] }]]);
+  let same = 0;
+  for (let run = 0; run < runs; run++) {
+    const state = new Map<Side, { previous: Map<string, CableResult> | null; connector: ConnectorTrack | null; starts: FreeStarts | null; bench: BenchLook | null }>();
+    for (const side of ms.keys()) state.set(side, { previous: null, connector: null, starts: null, bench: null });
+    for (let k = 0; k < frames.length; k++) {
+      const cables: string[] = [];
+      for (const side of (k + run) % 2 ? [mine, other as Side] : [other as Side, mine]) {
+        const s = state.get(side)!;
+        const t = performance.now();
+        const tracked = side.live.trackFrame(side.deps, frames[k]!, spec, options, s.previous, s.connector, s.starts, s.bench);
+        const dt = performance.now() - t;
+        // The first frame is the annotated one (it takes the bench, starts the connector).
+        if (k > 0) ms.get(side)![handIn(k) ? 'hand' : 'without'].push(dt);
+        state.set(side, { previous: new Map(tracked.output.result.cables.map((c) => [c.id, c])), connector: tracked.connector, starts: tracked.starts, bench: tracked.bench });
+        cables.push(JSON.stringify(tracked.output.result.cables.map(({ id, status, polyline }) => [id, status, polyline])));
+      }
+      if (run === 0 && cables[0] === cables[1]) same++;
+    }
+  }
+  const median = (v: number[]) => (v.length ? [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]! : NaN);
+  const [a, b] = [ms.get(mine)!, ms.get(other as Side)!];
+  console.log(`${video} in Node, ${runs} passes, this code against ${dir}, ms per frame (medians):`);
+  for (const part of ['hand', 'without'] as const)
+    if (a[part].length) console.log(`  ${part === 'hand' ? 'with the hand in the picture' : 'without a hand'} (${a[part].length / runs} frames): ${median(a[part]).toFixed(1)} against ${median(b[part]).toFixed(1)} (×${(median(b[part]) / median(a[part])).toFixed(2)})`);
+  console.log(`  the same cables (status and curve) in ${same} of ${frames.length} frames`);
 }
 
 /** `--node`: every frame re-rendered from its truth's scene (`--decoded`: decoded from the
