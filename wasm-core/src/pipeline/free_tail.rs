@@ -5,7 +5,9 @@
 //! 1. Probes: from points of the harness curve on the returned iteration's mask, one every
 //!    `PROBE_EVERY_D` from `TAIL_START_D` on (the start itself may lie under a clamp), the
 //!    tracker (`propagation::tangent::track_once`) follows the cable along the curve's
-//!    direction there.
+//!    direction there. A probe is skipped on a stretch an earlier probe's tracking followed
+//!    (within D/2) without passing a junction and without breaking (step 2):
+//!    `one_tracking_per_stretch`, for speed.
 //! 2. The model breaks where a tracked curve's direction, over `BREAK_SPAN_D`, turns more than
 //!    `BREAK_TURN` from the axis leaving the connector: a y(x) curve cannot go there.
 //! 3. A tracked curve that comes to the frame's border before its break left the photo there.
@@ -133,25 +135,58 @@ fn near_photo_border(frame: &Frame, p: Point, r: f64) -> bool {
     })
 }
 
-/// Steps 2–3 for one tracking, in a frame `size` px. A tracking that comes within
-/// `BREAK_SPAN_D` of the frame's border before its break has followed its cable out of the
-/// photo, and whatever it turned onto there is another cable.
-fn tail_of(t: Track, curve: &[Point], index: &SegmentIndex, d: f64, frame: &Frame) -> Option<Tail> {
-    let pts = &t.points;
-    let near_border = |p: &Point| near_photo_border(frame, *p, BREAK_SPAN_D * d);
+/// What a probe's tracking came to (steps 2–3).
+enum Probe {
+    Tail(Tail),
+    /// It never left the y(x) model: the arc length along the harness curve up to which it
+    /// followed it (within D/2) from its start.
+    NoBreak(f64),
+    /// It broke, but did not hand over from this cable or left the photo first.
+    Rejected,
+}
+
+/// Steps 2–3 for one tracking from arc length `from` of the harness curve.
+fn probe(t: Track, curve: &[Point], index: &SegmentIndex, d: f64, frame: &Frame, from: f64) -> Probe {
+    if !breaks(&t.points, d) {
+        // A tracking that passed a junction (a crossing, a branch) vouches for nothing:
+        // another, coming to it otherwise headed, may go another way there.
+        if t.junctions > 0 {
+            return Probe::NoBreak(from);
+        }
+        let followed = t.points.iter().take_while(|p| index.within(**p, d / 2.0)).last();
+        return Probe::NoBreak(followed.map_or(from, |p| arc_position(curve, *p)));
+    }
+    tail_of(t, curve, index, d, frame).map_or(Probe::Rejected, Probe::Tail)
+}
+
+/// Step 2: whether the tracked points turn more than `BREAK_TURN` from the connector's axis
+/// over `BREAK_SPAN_D` somewhere.
+fn breaks(pts: &[Point], d: f64) -> bool {
+    break_at(pts, d).is_some()
+}
+
+/// The first point at which [`breaks`] sees the turn.
+fn break_at(pts: &[Point], d: f64) -> Option<usize> {
     let mut lag = 0;
-    let mut broke = None;
     for (i, p) in pts.iter().enumerate() {
         while lag < i && pts[lag].dist(*p) > BREAK_SPAN_D * d {
             lag += 1;
         }
         let q = pts[lag.saturating_sub(1)];
         if q.dist(*p) >= BREAK_SPAN_D * d && (p.y - q.y).atan2(p.x - q.x).abs() > BREAK_TURN {
-            broke = Some(i);
-            break;
+            return Some(i);
         }
     }
-    let b = broke?;
+    None
+}
+
+/// Steps 2–3 for one tracking, in a frame `size` px. A tracking that comes within
+/// `BREAK_SPAN_D` of the frame's border before its break has followed its cable out of the
+/// photo, and whatever it turned onto there is another cable.
+fn tail_of(t: Track, curve: &[Point], index: &SegmentIndex, d: f64, frame: &Frame) -> Option<Tail> {
+    let pts = &t.points;
+    let near_border = |p: &Point| near_photo_border(frame, *p, BREAK_SPAN_D * d);
+    let b = break_at(pts, d)?;
     if pts[..=b].iter().any(near_border) {
         return None;
     }
@@ -186,12 +221,19 @@ pub(super) fn continue_free_tail(
     let mut arc = 0.0;
     let mut next_probe = TAIL_START_D * d;
     let mut found = None;
+    // `one_tracking_per_stretch` (issue 17; ours): a probe on the stretch an earlier probe's
+    // tracking followed along the curve, without a junction or a break, would follow it the
+    // same way from there, and break no more.
+    let mut followed_to = f64::NEG_INFINITY;
     for k in 1..curve.len() {
         arc += curve[k - 1].dist(curve[k]);
         if arc < next_probe || !mask.get(curve[k].x.round() as i64, curve[k].y.round() as i64) {
             continue;
         }
         next_probe = arc + PROBE_EVERY_D * d;
+        if arc < followed_to {
+            continue;
+        }
         let back = curve[k.saturating_sub(2)];
         let (dx, dy) = (curve[k].x - back.x, curve[k].y - back.y);
         let l = (dx * dx + dy * dy).sqrt();
@@ -208,9 +250,13 @@ pub(super) fn continue_free_tail(
         // Without the tracker's own-loop insertion: step 4 judges loops against the harness
         // curve itself (with it: 27 tail cables right on the development scenes, 31 without).
         let t = track_once(&mask, curve[k], Point::new(dx / l, dy / l), &cfg);
-        if let Some(tail) = tail_of(t, &curve, &index, d, frame) {
-            found = Some(tail);
-            break;
+        match probe(t, &curve, &index, d, frame, arc) {
+            Probe::Tail(tail) => {
+                found = Some(tail);
+                break;
+            }
+            Probe::NoBreak(to) => followed_to = followed_to.max(to),
+            Probe::Rejected => {}
         }
     }
     let Some(Tail { track: t, hand_over: a, cut }) = found else { return e };
@@ -323,5 +369,28 @@ mod tests {
         // The turn comes within two diameters of the photo's border (x = 124): the cable left
         // the photo there, and what the tracker turned onto is another cable.
         assert!(tail_of(tracked(u_turn()), &straight, &index, d, &frame(125, 300)).is_none());
+    }
+
+    #[test]
+    fn a_probe_without_a_break_tells_how_far_it_followed_the_curve() {
+        // What `one_tracking_per_stretch` skips the later probes by.
+        let d = 4.0;
+        let curve: Vec<Point> = (0..=70).map(|i| Point::new(10.0 + 2.0 * i as f64, 100.0)).collect();
+        let index = SegmentIndex::new(&curve);
+        // Along the curve from x = 30 to 90, then drifting off it without turning back: the
+        // last point within D/2 is (94, 102), at arc length 84.
+        let mut drifting: Vec<Point> = (0..=30).map(|i| Point::new(30.0 + 2.0 * i as f64, 100.0)).collect();
+        drifting.extend((1..=10).map(|i| Point::new(90.0 + 2.0 * i as f64, 100.0 + i as f64)));
+        match probe(tracked(drifting.clone()), &curve, &index, d, &frame(300, 300), 20.0) {
+            Probe::NoBreak(to) => assert!((to - 84.0).abs() < 1e-9, "followed to {to}"),
+            _ => panic!("no break expected"),
+        }
+        // Past a crossing it vouches for nothing beyond its own start.
+        let crossed = Track { junctions: 1, ..tracked(drifting) };
+        assert!(matches!(probe(crossed, &curve, &index, d, &frame(300, 300), 20.0), Probe::NoBreak(to) if to == 20.0));
+        // A U-turn is a tail; one off another cable's path broke but is rejected.
+        assert!(matches!(probe(tracked(u_turn()), &curve, &index, d, &frame(300, 300), 0.0), Probe::Tail(_)));
+        let other: Vec<Point> = u_turn().iter().map(|p| Point::new(p.x, p.y + 30.0)).collect();
+        assert!(matches!(probe(tracked(other), &curve, &index, d, &frame(300, 300), 0.0), Probe::Rejected));
     }
 }
