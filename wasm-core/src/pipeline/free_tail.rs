@@ -147,7 +147,7 @@ enum Probe {
 
 /// Steps 2–3 for one tracking from arc length `from` of the harness curve.
 fn probe(t: Track, curve: &[Point], index: &SegmentIndex, d: f64, frame: &Frame, from: f64) -> Probe {
-    if !breaks(&t.points, d) {
+    if break_at(&t.points, d).is_none() {
         // A tracking that passed a junction (a crossing, a branch) vouches for nothing:
         // another, coming to it otherwise headed, may go another way there.
         if t.junctions > 0 {
@@ -159,13 +159,8 @@ fn probe(t: Track, curve: &[Point], index: &SegmentIndex, d: f64, frame: &Frame,
     tail_of(t, curve, index, d, frame).map_or(Probe::Rejected, Probe::Tail)
 }
 
-/// Step 2: whether the tracked points turn more than `BREAK_TURN` from the connector's axis
-/// over `BREAK_SPAN_D` somewhere.
-fn breaks(pts: &[Point], d: f64) -> bool {
-    break_at(pts, d).is_some()
-}
-
-/// The first point at which [`breaks`] sees the turn.
+/// Step 2: the first tracked point at which the direction over `BREAK_SPAN_D` turns more
+/// than `BREAK_TURN` from the connector's axis.
 fn break_at(pts: &[Point], d: f64) -> Option<usize> {
     let mut lag = 0;
     for (i, p) in pts.iter().enumerate() {
